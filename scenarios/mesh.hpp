@@ -1,0 +1,22 @@
+#pragma once
+/// A triangle mesh in a link's frame, as loaded from glTF (node transforms
+/// already applied) or generated. Shared by scenarios/, render/ and synth/.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace lct {
+
+struct TriMesh {
+  std::vector<Eigen::Vector3f> positions;  ///< metres, link frame
+  std::vector<Eigen::Vector3f> normals;    ///< unit, same size as positions (may be empty: flat shading)
+  std::vector<std::uint32_t> indices;      ///< 3 per triangle, counter-clockwise seen from outside
+  Eigen::Vector3f base_color{0.8f, 0.8f, 0.8f};  ///< linear RGB in [0, 1]
+
+  std::size_t num_triangles() const { return indices.size() / 3; }
+  bool empty() const { return indices.empty(); }
+};
+
+}  // namespace lct
