@@ -126,4 +126,60 @@ inline Vec3 slider_crank_closed_form(const SliderCrankDims& d, double phi) {
   return Vec3(phi, psi - phi, -psi);
 }
 
+/// Two-stage planar scissor (lazy tongs) in the base x-y plane, bars of
+/// half-length a crossing at their midpoints. Zero configuration: half-angle
+/// α0 = 45° (bars at ±α0 to the x axis). Links: base, A0 (about z at the
+/// origin, the first crossing), B0 (about z at the origin, relative to A0),
+/// A1 (about z at A0's right end), B1 (about z at B0's right end).
+/// Constraints: the midpoints of A1 and B1 coincide (point on point), and
+/// A1's midpoint lies on the base x axis (the midline, point on line).
+struct ScissorDims {
+  double half_length = 0.05;            ///< a (m)
+  double alpha0 = 45.0 * M_PI / 180.0;  ///< half-angle at θ = 0 (rad)
+};
+
+inline Mechanism scissor(const ScissorDims& d = {}) {
+  const double a = d.half_length;
+  const double c = std::cos(d.alpha0);
+  const double s = std::sin(d.alpha0);
+  Mechanism model;
+  model.name = "scissor2";
+  model.planar = true;
+  model.links.push_back({"base", -1, SE3::Identity(), LinkRole::kHidden});
+  model.links.push_back({"A0", 0, SE3::Identity(), LinkRole::kTracked});
+  model.links.push_back({"B0", 1, SE3::Identity(), LinkRole::kTracked});
+  model.links.push_back({"A1", 1, SE3::Identity(), LinkRole::kTracked});
+  model.links.push_back({"B1", 2, SE3::Identity(), LinkRole::kTracked});
+  model.joints.push_back({"A0", JointType::kRevolute, revolute_twist(Vec3::UnitZ(), Vec3::Zero())});
+  model.joints.push_back({"B0", JointType::kRevolute, revolute_twist(Vec3::UnitZ(), Vec3::Zero())});
+  model.joints.push_back({"A1", JointType::kRevolute, revolute_twist(Vec3::UnitZ(), Vec3(a * c, a * s, 0))});
+  model.joints.push_back({"B1", JointType::kRevolute, revolute_twist(Vec3::UnitZ(), Vec3(a * c, -a * s, 0))});
+  const Vec3 mid1(2 * a * c, 0, 0);  // the second crossing, in base (= link) coordinates at θ = 0
+  Constraint cross;
+  cross.name = "crossing_1";
+  cross.type = ConstraintType::kPointOnPoint;
+  cross.link_a = 3;
+  cross.p_a = mid1;
+  cross.link_b = 4;
+  cross.p_b = mid1;
+  model.constraints.push_back(cross);
+  Constraint midline;
+  midline.name = "midline_1";
+  midline.link_a = 3;
+  midline.p_a = mid1;
+  midline.link_b = 0;
+  midline.line_b = PluckerLine::from_point_direction(Vec3::Zero(), Vec3::UnitX());
+  model.constraints.push_back(midline);
+  return model;
+}
+
+/// Closed form of the scissor at half-angle α (rad): A0 at absolute angle α,
+/// B0 at −α, A1 at −α, B1 at α; relative joint angles (θ_A0, θ_B0, θ_A1, θ_B1)
+/// = (α − α0, −2(α − α0), −2(α − α0), 2(α − α0)). The far end of A1 is at
+/// (3a cos α, −a sin α).
+inline Eigen::Vector4d scissor_closed_form(const ScissorDims& d, double alpha) {
+  const double e = alpha - d.alpha0;
+  return Eigen::Vector4d(e, -2 * e, -2 * e, 2 * e);
+}
+
 }  // namespace lct::test
