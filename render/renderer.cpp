@@ -1,0 +1,606 @@
+#include "render/renderer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "core/error.hpp"
+#include "render/gl_functions.hpp"
+#include "render/osmesa_context.hpp"
+#include "render/projection.hpp"
+
+namespace lct::render {
+namespace {
+
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;  // mesh frame, m
+layout(location = 1) in vec3 a_normal;    // mesh frame
+layout(location = 2) in vec2 a_uv;
+uniform mat4 u_clip_from_mesh;
+uniform mat4 u_cam_from_mesh;
+out vec3 v_mesh;
+out vec3 v_cam;
+out vec3 v_normal_cam;
+out vec2 v_uv;
+void main() {
+  v_mesh = a_position;
+  v_cam = (u_cam_from_mesh * vec4(a_position, 1.0)).xyz;
+  v_normal_cam = mat3(u_cam_from_mesh) * a_normal;
+  v_uv = a_uv;
+  gl_Position = u_clip_from_mesh * vec4(a_position, 1.0);
+}
+)";
+
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec3 v_mesh;
+in vec3 v_cam;
+in vec3 v_normal_cam;
+in vec2 v_uv;
+uniform vec3 u_albedo;         // linear RGB
+uniform uint u_id;
+uniform int u_has_normals;
+uniform int u_textured;
+uniform sampler2D u_texture;   // sRGB texture, decoded to linear by GL
+uniform vec3 u_to_light_cam;   // unit, from the surface towards the light
+uniform float u_ambient;
+uniform float u_intensity;
+layout(location = 0) out vec4 o_color;
+layout(location = 1) out uint o_id;
+layout(location = 2) out float o_depth;
+layout(location = 3) out vec4 o_point;
+layout(location = 4) out vec4 o_normal;
+vec3 srgb_encode(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+void main() {
+  vec3 n = u_has_normals != 0 ? v_normal_cam : cross(dFdx(v_cam), dFdy(v_cam));
+  float len = length(n);
+  n = len > 0.0 ? n / len : vec3(0.0, 0.0, -1.0);
+  if (dot(n, v_cam) > 0.0) n = -n;  // two-sided: the normal faces the camera
+  vec3 albedo = u_textured != 0 ? texture(u_texture, v_uv).rgb : u_albedo;
+  float diffuse = max(dot(n, u_to_light_cam), 0.0);
+  o_color = vec4(srgb_encode(albedo * (u_ambient + u_intensity * diffuse)), 1.0);
+  o_id = u_id;
+  o_depth = v_cam.z;
+  o_point = u_id != 0u ? vec4(v_mesh, 1.0) : vec4(0.0);
+  o_normal = vec4(n, 0.0);
+}
+)";
+
+constexpr int kNumColorAttachments = 5;  // colour, id, depth, point, normal
+
+/// A mesh on the GPU plus what the CPU needs to draw it.
+struct GpuMesh {
+  GLuint vao = 0;
+  GLuint vbo = 0;
+  GLuint ibo = 0;
+  GLuint texture = 0;
+  GLsizei index_count = 0;
+  Eigen::Vector3f albedo{0.8f, 0.8f, 0.8f};
+  bool has_normals = false;
+  Vec3 center_mesh = Vec3::Zero();  ///< bounding sphere, mesh frame, m
+  double radius = 0.0;              ///< m
+};
+
+struct GpuLink {
+  std::vector<GpuMesh> meshes;
+  LinkRole role = LinkRole::kTracked;
+};
+
+/// One draw of one render() call, with its camera-frame pose.
+struct DrawItem {
+  const GpuMesh* mesh;
+  SE3 T_cam_mesh;
+  unsigned int id;
+};
+
+struct GpuStatic {
+  GpuMesh mesh;
+  SE3 T_world_mesh = SE3::Identity();
+  int label = 0;
+  bool visible = true;
+};
+
+void validate_mesh(const TriMesh& mesh, const std::string& what) {
+  if (mesh.indices.size() % 3 != 0) {
+    throw InputError("render: " + what + " has " + std::to_string(mesh.indices.size()) +
+                     " indices, expected a multiple of 3");
+  }
+  if (!mesh.normals.empty() && mesh.normals.size() != mesh.positions.size()) {
+    throw InputError("render: " + what + " has " + std::to_string(mesh.normals.size()) +
+                     " normals for " + std::to_string(mesh.positions.size()) +
+                     " positions, expected as many or none");
+  }
+  for (std::uint32_t index : mesh.indices) {
+    if (index >= mesh.positions.size()) {
+      throw InputError("render: " + what + " has vertex index " + std::to_string(index) +
+                       ", expected < " + std::to_string(mesh.positions.size()));
+    }
+  }
+  for (const auto& p : mesh.positions) {
+    if (!p.allFinite()) throw InputError("render: " + what + " has a non-finite vertex position");
+  }
+}
+
+void validate_camera(const PinholeCamera& camera, int max_width, int max_height) {
+  const Mat3& K = camera.K;
+  if (camera.width < 1 || camera.height < 1 || camera.width > max_width ||
+      camera.height > max_height) {
+    throw InputError("render: camera size " + std::to_string(camera.width) + "x" +
+                     std::to_string(camera.height) + " is invalid: expected 1.." +
+                     std::to_string(max_width) + " x 1.." + std::to_string(max_height) +
+                     " pixels (the renderer's context size)");
+  }
+  if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || K(1, 0) != 0.0 ||
+      K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) {
+    throw InputError(
+        "render: camera K is invalid: expected [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0");
+  }
+  if (!camera.T_cam_world.matrix().allFinite()) {
+    throw InputError("render: camera T_cam_world is not finite");
+  }
+}
+
+Eigen::Matrix4f to_float(const Mat4& m) { return m.cast<float>(); }
+
+}  // namespace
+
+struct Renderer::Impl {
+  std::unique_ptr<GlContext> context;
+  GlFunctions gl;
+  GLuint program = 0;
+  struct Uniforms {
+    GLint clip_from_mesh, cam_from_mesh, albedo, id, has_normals, textured, texture, to_light_cam,
+        ambient, intensity;
+  } u{};
+  GLuint fbo = 0;
+  std::array<GLuint, kNumColorAttachments> color_rbo{};
+  GLuint depth_rbo = 0;
+  int fbo_width = 0;
+  int fbo_height = 0;
+  std::vector<GpuLink> links;
+  std::vector<GpuStatic> statics;
+  std::vector<DrawItem> items;
+
+  explicit Impl(std::unique_ptr<GlContext> ctx) : context(std::move(ctx)) {
+    if (!context) throw InputError("render: Renderer needs a GL context, got none");
+    context->make_current();
+    gl.load(*context);
+    build_program();
+    gl.glGenFramebuffers(1, &fbo);
+    gl.glGenRenderbuffers(kNumColorAttachments, color_rbo.data());
+    gl.glGenRenderbuffers(1, &depth_rbo);
+    check_error("creating the framebuffer object");
+  }
+
+  ~Impl() {
+    if (!context) return;
+    try {
+      context->make_current();
+    } catch (const std::exception&) {
+      return;  // the context's destructor frees everything with it
+    }
+    for (auto& link : links) {
+      for (auto& mesh : link.meshes) release(mesh);
+    }
+    for (auto& s : statics) release(s.mesh);
+    gl.glDeleteRenderbuffers(kNumColorAttachments, color_rbo.data());
+    gl.glDeleteRenderbuffers(1, &depth_rbo);
+    gl.glDeleteFramebuffers(1, &fbo);
+    gl.glDeleteProgram(program);
+  }
+
+  void check_error(const std::string& doing) const {
+    const GLenum error = gl.glGetError();
+    if (error != GL_NO_ERROR) {
+      throw std::runtime_error("render: GL error 0x" + [&] {
+        char buf[16];
+        std::snprintf(buf, sizeof(buf), "%04X", error);
+        return std::string(buf);
+      }() + " while " + doing);
+    }
+  }
+
+  GLuint compile(GLenum type, const char* source) {
+    const GLuint shader = gl.glCreateShader(type);
+    gl.glShaderSource(shader, 1, &source, nullptr);
+    gl.glCompileShader(shader);
+    GLint ok = 0;
+    gl.glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      std::array<char, 4096> log{};
+      gl.glGetShaderInfoLog(shader, static_cast<GLsizei>(log.size()), nullptr, log.data());
+      gl.glDeleteShader(shader);
+      throw std::runtime_error(std::string("render: shader compilation failed: ") + log.data());
+    }
+    return shader;
+  }
+
+  void build_program() {
+    const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
+    const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+    program = gl.glCreateProgram();
+    gl.glAttachShader(program, vs);
+    gl.glAttachShader(program, fs);
+    gl.glLinkProgram(program);
+    gl.glDeleteShader(vs);
+    gl.glDeleteShader(fs);
+    GLint ok = 0;
+    gl.glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+      std::array<char, 4096> log{};
+      gl.glGetProgramInfoLog(program, static_cast<GLsizei>(log.size()), nullptr, log.data());
+      throw std::runtime_error(std::string("render: shader link failed: ") + log.data());
+    }
+    u.clip_from_mesh = gl.glGetUniformLocation(program, "u_clip_from_mesh");
+    u.cam_from_mesh = gl.glGetUniformLocation(program, "u_cam_from_mesh");
+    u.albedo = gl.glGetUniformLocation(program, "u_albedo");
+    u.id = gl.glGetUniformLocation(program, "u_id");
+    u.has_normals = gl.glGetUniformLocation(program, "u_has_normals");
+    u.textured = gl.glGetUniformLocation(program, "u_textured");
+    u.texture = gl.glGetUniformLocation(program, "u_texture");
+    u.to_light_cam = gl.glGetUniformLocation(program, "u_to_light_cam");
+    u.ambient = gl.glGetUniformLocation(program, "u_ambient");
+    u.intensity = gl.glGetUniformLocation(program, "u_intensity");
+    gl.glUseProgram(program);
+    gl.glUniform1i(u.texture, 0);
+    check_error("building the shader program");
+  }
+
+  void release(GpuMesh& mesh) {
+    gl.glDeleteVertexArrays(1, &mesh.vao);
+    gl.glDeleteBuffers(1, &mesh.vbo);
+    gl.glDeleteBuffers(1, &mesh.ibo);
+    if (mesh.texture != 0) gl.glDeleteTextures(1, &mesh.texture);
+    mesh = GpuMesh{};
+  }
+
+  GpuMesh upload(const TriMesh& mesh, const std::vector<Eigen::Vector2f>* uv) {
+    GpuMesh gpu;
+    gpu.albedo = mesh.base_color;
+    gpu.has_normals = !mesh.normals.empty();
+    gpu.index_count = static_cast<GLsizei>(mesh.indices.size());
+    // Bounding sphere around the box centre of the vertices that are used.
+    if (!mesh.positions.empty()) {
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+      Eigen::Vector3d hi = -lo;
+      for (const auto& p : mesh.positions) {
+        lo = lo.cwiseMin(p.cast<double>());
+        hi = hi.cwiseMax(p.cast<double>());
+      }
+      gpu.center_mesh = 0.5 * (lo + hi);
+      for (const auto& p : mesh.positions) {
+        gpu.radius = std::max(gpu.radius, (p.cast<double>() - gpu.center_mesh).norm());
+      }
+      gpu.radius = gpu.radius * (1.0 + 1e-6) + 1e-9;
+    }
+    // Interleaved position (3), normal (3), uv (2) floats.
+    constexpr int kStride = 8;
+    std::vector<float> vertices(mesh.positions.size() * kStride, 0.0f);
+    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+      float* v = &vertices[i * kStride];
+      v[0] = mesh.positions[i].x();
+      v[1] = mesh.positions[i].y();
+      v[2] = mesh.positions[i].z();
+      if (gpu.has_normals) {
+        v[3] = mesh.normals[i].x();
+        v[4] = mesh.normals[i].y();
+        v[5] = mesh.normals[i].z();
+      }
+      if (uv != nullptr) {
+        v[6] = (*uv)[i].x();
+        v[7] = (*uv)[i].y();
+      }
+    }
+    gl.glGenVertexArrays(1, &gpu.vao);
+    gl.glGenBuffers(1, &gpu.vbo);
+    gl.glGenBuffers(1, &gpu.ibo);
+    gl.glBindVertexArray(gpu.vao);
+    gl.glBindBuffer(GL_ARRAY_BUFFER, gpu.vbo);
+    gl.glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+                    vertices.data(), GL_STATIC_DRAW);
+    gl.glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gpu.ibo);
+    gl.glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                    static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
+                    mesh.indices.data(), GL_STATIC_DRAW);
+    const GLsizei stride = kStride * sizeof(float);
+    gl.glEnableVertexAttribArray(0);
+    gl.glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+    gl.glEnableVertexAttribArray(1);
+    gl.glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(3 * sizeof(float)));
+    gl.glEnableVertexAttribArray(2);
+    gl.glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(6 * sizeof(float)));
+    gl.glBindVertexArray(0);
+    check_error("uploading a mesh");
+    return gpu;
+  }
+
+  void upload_texture(GpuMesh& gpu, const cv::Mat& image) {
+    const cv::Mat continuous = image.isContinuous() ? image : image.clone();
+    gl.glGenTextures(1, &gpu.texture);
+    gl.glActiveTexture(GL_TEXTURE0);
+    gl.glBindTexture(GL_TEXTURE_2D, gpu.texture);
+    gl.glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    // Image row 0 is texture row t = 0, so uv (0, 0) is the image's top-left.
+    gl.glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8, continuous.cols, continuous.rows, 0, GL_BGR,
+                    GL_UNSIGNED_BYTE, continuous.data);
+    gl.glGenerateMipmap(GL_TEXTURE_2D);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl.glBindTexture(GL_TEXTURE_2D, 0);
+    check_error("uploading a texture");
+  }
+
+  /// Grows the FBO to at least width × height; never shrinks.
+  void ensure_fbo(int width, int height) {
+    if (width <= fbo_width && height <= fbo_height) return;
+    fbo_width = std::max(width, fbo_width);
+    fbo_height = std::max(height, fbo_height);
+    constexpr std::array<GLenum, kNumColorAttachments> kFormats{GL_RGBA8, GL_R16UI, GL_R32F,
+                                                                 GL_RGBA32F, GL_RGBA32F};
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    for (int i = 0; i < kNumColorAttachments; ++i) {
+      gl.glBindRenderbuffer(GL_RENDERBUFFER, color_rbo[i]);
+      gl.glRenderbufferStorage(GL_RENDERBUFFER, kFormats[i], fbo_width, fbo_height);
+      gl.glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + i, GL_RENDERBUFFER,
+                                   color_rbo[i]);
+    }
+    gl.glBindRenderbuffer(GL_RENDERBUFFER, depth_rbo);
+    gl.glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, fbo_width, fbo_height);
+    gl.glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rbo);
+    const GLenum status = gl.glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("render: framebuffer object of " + std::to_string(fbo_width) + "x" +
+                               std::to_string(fbo_height) + " is incomplete (status " +
+                               std::to_string(status) + ")");
+    }
+    check_error("allocating the framebuffer object");
+  }
+
+  void draw(const GpuMesh& mesh, const Mat4& clip_from_cam, const SE3& T_cam_mesh,
+            unsigned int id) {
+    const Eigen::Matrix4f clip_from_mesh = to_float(clip_from_cam * T_cam_mesh.matrix());
+    const Eigen::Matrix4f cam_from_mesh = to_float(T_cam_mesh.matrix());
+    gl.glUniformMatrix4fv(u.clip_from_mesh, 1, GL_FALSE, clip_from_mesh.data());
+    gl.glUniformMatrix4fv(u.cam_from_mesh, 1, GL_FALSE, cam_from_mesh.data());
+    gl.glUniform3f(u.albedo, mesh.albedo.x(), mesh.albedo.y(), mesh.albedo.z());
+    gl.glUniform1ui(u.id, id);
+    gl.glUniform1i(u.has_normals, mesh.has_normals ? 1 : 0);
+    gl.glUniform1i(u.textured, mesh.texture != 0 ? 1 : 0);
+    if (mesh.texture != 0) {
+      gl.glActiveTexture(GL_TEXTURE0);
+      gl.glBindTexture(GL_TEXTURE_2D, mesh.texture);
+    }
+    gl.glBindVertexArray(mesh.vao);
+    gl.glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+    if (mesh.texture != 0) gl.glBindTexture(GL_TEXTURE_2D, 0);
+  }
+
+  void read(int attachment, int width, int height, GLenum format, GLenum type, cv::Mat& out,
+            int cv_type) {
+    out.create(height, width, cv_type);
+    gl.glReadBuffer(GL_COLOR_ATTACHMENT0 + attachment);
+    gl.glReadPixels(0, 0, width, height, format, type, out.data);
+  }
+
+  RenderOutput render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
+                      const RenderRequest& request);
+};
+
+RenderOutput Renderer::Impl::render(const PinholeCamera& camera,
+                                    const std::vector<SE3>& T_world_link,
+                                    const RenderRequest& request) {
+  validate_camera(camera, context->max_width(), context->max_height());
+  if (T_world_link.size() != links.size()) {
+    throw InputError("render: got " + std::to_string(T_world_link.size()) +
+                     " link poses, expected one per link (" + std::to_string(links.size()) + ")");
+  }
+  const cv::Rect image_rect(0, 0, camera.width, camera.height);
+  const cv::Rect roi = request.roi.empty() ? image_rect : request.roi;
+  if ((roi & image_rect) != roi) {
+    throw InputError("render: roi (" + std::to_string(roi.x) + ", " + std::to_string(roi.y) +
+                     ", " + std::to_string(roi.width) + "x" + std::to_string(roi.height) +
+                     ") is not inside the " + std::to_string(camera.width) + "x" +
+                     std::to_string(camera.height) + " image");
+  }
+
+  items.clear();  // reused: no per-call allocation once grown
+  double zmin = std::numeric_limits<double>::infinity();
+  double zmax = -std::numeric_limits<double>::infinity();
+  auto add = [&](const GpuMesh& mesh, const SE3& T_world_mesh, unsigned int id) {
+    if (mesh.index_count == 0) return;
+    const SE3 T_cam_mesh = camera.T_cam_world * T_world_mesh;
+    const double z = (T_cam_mesh * mesh.center_mesh).z();
+    zmin = std::min(zmin, z - mesh.radius);
+    zmax = std::max(zmax, z + mesh.radius);
+    items.push_back({&mesh, T_cam_mesh, id});
+  };
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    const GpuLink& link = links[k];
+    if (link.role == LinkRole::kHidden) continue;
+    const bool write_id = link.role == LinkRole::kTracked || !request.tracked_ids_only;
+    const unsigned int id = write_id ? static_cast<unsigned int>(k + 1) : 0u;
+    for (const GpuMesh& mesh : link.meshes) add(mesh, T_world_link[k], id);
+  }
+  if (request.draw_static_meshes) {
+    for (const GpuStatic& s : statics) {
+      if (!s.visible) continue;
+      add(s.mesh, s.T_world_mesh, request.tracked_ids_only ? 0u : static_cast<unsigned>(s.label));
+    }
+  }
+
+  DepthRange range{request.znear, request.zfar};
+  if (!(range.znear > 0.0) || !(range.zfar > 0.0)) {
+    range = fit_depth_range(zmin, zmax);
+  } else if (!(range.zfar > range.znear)) {
+    throw InputError("render: request zfar " + std::to_string(range.zfar) +
+                     " m must exceed znear " + std::to_string(range.znear) + " m");
+  }
+  const Mat4 clip_from_cam =
+      gl_projection_from_K(camera.K, camera.width, camera.height, range.znear, range.zfar);
+
+  context->make_current();
+  ensure_fbo(roi.width, roi.height);
+  gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  const std::array<bool, kNumColorAttachments> wanted{request.color, request.ids, request.depth,
+                                                      request.points, request.normals};
+  std::array<GLenum, kNumColorAttachments> draw_buffers{};
+  for (int i = 0; i < kNumColorAttachments; ++i) {
+    draw_buffers[i] = wanted[i] ? GL_COLOR_ATTACHMENT0 + i : GL_NONE;
+  }
+  gl.glDrawBuffers(kNumColorAttachments, draw_buffers.data());
+
+  // The full image's viewport shifted so that the roi starts at FBO pixel (0, 0).
+  gl.glViewport(-roi.x, -roi.y, camera.width, camera.height);
+  gl.glEnable(GL_SCISSOR_TEST);
+  gl.glScissor(0, 0, roi.width, roi.height);
+  gl.glDisable(GL_CULL_FACE);
+  gl.glDisable(GL_BLEND);
+  gl.glDisable(GL_MULTISAMPLE);
+  gl.glEnable(GL_DEPTH_TEST);
+  gl.glDepthFunc(GL_LESS);
+  gl.glDepthMask(GL_TRUE);
+
+  const cv::Vec3b& bg = request.background_bgr;
+  const std::array<GLfloat, 4> clear_color{bg[2] / 255.0f, bg[1] / 255.0f, bg[0] / 255.0f, 1.0f};
+  const std::array<GLuint, 4> clear_id{0, 0, 0, 0};
+  const std::array<GLfloat, 4> clear_zero{0.0f, 0.0f, 0.0f, 0.0f};
+  const GLfloat clear_depth = 1.0f;
+  if (request.color) gl.glClearBufferfv(GL_COLOR, 0, clear_color.data());
+  if (request.ids) gl.glClearBufferuiv(GL_COLOR, 1, clear_id.data());
+  for (int i = 2; i < kNumColorAttachments; ++i) {
+    if (wanted[i]) gl.glClearBufferfv(GL_COLOR, i, clear_zero.data());
+  }
+  gl.glClearBufferfv(GL_DEPTH, 0, &clear_depth);
+
+  // The colour background is sRGB-encoded already; shading works in linear RGB.
+  gl.glUseProgram(program);
+  Vec3 to_light_cam = request.lighting.direction_world
+                          ? Vec3(-(camera.T_cam_world.linear() * *request.lighting.direction_world))
+                          : Vec3(-request.lighting.direction_cam);
+  if (!(to_light_cam.norm() > 0.0) || !to_light_cam.allFinite()) {
+    throw InputError("render: lighting direction must be a finite non-zero vector");
+  }
+  to_light_cam.normalize();
+  gl.glUniform3f(u.to_light_cam, static_cast<float>(to_light_cam.x()),
+                 static_cast<float>(to_light_cam.y()), static_cast<float>(to_light_cam.z()));
+  gl.glUniform1f(u.ambient, static_cast<float>(request.lighting.ambient));
+  gl.glUniform1f(u.intensity, static_cast<float>(request.lighting.intensity));
+  for (const DrawItem& item : items) draw(*item.mesh, clip_from_cam, item.T_cam_mesh, item.id);
+  gl.glBindVertexArray(0);
+
+  RenderOutput out;
+  out.roi = roi;
+  out.znear = range.znear;
+  out.zfar = range.zfar;
+  gl.glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+  const int w = roi.width;
+  const int h = roi.height;
+  if (request.color) read(0, w, h, GL_BGR, GL_UNSIGNED_BYTE, out.color, CV_8UC3);
+  if (request.ids) read(1, w, h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, out.ids, CV_16UC1);
+  if (request.depth) read(2, w, h, GL_RED, GL_FLOAT, out.depth, CV_32FC1);
+  if (request.points) read(3, w, h, GL_RGB, GL_FLOAT, out.points, CV_32FC3);
+  if (request.normals) read(4, w, h, GL_RGB, GL_FLOAT, out.normals, CV_32FC3);
+  gl.glDisable(GL_SCISSOR_TEST);
+  check_error("rendering");
+  return out;
+}
+
+Renderer::Renderer(std::unique_ptr<GlContext> context)
+    : impl_(std::make_unique<Impl>(std::move(context))) {}
+
+Renderer::Renderer(int max_width, int max_height)
+    : Renderer(create_osmesa_context(max_width, max_height)) {}
+
+Renderer::~Renderer() = default;
+Renderer::Renderer(Renderer&&) noexcept = default;
+Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+
+void Renderer::set_links(const std::vector<LinkModel>& links) {
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    for (std::size_t m = 0; m < links[k].meshes.size(); ++m) {
+      validate_mesh(links[k].meshes[m],
+                    "link " + std::to_string(k) + " mesh " + std::to_string(m));
+    }
+  }
+  impl_->context->make_current();
+  for (auto& link : impl_->links) {
+    for (auto& mesh : link.meshes) impl_->release(mesh);
+  }
+  impl_->links.clear();
+  for (const LinkModel& model : links) {
+    GpuLink link;
+    link.role = model.role;
+    for (const TriMesh& mesh : model.meshes) link.meshes.push_back(impl_->upload(mesh, nullptr));
+    impl_->links.push_back(std::move(link));
+  }
+}
+
+int Renderer::num_links() const { return static_cast<int>(impl_->links.size()); }
+
+int Renderer::add_static_mesh(const TriMesh& mesh, const SE3& T_world_mesh, int label,
+                              const std::optional<StaticTexture>& texture) {
+  const std::string what = "static mesh " + std::to_string(impl_->statics.size());
+  validate_mesh(mesh, what);
+  if (label < 0 || label > 65535) {
+    throw InputError("render: " + what + " label " + std::to_string(label) +
+                     " is outside [0, 65535]");
+  }
+  if (texture) {
+    if (texture->image.empty() || texture->image.type() != CV_8UC3) {
+      throw InputError("render: " + what + " texture must be a non-empty CV_8UC3 BGR image");
+    }
+    if (texture->uv.size() != mesh.positions.size()) {
+      throw InputError("render: " + what + " has " + std::to_string(texture->uv.size()) +
+                       " uv coordinates for " + std::to_string(mesh.positions.size()) +
+                       " vertices, expected one per vertex");
+    }
+  }
+  impl_->context->make_current();
+  GpuStatic s;
+  s.mesh = impl_->upload(mesh, texture ? &texture->uv : nullptr);
+  if (texture) impl_->upload_texture(s.mesh, texture->image);
+  s.T_world_mesh = T_world_mesh;
+  s.label = label;
+  impl_->statics.push_back(s);
+  return static_cast<int>(impl_->statics.size()) - 1;
+}
+
+void Renderer::set_static_mesh_pose(int handle, const SE3& T_world_mesh) {
+  if (handle < 0 || handle >= static_cast<int>(impl_->statics.size())) {
+    throw InputError("render: unknown static mesh handle " + std::to_string(handle));
+  }
+  impl_->statics[handle].T_world_mesh = T_world_mesh;
+}
+
+void Renderer::set_static_mesh_visible(int handle, bool visible) {
+  if (handle < 0 || handle >= static_cast<int>(impl_->statics.size())) {
+    throw InputError("render: unknown static mesh handle " + std::to_string(handle));
+  }
+  impl_->statics[handle].visible = visible;
+}
+
+void Renderer::clear_static_meshes() {
+  impl_->context->make_current();
+  for (auto& s : impl_->statics) impl_->release(s.mesh);
+  impl_->statics.clear();
+}
+
+RenderOutput Renderer::render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
+                              const RenderRequest& request) {
+  return impl_->render(camera, T_world_link, request);
+}
+
+std::string Renderer::description() const { return impl_->context->description(); }
+
+}  // namespace lct::render
