@@ -1,0 +1,12 @@
+# scenarios: mechanism and scenario files (JSON + glTF meshes) and every file
+# format of the contract (scenarios, meshes, state files, calib.yaml).
+file(GLOB LCTRACK_SCENARIOS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(lctrack_scenarios STATIC ${LCTRACK_SCENARIOS_SOURCES})
+target_link_libraries(lctrack_scenarios PUBLIC lctrack_core nlohmann_json::nlohmann_json opencv_core
+                      PRIVATE TinyGLTF::TinyGLTF)
+
+# lctrack-meshgen: regenerates the seed mechanisms' meshes (and the engine /
+# lazy-tongs mechanism files) from the dimension files beside them.
+add_executable(lctrack-meshgen tools/meshgen.cpp tools/primitives.cpp)
+target_include_directories(lctrack-meshgen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lctrack-meshgen PRIVATE lctrack_scenarios)

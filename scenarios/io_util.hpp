@@ -1,0 +1,24 @@
+#pragma once
+/// Small file helpers shared by the writers of scenarios/: every writer puts
+/// its bytes under a temporary name in the destination folder and renames it
+/// over the final name, so no reader ever sees a half-written file.
+#include <filesystem>
+#include <string>
+
+namespace lct {
+
+/// A temporary name beside `path` (same folder, so the rename is atomic).
+std::filesystem::path temporary_path_for(const std::filesystem::path& path);
+
+/// Renames `tmp` over `path`; removes `tmp` and throws std::runtime_error
+/// naming both on failure.
+void commit_temporary(const std::filesystem::path& tmp, const std::filesystem::path& path);
+
+/// Writes `text` to `path` through a temporary file and a rename. Creates the
+/// parent folder. Throws std::runtime_error naming the file on failure.
+void write_text_atomic(const std::filesystem::path& path, const std::string& text);
+
+/// Reads a whole file. Throws InputError naming the file when it cannot be read.
+std::string read_text_file(const std::filesystem::path& path);
+
+}  // namespace lct

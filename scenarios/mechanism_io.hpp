@@ -1,0 +1,57 @@
+#pragma once
+/// Mechanism files (format "lctrack-mechanism/1", see scenarios/README.md):
+/// links with meshes, roles and joints, constraints, and the assembly guess.
+/// Parsing lives here; components receive the validated structs.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/mechanism.hpp"
+#include "scenarios/mesh.hpp"
+
+namespace lct {
+
+/// The deterministic start of the ground-truth assembly solve: for the driving
+/// joint values d, θ_guess = offset + gain · d (internal units: rad, m; gain
+/// is num_joints × num_driving, dimensionless for revolute-by-revolute). The
+/// driving joints' own entries are replaced by d. Because the guess depends on
+/// d only, frame k never depends on other frames, and it selects the branch
+/// (e.g. the side the connecting rod's elbow is on).
+struct AssemblySpec {
+  std::vector<int> driving_joints;  ///< joint indices
+  VecX guess_offset;                ///< size num_joints (rad or m)
+  MatX guess_gain;                  ///< num_joints × driving_joints.size()
+
+  /// θ_guess for the driving values (size driving_joints.size()).
+  VecX initial_guess(const VecX& driving_values) const;
+};
+
+/// A mechanism with its meshes: what a mechanism file describes.
+struct MechanismModel {
+  Mechanism mechanism;
+  /// One mesh per link, in the link frame (metres); empty for a hidden link
+  /// without a mesh. base_color is the file's "color" when given, else the
+  /// mesh's own.
+  std::vector<TriMesh> link_meshes;
+  /// Absolute path of each link's mesh file (empty when none).
+  std::vector<std::filesystem::path> link_mesh_files;
+  /// True when the link's colour comes from the mechanism file ("color").
+  std::vector<bool> link_color_given;
+  AssemblySpec assembly;
+  /// Index of the link / joint with that name, or -1.
+  int link_index(const std::string& name) const;
+  int joint_index(const std::string& name) const;
+};
+
+/// Loads and validates a mechanism file; mesh paths are relative to its
+/// folder. Unknown keys are appended to `warnings` (when given) with their
+/// JSON path. Throws InputError naming the file, the JSON path and what was
+/// expected.
+MechanismModel load_mechanism(const std::filesystem::path& path,
+                              std::vector<std::string>* warnings = nullptr);
+
+/// Writes a mechanism file (mesh paths written relative to the file's folder;
+/// the meshes themselves are not written). Atomic (temporary name + rename).
+void save_mechanism(const MechanismModel& model, const std::filesystem::path& path);
+
+}  // namespace lct

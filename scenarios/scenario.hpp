@@ -1,0 +1,178 @@
+#pragma once
+/// Scenario files (format "lctrack-scenario/1", see scenarios/README.md): a
+/// mechanism (referenced or embedded), the motion law, the stereo cameras,
+/// the scene dressing, the tracker defaults, the CI gate thresholds and named
+/// presets. load_scenario returns validated structs; nothing downstream
+/// sees JSON.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/camera.hpp"
+#include "core/mechanism.hpp"
+#include "scenarios/mechanism_io.hpp"
+#include "scenarios/mesh.hpp"
+
+namespace lct {
+
+/// The law of one driving joint over the frame index f (internal units:
+/// rad or m).
+struct DrivingLaw {
+  enum class Type {
+    kConstantSpeed,  ///< value = start + speed_per_frame · f
+    kSinusoid,       ///< value = center + amplitude · sin(2π f / period_frames + phase)
+    kKeyframes       ///< piecewise linear through (frame, value), held outside
+  };
+  int joint = 0;  ///< joint index in the mechanism
+  Type type = Type::kConstantSpeed;
+  double start = 0.0;            ///< kConstantSpeed, rad or m
+  double speed_per_frame = 0.0;  ///< kConstantSpeed, rad or m per frame
+  double center = 0.0;           ///< kSinusoid, rad or m
+  double amplitude = 0.0;        ///< kSinusoid, rad or m
+  double period_frames = 1.0;    ///< kSinusoid, frames (> 0)
+  double phase = 0.0;            ///< kSinusoid, rad
+  std::vector<std::pair<double, double>> keyframes;  ///< kKeyframes: (frame, value), frames increasing
+  /// From this frame on the value stays at its value here (-1: never).
+  int hold_from_frame = -1;
+
+  double value_at(int frame) const;
+};
+
+/// A base pose at a frame; poses between keyframes follow the SE(3) geodesic
+/// T_a · exp(s · log(T_a⁻¹ T_b)), s ∈ [0, 1] linear in the frame.
+struct BaseKeyframe {
+  double frame = 0.0;
+  SE3 T_world_base = SE3::Identity();
+};
+
+struct MotionLaw {
+  int frames = 1;      ///< number of frames of the sequence
+  double fps = 25.0;   ///< frames per second (for time stamps only)
+  std::vector<DrivingLaw> driving;  ///< one per driving joint, in the order of AssemblySpec::driving_joints
+  /// At least one; held before the first and after the last.
+  std::vector<BaseKeyframe> base_keyframes{BaseKeyframe{}};
+
+  /// Driving values at a frame, in the order of `driving`.
+  VecX driving_values(int frame) const;
+  /// T_world_base at a frame.
+  SE3 base_pose(int frame) const;
+};
+
+/// One camera of the rig: the ideal pinhole (core) plus OpenCV distortion.
+struct CameraSpec {
+  std::string name;
+  PinholeCamera camera;         ///< K (pixels), width, height, T_cam_world
+  std::vector<double> distortion;  ///< OpenCV coefficients (0, 4, 5, 8, 12 or 14), applied by synth
+};
+
+enum class Background { kPlain, kClutter };
+
+/// A moving occluder (e.g. a hand) in front of the mechanism.
+struct OccluderSpec {
+  bool enabled = false;
+  std::string kind = "hand";  ///< "hand" or "box"
+  int start_frame = 0;        ///< first frame it is in the scene
+  int end_frame = -1;         ///< last frame (-1: the last frame of the sequence)
+};
+
+struct LightSpec {
+  Vec3 direction_world = Vec3(0, 0, -1);  ///< unit, the direction the light travels
+  double intensity = 1.0;                 ///< relative, ≥ 0
+};
+
+struct SceneSpec {
+  Background background = Background::kPlain;
+  Eigen::Vector3f background_color{0.5f, 0.5f, 0.5f};  ///< linear RGB in [0, 1] (plain)
+  int distractors = 0;      ///< number of moving distractor objects
+  OccluderSpec occluder;
+  std::vector<LightSpec> lights;
+  double ambient = 0.3;     ///< ambient light, relative
+  double noise_sigma = 0.0; ///< Gaussian image noise σ in 8-bit grey levels
+  std::uint64_t seed = 1;   ///< seed of every random choice of the scene
+};
+
+enum class ConstraintMode { kSoft, kHard, kOff };
+
+/// Local-Gaussian Chan-Vese segmentation with a shape prior (eq. 8-9).
+struct SegmentationParams {
+  double lambda = 0.05;  ///< weight of the shape prior λ(Φ − Φ0)²
+  int window_px = 31;    ///< side of the local statistics window, pixels
+  int iterations = 20;   ///< level-set iterations per outer iteration
+};
+
+struct TrackerDefaults {
+  double constraint_weight = 100.0;  ///< w of the constraint rows (DESIGN.md "Constraint weight")
+  ConstraintMode constraints = ConstraintMode::kSoft;
+  bool fix_base = false;             ///< true: the base pose is known and not estimated
+  int outer_iterations = 5;          ///< render → segment → correspond → solve rounds per frame
+  double lost_iou = 0.5;             ///< a frame is lost when the silhouette IoU falls below
+  SegmentationParams segmentation;
+};
+
+/// CI gate thresholds checked by `eval --gate`; an absent value is not gated.
+struct GateThresholds {
+  std::optional<double> joint_angle_rms_deg;
+  std::optional<double> joint_angle_max_deg;
+  std::optional<double> joint_offset_rms_mm;
+  std::optional<double> constraint_deviation_mean_mm;
+  std::optional<double> soft_hard_max_deg;
+  /// Minimum of (joint angle rms with --constraints off) / (rms with soft).
+  std::optional<double> off_soft_ratio_min;
+  std::optional<double> ground_plane_mean_mm;
+  std::optional<int> max_lost_frames;
+};
+
+/// A plane in world coordinates: {x : n · (x − p) = 0}.
+struct GroundPlane {
+  Vec3 normal_world = Vec3::UnitZ();  ///< unit
+  Vec3 point_world = Vec3::Zero();    ///< m
+};
+
+struct Scenario {
+  std::string name;
+  std::string preset;  ///< the preset applied ("" for none)
+  std::string description;
+
+  // The mechanism (see MechanismModel).
+  Mechanism mechanism;
+  std::vector<TriMesh> link_meshes;
+  std::vector<std::filesystem::path> link_mesh_files;
+  std::vector<bool> link_color_given;
+  AssemblySpec assembly;
+
+  std::optional<GroundPlane> ground_plane;
+  MotionLaw motion;
+  std::vector<CameraSpec> cameras;
+  SceneSpec scene;
+  TrackerDefaults tracker;
+  GateThresholds gates;
+
+  std::vector<std::string> preset_names;  ///< presets the file offers
+  std::filesystem::path source;           ///< the file it was loaded from
+  std::vector<std::string> warnings;      ///< unknown keys, with their JSON paths
+
+  /// The mechanism part as a MechanismModel (a copy).
+  MechanismModel mechanism_model() const;
+  /// Replaces the mechanism part (e.g. with a `--model` file).
+  void set_mechanism_model(MechanismModel model);
+};
+
+/// Loads a scenario file, applying the named preset first (a JSON merge patch,
+/// RFC 7386, over the file's top level; "" for none). The mechanism is
+/// "mechanism": "file.json" (relative to the scenario) or an embedded object.
+/// Throws InputError naming the file, the JSON path and what was expected.
+Scenario load_scenario(const std::filesystem::path& path, const std::string& preset = "");
+
+/// Writes the scenario (mechanism embedded, mesh paths relative to the new
+/// file's folder, no presets) so that load_scenario gives it back. Atomic.
+void save_scenario(const Scenario& scenario, const std::filesystem::path& path);
+
+/// Camera pose looking from `eye` at `target` (world, m) with `up` roughly up
+/// in the image: OpenCV axes (z forward, y down, x right). Throws InputError
+/// when eye == target or up is parallel to the viewing direction.
+SE3 look_at_T_cam_world(const Vec3& eye, const Vec3& target, const Vec3& up);
+
+}  // namespace lct
