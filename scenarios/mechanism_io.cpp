@@ -91,6 +91,7 @@ VecX AssemblySpec::initial_guess(const VecX& driving_values) const {
     throw InputError("assembly: expected " + std::to_string(driving_joints.size()) + " driving values, got " +
                      std::to_string(driving_values.size()));
   }
+  if (continuation) return guess_offset;
   VecX theta = guess_offset + guess_gain * driving_values;
   for (std::size_t d = 0; d < driving_joints.size(); ++d) theta[driving_joints[d]] = driving_values[static_cast<Eigen::Index>(d)];
   return theta;
@@ -271,7 +272,8 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
   model.assembly.guess_offset = VecX::Zero(nj);
   if (const json* aj = jr::optional(j, "assembly")) {
     const std::string ap = jr::join(path, "assembly");
-    jr::expect_object(ctx, *aj, ap, {"driving_joints", "guess"});
+    jr::expect_object(ctx, *aj, ap, {"driving_joints", "guess", "continuation"});
+    model.assembly.continuation = jr::boolean_or(ctx, *aj, ap, "continuation", false);
     const json& dj = jr::require(ctx, *aj, ap, "driving_joints", "an array of joint names");
     if (!dj.is_array()) jr::fail(ctx, jr::join(ap, "driving_joints"), "expected an array of joint names");
     for (std::size_t d = 0; d < dj.size(); ++d) {
@@ -300,6 +302,9 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
         if (!revolute && jr::optional(it.value(), "offset_deg")) jr::fail(ctx, jr::join(ep, "offset_deg"), "a prismatic joint takes \"offset_mm\"");
         model.assembly.guess_offset[ji] = revolute ? jr::number_or(ctx, it.value(), ep, "offset_deg", 0.0) * kDeg
                                                    : jr::number_or(ctx, it.value(), ep, "offset_mm", 0.0) * 1e-3;
+        if (const json* g = jr::optional(it.value(), "gain"); g && model.assembly.continuation) {
+          jr::fail(ctx, jr::join(ep, "gain"), "with \"continuation\": true the guess is a fixed reference configuration (expected no gains)");
+        }
         if (const json* g = jr::optional(it.value(), "gain")) {
           const std::vector<double> gain = jr::numbers(ctx, *g, jr::join(ep, "gain"), static_cast<int>(nd));
           for (Eigen::Index d = 0; d < nd; ++d) model.assembly.guess_gain(ji, d) = gain[static_cast<std::size_t>(d)];
@@ -383,14 +388,17 @@ nlohmann::ordered_json mechanism_to_json(const MechanismModel& model, const std:
     ojson dj = ojson::array();
     for (int d : model.assembly.driving_joints) dj.push_back(mech.joints[static_cast<std::size_t>(d)].name);
     aj["driving_joints"] = dj;
+    if (model.assembly.continuation) aj["continuation"] = true;
     ojson guess = ojson::object();
     for (int ji = 0; ji < mech.num_joints(); ++ji) {
       const bool revolute = mech.joints[static_cast<std::size_t>(ji)].type == JointType::kRevolute;
       ojson g;
       g[revolute ? "offset_deg" : "offset_mm"] = model.assembly.guess_offset[ji] * (revolute ? 1.0 / kDeg : 1e3);
-      ojson gain = ojson::array();
-      for (Eigen::Index d = 0; d < model.assembly.guess_gain.cols(); ++d) gain.push_back(model.assembly.guess_gain(ji, d));
-      g["gain"] = gain;
+      if (!model.assembly.continuation) {
+        ojson gain = ojson::array();
+        for (Eigen::Index d = 0; d < model.assembly.guess_gain.cols(); ++d) gain.push_back(model.assembly.guess_gain(ji, d));
+        g["gain"] = gain;
+      }
       guess[mech.joints[static_cast<std::size_t>(ji)].name] = g;
     }
     aj["guess"] = guess;

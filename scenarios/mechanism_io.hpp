@@ -17,10 +17,18 @@ namespace lct {
 /// driving joints' own entries are replaced by d. Because the guess depends on
 /// d only, frame k never depends on other frames, and it selects the branch
 /// (e.g. the side the connecting rod's elbow is on).
+///
+/// With `continuation`, the guess is instead the fixed reference
+/// configuration guess_offset (driving joints included, gains not allowed):
+/// core's assemble() then follows the driving values from the reference to the
+/// target in small steps, keeping the reference's branch over any range (e.g.
+/// a four-bar's crank turning many times), at a cost growing with the
+/// distance from the reference.
 struct AssemblySpec {
   std::vector<int> driving_joints;  ///< joint indices
   VecX guess_offset;                ///< size num_joints (rad or m)
   MatX guess_gain;                  ///< num_joints × driving_joints.size()
+  bool continuation = false;
 
   /// θ_guess for the driving values (size driving_joints.size()).
   VecX initial_guess(const VecX& driving_values) const;
