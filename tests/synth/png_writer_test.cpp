@@ -1,0 +1,46 @@
+#include "synth/png_writer.hpp"
+
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+using namespace lct::synth;
+namespace fs = std::filesystem;
+
+TEST_CASE("the writer pool writes every image exactly and leaves no temporary files", "[png]") {
+  const fs::path dir = fs::path(LCTRACK_TEST_TMP) / "png_writer_pool";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::vector<cv::Mat> images;
+  {
+    PngWriterPool pool(2, 3);
+    for (int i = 0; i < 12; ++i) {
+      cv::Mat img(37, 53, CV_8UC3);
+      cv::randu(img, 0, 256);
+      images.push_back(img);
+      pool.submit(dir / (std::to_string(i) + ".png"), img);
+    }
+    pool.finish();
+    CHECK(pool.busy_seconds() > 0.0);
+  }
+  for (int i = 0; i < 12; ++i) {
+    const cv::Mat back = cv::imread((dir / (std::to_string(i) + ".png")).string(), cv::IMREAD_UNCHANGED);
+    REQUIRE_FALSE(back.empty());
+    CHECK(cv::norm(back, images[static_cast<std::size_t>(i)], cv::NORM_INF) == 0.0);
+  }
+  int tmp_files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) tmp_files += e.path().extension() == ".tmp";
+  CHECK(tmp_files == 0);
+}
+
+TEST_CASE("a failed write surfaces as an exception naming the file", "[png]") {
+  PngWriterPool pool(1, 2);
+  pool.submit(fs::path(LCTRACK_TEST_TMP) / "no_such_dir" / "x.png", cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)));
+  try {
+    pool.finish();
+    FAIL("expected an exception");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()).find("no_such_dir") != std::string::npos);
+  }
+}
