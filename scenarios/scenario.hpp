@@ -13,6 +13,7 @@
 
 #include "core/camera.hpp"
 #include "core/mechanism.hpp"
+#include "core/pose_solver.hpp"
 #include "scenarios/mechanism_io.hpp"
 #include "scenarios/mesh.hpp"
 
@@ -94,7 +95,7 @@ struct SceneSpec {
   std::uint64_t seed = 1;   ///< seed of every random choice of the scene
 };
 
-enum class ConstraintMode { kSoft, kHard, kOff };
+// ConstraintMode (soft / hard / off) is core's, from core/pose_solver.hpp.
 
 /// Local-Gaussian Chan-Vese segmentation with a shape prior (eq. 8-9).
 struct SegmentationParams {
