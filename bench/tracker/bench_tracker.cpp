@@ -1,0 +1,90 @@
+// Segmentation and correspondences of one camera on a 640x480 cluttered frame.
+// Run: bench_tracker --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+#include <opencv2/imgproc.hpp>
+
+#include "tests/tracker/synthetic_scene.hpp"
+#include "tracker/correspondences.hpp"
+#include "tracker/image_ops.hpp"
+#include "tracker/segmentation.hpp"
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+struct Frame {
+  cv::Mat truth, image, prior;
+  cv::Rect roi;
+};
+
+/// The crank at 0.6 rad; prior 5 deg off and shifted (2, -2) px. `full_image`
+/// segments the whole frame instead of the model's ROI.
+Frame make_frame(bool full_image) {
+  Frame f;
+  const cv::Size size(640, 480);
+  lct::test::CrankShape shape;
+  shape.crank_center = {320.0, 340.0};
+  f.truth = lct::test::crank_mask(size, shape, 0.6);
+  f.image = lct::test::cluttered_scene(f.truth, 7u);
+  f.prior = lct::test::crank_mask(size, shape, 0.6 + 5.0 * kDeg, {2.0, -2.0});
+  f.roi = full_image ? cv::Rect(0, 0, size.width, size.height)
+                     : lct::expand_roi(cv::boundingRect(f.prior), lct::SegmentationOptions().roi_margin_px, size);
+  return f;
+}
+
+void segment(benchmark::State& state, bool full_image) {
+  const Frame f = make_frame(full_image);
+  const cv::Mat phi0 = lct::signed_distance(f.prior(f.roi));
+  lct::Segmenter seg;
+  lct::SegmentationResult r;
+  seg.segment(f.image, phi0, f.roi, &r);  // warm-up: buffers sized
+  for (auto _ : state) {
+    seg.segment(f.image, phi0, f.roi, &r);
+    benchmark::DoNotOptimize(r.phi.data);
+  }
+  state.counters["roi_px"] = static_cast<double>(f.roi.area());
+  state.counters["iou"] = lct::silhouette_iou(r.mask, f.truth(f.roi));
+}
+
+void BM_SegmentRoi(benchmark::State& state) { segment(state, false); }
+void BM_SegmentFullImage(benchmark::State& state) { segment(state, true); }
+
+/// Φ0 from the projected silhouette: the signed distance of the ROI mask.
+void BM_SignedDistanceRoi(benchmark::State& state) {
+  const Frame f = make_frame(false);
+  const cv::Mat prior = f.prior(f.roi).clone();
+  for (auto _ : state) {
+    cv::Mat phi0 = lct::signed_distance(prior);
+    benchmark::DoNotOptimize(phi0.data);
+  }
+}
+
+void BM_CorrespondencesRoi(benchmark::State& state) {
+  const Frame f = make_frame(false);
+  lct::ModelProjection model;
+  model.roi = f.roi;
+  f.prior(f.roi).convertTo(model.link_id, CV_16UC1, 1.0 / 255.0);
+  model.points.create(f.roi.size(), CV_32FC3);
+  model.points.setTo(cv::Scalar(0.01, 0.02, 0.03));
+  lct::PinholeCamera cam;
+  cam.K << 520.0, 0.0, 319.5, 0.0, 520.0, 239.5, 0.0, 0.0, 1.0;
+  cam.width = 640;
+  cam.height = 480;
+  lct::Segmenter seg;
+  const lct::SegmentationResult r = seg.segment(f.image, lct::signed_distance(f.prior(f.roi)), f.roi);
+  lct::CorrespondenceFinder finder;
+  std::vector<lct::ContourCorrespondence> out;
+  finder.find(model, r.mask, cam, &out);
+  for (auto _ : state) {
+    finder.find(model, r.mask, cam, &out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["pairs"] = static_cast<double>(out.size());
+}
+
+}  // namespace
+
+BENCHMARK(BM_SegmentRoi)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentFullImage)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SignedDistanceRoi)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CorrespondencesRoi)->Unit(benchmark::kMillisecond);

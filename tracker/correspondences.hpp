@@ -1,0 +1,98 @@
+#pragma once
+/// Contour correspondences (sect. 2.4 of the reference paper): for points on
+/// the projected MODEL contour, the closest pixel of the SEGMENTED contour,
+/// back-projected to a world ray (Plücker line, eq. 3) and paired with the
+/// link-local model point. These are the rows of eq. 7 for the pose solver.
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "core/camera.hpp"
+#include "core/plucker.hpp"
+#include "core/types.hpp"
+
+namespace lct {
+
+/// Down-weighting of a correspondence by its image distance d (px).
+enum class RobustLoss {
+  kNone,   ///< w = 1
+  kHuber,  ///< w = 1 for d ≤ s, s / d beyond
+  kTukey,  ///< w = (1 − (d/s)²)² for d < s, 0 beyond
+};
+
+struct CorrespondenceOptions {
+  double max_distance_px = 12.0;          ///< pairs farther apart than this are dropped, px
+  int sample_stride_px = 2;               ///< model contour sampled at most once per stride×stride cell, px
+  RobustLoss robust = RobustLoss::kHuber;  ///< weighting of the pairs by distance
+  double robust_scale_px = 3.0;           ///< s of the robust weight, px
+
+  /// True when every option is in range; otherwise false and *why (if not
+  /// null) names the option and the expected range.
+  bool is_valid(std::string* why) const;
+};
+
+/// One model-point / image-ray pair. Field names match the core solver's
+/// Correspondence {link, p_link, ray_world, weight}, so conversion is a copy.
+struct ContourCorrespondence {
+  int link = -1;                        ///< index of the link (link_id − 1)
+  Vec3 p_link = Vec3::Zero();           ///< model surface point in the link's frame, m
+  PluckerLine ray_world;                ///< ray through the camera centre and image_px, world frame
+  double weight = 1.0;                  ///< robust weight in [0, 1]
+  Eigen::Vector2d model_px = Eigen::Vector2d::Zero();  ///< model contour pixel, full-image px
+  Eigen::Vector2d image_px = Eigen::Vector2d::Zero();  ///< matched segmented contour pixel, full-image px
+};
+
+/// The projected model in one camera, as the renderer delivers it: all
+/// images have roi.size().
+struct ModelProjection {
+  cv::Rect roi;       ///< region of the full image covered by the buffers
+  cv::Mat link_id;    ///< CV_16UC1: 0 background, k+1 for tracked link k
+  cv::Mat points;     ///< CV_32FC3: link-local surface point under each pixel, m
+  cv::Mat occluded;   ///< empty, or CV_8UC1: nonzero where a static occluder hides a tracked link
+};
+
+/// Finds the correspondences of one camera. Holds scratch buffers (distance
+/// transform, labels); after the first call for a given ROI size it
+/// allocates nothing but the output vector's growth. Not thread-safe.
+class CorrespondenceFinder {
+ public:
+  /// Throws lct::InputError when !options.is_valid().
+  explicit CorrespondenceFinder(const CorrespondenceOptions& options = CorrespondenceOptions());
+
+  const CorrespondenceOptions& options() const { return options_; }
+
+  /// For sampled model contour pixels (tracker/image_ops.hpp model_contour:
+  /// link pixels next to unoccluded background) finds the nearest segmented
+  /// contour pixel (inside pixels of `segmented_mask` next to outside ones,
+  /// except where next to an occluded pixel) through a labelled distance
+  /// transform (O(pixels), 5×5 chamfer metric: within 2% of the Euclidean
+  /// nearest), drops pairs farther than max_distance_px, and writes one
+  /// correspondence per remaining pair into *out (cleared first).
+  /// `segmented_mask` is CV_8UC1 of model.roi.size() (SegmentationResult::mask).
+  /// Throws lct::InputError on bad types or sizes.
+  void find(const ModelProjection& model, const cv::Mat& segmented_mask, const PinholeCamera& camera,
+            std::vector<ContourCorrespondence>* out);
+
+ private:
+  CorrespondenceOptions options_;
+  cv::Mat targets_;   ///< CV_8UC1: 0 at segmented contour pixels, 255 elsewhere
+  cv::Mat distance_;  ///< CV_32FC1 chamfer distance to the nearest target
+  cv::Mat labels_;    ///< CV_32SC1 label of the nearest target
+  cv::Mat cell_used_; ///< CV_8UC1 one flag per sampling cell
+  std::vector<cv::Point> target_px_;      ///< label → ROI pixel
+  std::vector<cv::Point> seg_contour_;
+  std::vector<cv::Point> model_contour_;
+};
+
+/// Convenience wrapper around CorrespondenceFinder::find.
+std::vector<ContourCorrespondence> find_correspondences(const ModelProjection& model,
+                                                        const cv::Mat& segmented_mask,
+                                                        const PinholeCamera& camera,
+                                                        const CorrespondenceOptions& options =
+                                                            CorrespondenceOptions());
+
+/// Robust weight of an image distance d (px) under `options`.
+double robust_weight(double distance_px, const CorrespondenceOptions& options);
+
+}  // namespace lct

@@ -1,0 +1,134 @@
+#include "tracker/image_ops.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace lct {
+namespace {
+
+void check_optional(const cv::Mat& m, const cv::Size& size, const char* what) {
+  if (!m.empty() && (m.type() != CV_8UC1 || m.size() != size)) {
+    std::ostringstream s;
+    s << what << " must be empty or CV_8UC1 of size " << size << ", got type " << m.type() << " size " << m.size();
+    throw InputError(s.str());
+  }
+}
+
+/// Pixels p with inside(p), a 4-neighbour with outside(q), no 4-neighbour in
+/// `exclude`, away from the image border.
+template <typename T>
+void boundary(const cv::Mat& labels, const cv::Mat& exclude, const cv::Point& offset,
+              std::vector<cv::Point>* out) {
+  out->clear();
+  const int w = labels.cols, h = labels.rows;
+  for (int y = 1; y + 1 < h; ++y) {
+    const T* r0 = labels.ptr<T>(y - 1);
+    const T* r1 = labels.ptr<T>(y);
+    const T* r2 = labels.ptr<T>(y + 1);
+    const uchar* e0 = exclude.empty() ? nullptr : exclude.ptr<uchar>(y - 1);
+    const uchar* e1 = exclude.empty() ? nullptr : exclude.ptr<uchar>(y);
+    const uchar* e2 = exclude.empty() ? nullptr : exclude.ptr<uchar>(y + 1);
+    for (int x = 1; x + 1 < w; ++x) {
+      if (r1[x] == 0) continue;
+      if (r0[x] != 0 && r2[x] != 0 && r1[x - 1] != 0 && r1[x + 1] != 0) continue;
+      if (e1 != nullptr && (e0[x] | e2[x] | e1[x - 1] | e1[x + 1]) != 0) continue;
+      out->emplace_back(x + offset.x, y + offset.y);
+    }
+  }
+}
+
+}  // namespace
+
+void mask_contour(const cv::Mat& mask, const cv::Mat& exclude, const cv::Point& offset,
+                  std::vector<cv::Point>* out) {
+  if (out == nullptr) throw InputError("mask_contour: out must not be null");
+  if (mask.type() != CV_8UC1) throw InputError("mask_contour: mask must be CV_8UC1");
+  check_optional(exclude, mask.size(), "mask_contour: exclude");
+  boundary<uchar>(mask, exclude, offset, out);
+}
+
+void model_contour(const cv::Mat& link_id, const cv::Mat& occluded, const cv::Point& offset,
+                   std::vector<cv::Point>* out) {
+  if (out == nullptr) throw InputError("model_contour: out must not be null");
+  if (link_id.type() != CV_16UC1) throw InputError("model_contour: link_id must be CV_16UC1");
+  check_optional(occluded, link_id.size(), "model_contour: occluded");
+  boundary<uint16_t>(link_id, occluded, offset, out);
+}
+
+cv::Mat foreground_mask(const cv::Mat& link_id) {
+  if (link_id.type() != CV_16UC1) throw InputError("foreground_mask: link_id must be CV_16UC1");
+  cv::Mat mask;
+  cv::compare(link_id, 0, mask, cv::CMP_NE);
+  return mask;
+}
+
+double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask) {
+  if (a_mask.type() != CV_8UC1 || b_mask.type() != CV_8UC1 || a_mask.size() != b_mask.size()) {
+    std::ostringstream s;
+    s << "silhouette_iou: expected two CV_8UC1 masks of equal size, got types " << a_mask.type() << ", "
+      << b_mask.type() << " sizes " << a_mask.size() << ", " << b_mask.size();
+    throw InputError(s.str());
+  }
+  long inter = 0, uni = 0;
+  for (int y = 0; y < a_mask.rows; ++y) {
+    const uchar* a = a_mask.ptr<uchar>(y);
+    const uchar* b = b_mask.ptr<uchar>(y);
+    for (int x = 0; x < a_mask.cols; ++x) {
+      const bool ia = a[x] != 0, ib = b[x] != 0;
+      inter += ia && ib;
+      uni += ia || ib;
+    }
+  }
+  return uni == 0 ? 0.0 : static_cast<double>(inter) / static_cast<double>(uni);
+}
+
+cv::Mat draw_overlay(const cv::Mat& image_bgr, const std::vector<cv::Point>& segmented_contour,
+                     const std::vector<cv::Point>& model_contour_px,
+                     const std::vector<ContourCorrespondence>& correspondences) {
+  cv::Mat out;
+  if (image_bgr.type() == CV_8UC3) out = image_bgr.clone();
+  else if (image_bgr.type() == CV_8UC1) cv::cvtColor(image_bgr, out, cv::COLOR_GRAY2BGR);
+  else throw InputError("draw_overlay: image must be CV_8UC3 or CV_8UC1");
+  const cv::Rect frame(0, 0, out.cols, out.rows);
+  for (const ContourCorrespondence& c : correspondences) {
+    cv::line(out, cv::Point(cvRound(c.model_px.x()), cvRound(c.model_px.y())),
+             cv::Point(cvRound(c.image_px.x()), cvRound(c.image_px.y())), cv::Scalar(0, 255, 255), 1,
+             cv::LINE_AA);
+  }
+  for (const cv::Point& p : model_contour_px)
+    if (frame.contains(p)) out.at<cv::Vec3b>(p) = cv::Vec3b(0, 255, 0);
+  for (const cv::Point& p : segmented_contour)
+    if (frame.contains(p)) out.at<cv::Vec3b>(p) = cv::Vec3b(255, 0, 255);
+  return out;
+}
+
+cv::Mat phi_heatmap(const cv::Mat& phi, double range_px) {
+  if (phi.type() != CV_32FC1) throw InputError("phi_heatmap: phi must be CV_32FC1");
+  if (!(range_px > 0.0)) throw InputError("phi_heatmap: range_px must be > 0");
+  cv::Mat out(phi.size(), CV_8UC3);
+  const float inv = static_cast<float>(1.0 / range_px);
+  for (int y = 0; y < phi.rows; ++y) {
+    const float* p = phi.ptr<float>(y);
+    const float* pn = phi.ptr<float>(std::min(y + 1, phi.rows - 1));
+    cv::Vec3b* o = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < phi.cols; ++x) {
+      const bool in = p[x] > 0.0f;
+      const bool edge = (x + 1 < phi.cols && (p[x + 1] > 0.0f) != in) || ((pn[x] > 0.0f) != in);
+      if (edge) {
+        o[x] = cv::Vec3b(0, 0, 0);
+        continue;
+      }
+      const float t = std::isfinite(p[x]) ? std::clamp(p[x] * inv, -1.0f, 1.0f) : 0.0f;
+      const uchar fade = cv::saturate_cast<uchar>(255.0f * (1.0f - std::abs(t)));
+      o[x] = t > 0.0f ? cv::Vec3b(fade, fade, 255) : cv::Vec3b(255, fade, fade);
+    }
+  }
+  return out;
+}
+
+}  // namespace lct

@@ -1,0 +1,49 @@
+#pragma once
+/// Image helpers shared by the segmentation, the correspondences and the
+/// tracker's debug output: silhouette contours, IoU, overlays, Φ heat maps.
+/// Contour pixels are returned in full-image coordinates (`offset` added).
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#include "tracker/correspondences.hpp"
+
+namespace lct {
+
+/// Inside pixels (mask != 0, CV_8UC1) with a 4-neighbour outside, appended to
+/// *out after clearing it, shifted by `offset` (the ROI's top-left corner).
+/// Pixels on the border of `mask` are not contour pixels (what lies beyond is
+/// unknown), nor are pixels with a 4-neighbour marked in `exclude` (empty, or
+/// CV_8UC1 of mask's size: e.g. where a static occluder hides the object, the
+/// edge is an occlusion edge, not the object's silhouette).
+void mask_contour(const cv::Mat& mask, const cv::Mat& exclude, const cv::Point& offset,
+                  std::vector<cv::Point>* out);
+
+/// Projected model contour (sect. 2.4): pixels of a tracked link (link_id != 0,
+/// CV_16UC1) with a 4-neighbour of background (0), excluding the mask border
+/// and pixels with a 4-neighbour marked in `occluded` (empty or CV_8UC1: pixels
+/// where a static occluder hides a tracked link). Link-to-link boundaries are
+/// not contour. Full-image coordinates (`offset` added).
+void model_contour(const cv::Mat& link_id, const cv::Mat& occluded, const cv::Point& offset,
+                   std::vector<cv::Point>* out);
+
+/// Foreground of a link-id image (CV_16UC1): 255 where link_id != 0, CV_8UC1.
+cv::Mat foreground_mask(const cv::Mat& link_id);
+
+/// Intersection over union of two CV_8UC1 masks of equal size (nonzero =
+/// inside). 0 when both are empty, so an object out of view counts as lost.
+double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask);
+
+/// Debug overlay (BGR, the size of `image_bgr`, CV_8UC3 or CV_8UC1): the
+/// segmented contour in magenta, the model contour in green, correspondence
+/// segments from model_px to image_px in yellow (all full-image pixels).
+cv::Mat draw_overlay(const cv::Mat& image_bgr, const std::vector<cv::Point>& segmented_contour,
+                     const std::vector<cv::Point>& model_contour_px,
+                     const std::vector<ContourCorrespondence>& correspondences);
+
+/// Colour map of Φ (CV_32FC1, px): blue outside (Φ ≤ 0) through white at the
+/// zero level to red inside, saturated at ±range_px; pixels where Φ changes
+/// sign towards the right or lower neighbour are black. CV_8UC3.
+cv::Mat phi_heatmap(const cv::Mat& phi, double range_px = 10.0);
+
+}  // namespace lct

@@ -1,0 +1,140 @@
+#pragma once
+/// Level-set silhouette segmentation with a shape prior, eq. 8-9 of the
+/// reference paper (local-Gaussian Chan-Vese model of Brox, Rosenhahn and
+/// Schmaltz, the paper's [19]).
+///
+/// Conventions (all lengths in pixels of the full image):
+/// - Φ > 0 inside the object (region Ω1), Φ ≤ 0 outside (Ω2); Φ and Φ0 are
+///   signed distances in px.
+/// - Energy (eq. 9, with the length term carrying a PLUS sign: the paper
+///   prints ν|∇H| inside the negated integral, which would reward long
+///   contours; [19] and every Chan-Vese variant penalise length):
+///     E = −∫ H(Φ) log p1 + (1 − H(Φ)) log p2 dx + ν ∫ |∇H(Φ)| dx
+///         + λ ∫ (Φ − Φ0)² dx
+///   Gradient descent:
+///     ∂Φ/∂t = δ(Φ) (log p1 − log p2 + ν κ) − 2λ (Φ − Φ0),
+///     κ = div(∇Φ / |∇Φ|)  (negative on a convex object with Φ > 0 inside).
+/// - H(s) = ½ (1 + erf(s / ε)), δ(s) = H'(s) = exp(−s²/ε²) / (ε √π): the erf
+///   Heaviside the paper names (not the arctan variant).
+/// - log p1 − log p2 is the sum over the three colour channels of the
+///   log-likelihood ratio of the local Gaussians, in nats, clamped to
+///   ±max_log_ratio. Balance of λ against it: a stretch of contour on the
+///   wrong side of the prior contour by d px is pulled over when
+///   δ(0)·|log p1 − log p2| > 2λd, i.e. up to d_max = |e| / (2λ ε √π) px:
+///   with λ = 0.05 and ε = 1.5 px that is 3.8 px per nat (30 px at the
+///   8-nat clamp). The prior therefore holds the contour only where the
+///   colours are ambiguous (|e| of about a nat), which is its role.
+/// - The prior term is integrated semi-implicitly (unconditionally stable for
+///   any λ); data and curvature terms explicitly with time_step.
+/// - After every step Φ is re-initialised to a signed distance inside the
+///   narrow band by vector distance propagation from the sub-pixel zero
+///   crossings (the zero level is preserved); without it the erf δ confines
+///   the motion of the contour to about ε.
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace lct {
+
+/// Options of the segmentation (eq. 8-9). Defaults are for 8-bit colour
+/// images of a few hundred px; units in each comment.
+struct SegmentationOptions {
+  double lambda = 0.05;            ///< shape-prior weight λ (eq. 9), nats / px² per pixel; the paper's value
+  double nu = 0.5;                 ///< curvature (length) weight ν, nats·px
+  int window_px = 31;              ///< side of the square window of the local Gaussians, px (odd)
+  double heaviside_eps_px = 1.5;   ///< ε of the erf Heaviside, px
+  int iterations = 8;              ///< gradient-descent steps of eq. 9 (the contour moves at most τ·δ(0)·max_log_ratio ≈ 2.4 px per step)
+  double time_step = 0.8;          ///< explicit step τ of the descent (Φ in px per unit force)
+  int stats_every = 3;             ///< re-estimate the local densities p1, p2 every N steps (alternating scheme)
+  double band_px = 5.0;            ///< half-width of the narrow band kept a signed distance around Φ = 0, px (≥ 3ε)
+  int roi_margin_px = 24;          ///< margin added around the projected model to get the ROI, px
+  double min_sigma = 4.0;          ///< floor of the local standard deviation, 8-bit grey levels
+  double max_log_ratio = 8.0;      ///< clamp of |log p1 − log p2|, nats (bounds the explicit step)
+
+  /// True when every option is in range; otherwise false and *why (if not
+  /// null) names the option and the expected range.
+  bool is_valid(std::string* why) const;
+};
+
+/// Output of one segmentation. Images have the ROI's size; contour pixels are
+/// in FULL-IMAGE pixel coordinates (ROI offset added).
+struct SegmentationResult {
+  cv::Rect roi;                      ///< region of the full image that phi and mask cover
+  cv::Mat phi;                       ///< Φ after the descent, CV_32FC1, px, > 0 inside
+  cv::Mat mask;                      ///< Φ > 0, CV_8UC1, 255 inside, 0 outside
+  std::vector<cv::Point> contour;    ///< inside pixels with a 4-neighbour outside (ROI border excluded)
+  int steps = 0;                     ///< descent steps performed (0 when the prior was degenerate)
+  bool evolved = false;              ///< false when Φ0 had no inside or no outside pixel: Φ = Φ0 returned
+};
+
+/// Signed distance (px) of a binary mask (CV_8UC1, nonzero = inside):
+/// positive inside, ≤ 0 outside, zero level on the pixel edges between the
+/// two (an inside pixel next to an outside one gets +0.5, its neighbour
+/// −0.5), exact Euclidean (cv::distanceTransform, DIST_MASK_PRECISE).
+/// An all-outside mask gives −(rows + cols) everywhere, all-inside +(rows + cols).
+cv::Mat signed_distance(const cv::Mat& mask);
+
+/// `bbox` grown by `margin_px` on every side and clipped to the image; may be
+/// empty when bbox lies outside the image.
+cv::Rect expand_roi(const cv::Rect& bbox, int margin_px, const cv::Size& image_size);
+
+/// Local-Gaussian level-set segmentation with a shape prior (eq. 9). Holds
+/// scratch buffers: after the first call for a given ROI size, segment()
+/// with a reused result allocates nothing. Not thread-safe; use one per
+/// thread (or per camera).
+class Segmenter {
+ public:
+  /// Throws lct::InputError when !options.is_valid().
+  explicit Segmenter(const SegmentationOptions& options = SegmentationOptions());
+
+  const SegmentationOptions& options() const { return options_; }
+
+  /// Segments `roi` of `image_bgr` (CV_8UC3, undistorted) starting from and
+  /// pulled towards `phi0` (CV_32FC1 of roi.size(), signed distance in px of
+  /// the projected model silhouette, > 0 inside). `ignore` (empty, or CV_8UC1
+  /// of roi.size()) marks pixels where a known static occluder hides the
+  /// object: they carry no data term and do not enter the densities.
+  /// Writes into *result, reusing its buffers. Throws lct::InputError on bad
+  /// types, sizes, a ROI outside the image or a non-finite Φ0.
+  void segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
+               SegmentationResult* result, const cv::Mat& ignore = cv::Mat());
+
+  /// Convenience overload returning a fresh result.
+  SegmentationResult segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
+                             const cv::Mat& ignore = cv::Mat());
+
+ private:
+  void prepare(const cv::Mat& image_bgr, const cv::Rect& roi, const cv::Mat& ignore);
+  void update_densities(const cv::Mat& phi);
+  void descend(cv::Mat& phi, const cv::Mat& phi0);
+  void reinitialise(cv::Mat& phi, bool full_scan);
+
+  SegmentationOptions options_;
+  cv::Mat image_;       ///< ROI colour, CV_32FC3, 0..255
+  cv::Mat weight_;      ///< CV_32FC1, 1 = data pixel, 0 = ignored
+  cv::Mat moments_w_;   ///< CV_32FC4 (w, w·I), CV_32FC3 (w·I²) per pixel
+  cv::Mat moments_w2_;
+  cv::Mat total_a_;     ///< box filter of moments_w_ / moments_w2_
+  cv::Mat total_b_;
+  cv::Mat moments_h_;   ///< CV_32FC4 (wH, wH·I), CV_32FC3 (wH·I²) per pixel
+  cv::Mat moments_h2_;
+  cv::Mat inside_a_;    ///< box filter of moments_h_ / moments_h2_
+  cv::Mat inside_b_;
+  cv::Mat stamp_;       ///< CV_32SC1 band membership stamp of the reinitialisation
+  cv::Mat layer_;       ///< CV_8UC1 BFS layer of each band pixel
+  cv::Mat dist_;        ///< CV_32FC1 squared distance to the zero level in the band, px²
+  cv::Mat seed_;        ///< CV_32FC2 nearest zero-crossing point of each band pixel
+  int stamp_gen_ = 0;
+  cv::Mat log_ratio_;        ///< CV_32FC1 cached log p1 − log p2, nats
+  cv::Mat log_ratio_stamp_;  ///< CV_32SC1 density generation of log_ratio_
+  int stats_gen_ = 0;
+  std::vector<int> band_;        ///< ROI pixel indices evolved by the descent (|Φ| < min(band_px, 3ε))
+  std::vector<int> visited_;     ///< ROI pixel indices of the whole band (within band_px layers)
+  std::vector<int> prev_visited_;
+  std::vector<int> front_;       ///< BFS scratch
+  std::vector<int> next_front_;
+  std::vector<float> update_;    ///< new Φ of each band pixel (Jacobi step)
+};
+
+}  // namespace lct
