@@ -67,7 +67,9 @@ void main() {
   o_color = vec4(srgb_encode(albedo * (u_ambient + u_intensity * diffuse)), 1.0);
   o_id = u_id;
   o_depth = v_cam.z;
-  o_point = u_id != 0u ? vec4(v_mesh, 1.0) : vec4(0.0);
+  // xyz: the mesh-frame point where an id is written; w: camera-frame Z, so
+  // that points and depth come back in one read when both are wanted.
+  o_point = vec4(u_id != 0u ? v_mesh : vec3(0.0), v_cam.z);
   o_normal = vec4(n, 0.0);
 }
 )";
@@ -166,6 +168,8 @@ struct Renderer::Impl {
   std::vector<GpuLink> links;
   std::vector<GpuStatic> statics;
   std::vector<DrawItem> items;
+  cv::Mat scratch_u8;   ///< RGBA8 read-back, reused across calls
+  cv::Mat scratch_f32;  ///< RGBA32F read-back, reused across calls
 
   explicit Impl(std::unique_ptr<GlContext> ctx) : context(std::move(ctx)) {
     if (!context) throw InputError("render: Renderer needs a GL context, got none");
@@ -385,20 +389,32 @@ struct Renderer::Impl {
     if (mesh.texture != 0) gl.glBindTexture(GL_TEXTURE_2D, 0);
   }
 
-  void read(int attachment, int width, int height, GLenum format, GLenum type, cv::Mat& out,
-            int cv_type) {
-    out.create(height, width, cv_type);
+  /// Reads an attachment in its own format (Mesa's memcpy path: any
+  /// conversion inside glReadPixels goes through a temporary image allocated
+  /// per call) into `dst`, which must be continuous and of the right size.
+  void read_native(int attachment, int width, int height, GLenum format, GLenum type,
+                   cv::Mat& dst) {
     gl.glReadBuffer(GL_COLOR_ATTACHMENT0 + attachment);
-    gl.glReadPixels(0, 0, width, height, format, type, out.data);
+    gl.glReadPixels(0, 0, width, height, format, type, dst.data);
   }
 
-  RenderOutput render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
-                      const RenderRequest& request);
+  /// Reads an RGBA attachment into the reused scratch image, then keeps the
+  /// channels `from_to` (cv::mixChannels pairs) in `out`.
+  void read_rgba(int attachment, int width, int height, GLenum type, int scratch_type,
+                 cv::Mat& out, int out_type, const std::array<int, 6>& from_to) {
+    cv::Mat& scratch = scratch_type == CV_8UC4 ? scratch_u8 : scratch_f32;
+    scratch.create(height, width, scratch_type);
+    read_native(attachment, width, height, GL_RGBA, type, scratch);
+    out.create(height, width, out_type);
+    cv::mixChannels(&scratch, 1, &out, 1, from_to.data(), 3);
+  }
+
+  void render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
+              const RenderRequest& request, RenderOutput& out);
 };
 
-RenderOutput Renderer::Impl::render(const PinholeCamera& camera,
-                                    const std::vector<SE3>& T_world_link,
-                                    const RenderRequest& request) {
+void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
+                            const RenderRequest& request, RenderOutput& out) {
   validate_camera(camera, context->max_width(), context->max_height());
   if (T_world_link.size() != links.size()) {
     throw InputError("render: got " + std::to_string(T_world_link.size()) +
@@ -451,8 +467,11 @@ RenderOutput Renderer::Impl::render(const PinholeCamera& camera,
   context->make_current();
   ensure_fbo(roi.width, roi.height);
   gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  const std::array<bool, kNumColorAttachments> wanted{request.color, request.ids, request.depth,
-                                                      request.points, request.normals};
+  // With points, depth travels in the point attachment's w (one read-back).
+  const bool depth_in_points = request.points && request.depth;
+  const std::array<bool, kNumColorAttachments> wanted{
+      request.color, request.ids, request.depth && !depth_in_points, request.points,
+      request.normals};
   std::array<GLenum, kNumColorAttachments> draw_buffers{};
   for (int i = 0; i < kNumColorAttachments; ++i) {
     draw_buffers[i] = wanted[i] ? GL_COLOR_ATTACHMENT0 + i : GL_NONE;
@@ -498,7 +517,6 @@ RenderOutput Renderer::Impl::render(const PinholeCamera& camera,
   for (const DrawItem& item : items) draw(*item.mesh, clip_from_cam, item.T_cam_mesh, item.id);
   gl.glBindVertexArray(0);
 
-  RenderOutput out;
   out.roi = roi;
   out.znear = range.znear;
   out.zfar = range.zfar;
@@ -506,14 +524,43 @@ RenderOutput Renderer::Impl::render(const PinholeCamera& camera,
   gl.glPixelStorei(GL_PACK_ROW_LENGTH, 0);
   const int w = roi.width;
   const int h = roi.height;
-  if (request.color) read(0, w, h, GL_BGR, GL_UNSIGNED_BYTE, out.color, CV_8UC3);
-  if (request.ids) read(1, w, h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, out.ids, CV_16UC1);
-  if (request.depth) read(2, w, h, GL_RED, GL_FLOAT, out.depth, CV_32FC1);
-  if (request.points) read(3, w, h, GL_RGB, GL_FLOAT, out.points, CV_32FC3);
-  if (request.normals) read(4, w, h, GL_RGB, GL_FLOAT, out.normals, CV_32FC3);
+  auto prepare = [&](cv::Mat& m, bool wanted_buffer, int type) {
+    if (!wanted_buffer) {
+      m.release();
+      return;
+    }
+    if (!m.isContinuous()) m.release();  // glReadPixels writes rows back to back
+    m.create(h, w, type);                // no-op when the caller's buffer already fits
+  };
+  prepare(out.ids, request.ids, CV_16UC1);
+  prepare(out.depth, request.depth, CV_32FC1);
+  prepare(out.points, request.points, CV_32FC3);
+  if (request.color) {
+    read_rgba(0, w, h, GL_UNSIGNED_BYTE, CV_8UC4, out.color, CV_8UC3, {0, 2, 1, 1, 2, 0});
+  } else {
+    out.color.release();
+  }
+  if (request.ids) read_native(1, w, h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, out.ids);
+  if (request.depth && !depth_in_points) read_native(2, w, h, GL_RED, GL_FLOAT, out.depth);
+  if (request.points) {
+    scratch_f32.create(h, w, CV_32FC4);
+    read_native(3, w, h, GL_RGBA, GL_FLOAT, scratch_f32);
+    if (depth_in_points) {
+      const std::array<int, 8> from_to{0, 0, 1, 1, 2, 2, 3, 3};
+      cv::Mat dst[] = {out.points, out.depth};
+      cv::mixChannels(&scratch_f32, 1, dst, 2, from_to.data(), 4);
+    } else {
+      const std::array<int, 6> from_to{0, 0, 1, 1, 2, 2};
+      cv::mixChannels(&scratch_f32, 1, &out.points, 1, from_to.data(), 3);
+    }
+  }
+  if (request.normals) {
+    read_rgba(4, w, h, GL_FLOAT, CV_32FC4, out.normals, CV_32FC3, {0, 0, 1, 1, 2, 2});
+  } else {
+    out.normals.release();
+  }
   gl.glDisable(GL_SCISSOR_TEST);
   check_error("rendering");
-  return out;
 }
 
 Renderer::Renderer(std::unique_ptr<GlContext> context)
@@ -598,7 +645,14 @@ void Renderer::clear_static_meshes() {
 
 RenderOutput Renderer::render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
                               const RenderRequest& request) {
-  return impl_->render(camera, T_world_link, request);
+  RenderOutput out;
+  impl_->render(camera, T_world_link, request, out);
+  return out;
+}
+
+void Renderer::render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
+                      const RenderRequest& request, RenderOutput& out) {
+  impl_->render(camera, T_world_link, request, out);
 }
 
 std::string Renderer::description() const { return impl_->context->description(); }

@@ -119,6 +119,13 @@ class Renderer {
   /// the context or with a bad K, or a roi outside the image.
   RenderOutput render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
                       const RenderRequest& request = {});
+  /// The same into `out`, reusing its buffers when their size and type fit
+  /// (cv::Mat::create): a caller rendering every frame into one RenderOutput
+  /// avoids fresh allocations and their page faults. Buffers not requested
+  /// are released. Anything sharing out's data (shallow copies) is
+  /// overwritten: clone what must outlive the next call.
+  void render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
+              const RenderRequest& request, RenderOutput& out);
 
   /// The context's GL version and renderer.
   std::string description() const;
