@@ -37,7 +37,7 @@ cv::Mat make_clutter(cv::Size size, std::uint64_t seed) {
   for (int i = 0; i < shapes; ++i) {
     const cv::Scalar c = random_color(rng);
     const cv::Point p = random_point(rng, size, max_extent);
-    switch (rng.uniform(0, 4)) {
+    switch (rng.uniform(0, 7) / 2) {  // strokes (case 3) are rarer than areas
       case 0: {
         const cv::Point q = p + cv::Point(rng.uniform(2, max_extent), rng.uniform(2, max_extent));
         cv::rectangle(img, p, q, c, cv::FILLED, cv::LINE_AA);

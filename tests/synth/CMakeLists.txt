@@ -1,7 +1,21 @@
 file(GLOB LCTRACK_SYNTH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(synth_tests ${LCTRACK_SYNTH_TESTS})
-target_link_libraries(synth_tests PRIVATE lctrack_synth lctrack_catch_main)
+target_link_libraries(synth_tests PRIVATE lctrack_synth lctrack_render lctrack_scenarios lctrack_catch_main)
 target_compile_definitions(synth_tests PRIVATE LCTRACK_TEST_TMP="${LCTRACK_TEST_TMP}"
                                                LCTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                )
 catch_discover_tests(synth_tests PROPERTIES LABELS synth)
+
+# Command-line contract of `lctrack synth`: bad flags exit 2.
+set(expect_exit ${CMAKE_SOURCE_DIR}/tests/apps/expect_exit.sh)
+set(piston ${CMAKE_SOURCE_DIR}/scenarios/piston/scenario.json)
+set(synth_out ${LCTRACK_TEST_TMP}/synth-cli)
+add_test(NAME synth.cli.size_zero COMMAND ${expect_exit} 2 $<TARGET_FILE:lctrack> synth --scenario ${piston} --out ${synth_out}/a --size 0x240)
+add_test(NAME synth.cli.unknown_preset COMMAND ${expect_exit} 2 $<TARGET_FILE:lctrack> synth --scenario ${piston} --out ${synth_out}/b --preset no-such-preset)
+add_test(NAME synth.cli.frames_zero COMMAND ${expect_exit} 2 $<TARGET_FILE:lctrack> synth --scenario ${piston} --out ${synth_out}/c --frames 0)
+add_test(NAME synth.cli.missing_scenario COMMAND ${expect_exit} 2 $<TARGET_FILE:lctrack> synth --scenario ${synth_out}/none.json --out ${synth_out}/d)
+add_test(NAME synth.cli.bad_shard COMMAND ${expect_exit} 2 $<TARGET_FILE:lctrack> synth --scenario ${piston} --out ${synth_out}/e --shard 3/2)
+add_test(NAME synth.cli.writes_sequence COMMAND $<TARGET_FILE:lctrack> synth --scenario ${piston} --out ${synth_out}/ok --frames 2 --size 160x120 --force)
+set_tests_properties(synth.cli.size_zero synth.cli.unknown_preset synth.cli.frames_zero synth.cli.missing_scenario
+                     synth.cli.bad_shard synth.cli.writes_sequence PROPERTIES LABELS synth)
+set_tests_properties(synth.cli.writes_sequence PROPERTIES PASS_REGULAR_EXPRESSION "wrote 2 of 2 frames")

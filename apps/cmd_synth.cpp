@@ -1,0 +1,130 @@
+/// `lctrack synth`: render a ground-truth stereo sequence of a scenario.
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.hpp"
+#include "core/error.hpp"
+#include "scenarios/scenario.hpp"
+#include "synth/synthesizer.hpp"
+
+namespace lct::app {
+namespace {
+
+struct SynthArgs {
+  std::string scenario, out, preset, size, background, occluder, distortion, shard;
+  int frames = 0;
+  long long seed = -1;
+  int distractors = -1;
+  double noise = -1.0;
+  bool force = false;
+  int threads = 0;
+};
+
+std::vector<double> parse_numbers(const std::string& flag, const std::string& text) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError(flag + ": expected comma-separated numbers, got '" + text + "'");
+    }
+  }
+  return out;
+}
+
+synth::SynthOverrides overrides_from(const SynthArgs& a, CLI::App& sub) {
+  synth::SynthOverrides o;
+  if (sub.count("--frames")) o.frames = a.frames;
+  if (!a.size.empty()) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(a.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
+      throw InputError("--size: expected WIDTHxHEIGHT in pixels (e.g. 640x480), got '" + a.size + "'");
+    }
+    o.width = w;
+    o.height = h;
+  }
+  if (sub.count("--seed")) o.seed = static_cast<std::uint64_t>(a.seed);
+  if (!a.background.empty()) {
+    if (a.background == "plain") {
+      o.background = Background::kPlain;
+    } else if (a.background == "clutter") {
+      o.background = Background::kClutter;
+    } else {
+      throw InputError("--background: expected plain or clutter, got '" + a.background + "'");
+    }
+  }
+  if (sub.count("--distractors")) o.distractors = a.distractors;
+  if (!a.occluder.empty()) {
+    if (a.occluder != "on" && a.occluder != "off") throw InputError("--occluder: expected on or off, got '" + a.occluder + "'");
+    o.occluder = a.occluder == "on";
+  }
+  if (sub.count("--noise")) o.noise_sigma = a.noise;
+  if (!a.distortion.empty()) o.distortion = parse_numbers("--distortion", a.distortion);
+  return o;
+}
+
+std::function<int()> setup(CLI::App& app) {
+  auto args = std::make_shared<SynthArgs>();
+  CLI::App* sub = app.add_subcommand("synth", "Render a stereo image sequence of a scenario with exact ground truth");
+  sub->add_option("--scenario", args->scenario, "Scenario file (scenarios/NAME/scenario.json)")->required();
+  sub->add_option("--out", args->out, "Output sequence directory")->required();
+  sub->add_option("--preset", args->preset, "Named preset of the scenario (e.g. piston, pantograph-free)");
+  sub->add_option("--frames", args->frames, "Number of frames (>= 1)");
+  sub->add_option("--size", args->size, "Image size WxH in pixels (K is scaled with it)");
+  sub->add_option("--seed", args->seed, "Seed of every random choice of the scene (>= 0)");
+  sub->add_option("--background", args->background, "plain or clutter");
+  sub->add_option("--distractors", args->distractors, "Number of moving distractor arms (>= 0)");
+  sub->add_option("--occluder", args->occluder, "on or off: a hand passing in front");
+  sub->add_option("--noise", args->noise, "Gaussian pixel noise sigma, grey levels (>= 0)");
+  sub->add_option("--distortion", args->distortion, "Lens distortion k1,k2,p1,p2[,k3...] for every camera");
+  sub->add_option("--shard", args->shard, "I/N: write every N-th frame starting at I");
+  sub->add_option("--threads", args->threads, "PNG encoder threads (default: number of cores)");
+  sub->add_flag("--force", args->force, "Write into a non-empty directory");
+  return [args, sub]() {
+    if (sub->count("--seed") && args->seed < 0) throw InputError("--seed: expected a number >= 0");
+    Scenario scenario = load_scenario(args->scenario, args->preset);
+    for (const std::string& w : scenario.warnings) std::cerr << "lctrack synth: warning: " << w << "\n";
+    synth::apply_overrides(scenario, overrides_from(*args, *sub));
+    synth::SynthOptions options;
+    options.out = args->out;
+    options.force = args->force;
+    options.threads = args->threads;
+    if (!args->shard.empty()) {
+      int i = -1, n = -1;
+      char slash = 0, extra = 0;
+      if (std::sscanf(args->shard.c_str(), "%d%c%d%c", &i, &slash, &n, &extra) != 3 || slash != '/' || n < 1 || i < 0 ||
+          i >= n) {
+        throw InputError("--shard: expected I/N with 0 <= I < N, got '" + args->shard + "'");
+      }
+      options.shard_index = i;
+      options.shard_count = n;
+    }
+    if (args->threads < 0) throw InputError("--threads: expected a number >= 0");
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    auto progress = [tty](const synth::SynthProgress& p) {
+      if (!tty) return;
+      const double fps = p.seconds > 0 ? p.frames_done / p.seconds : 0.0;
+      const double left = fps > 0 ? (p.frames_total - p.frames_done) / fps : 0.0;
+      std::fprintf(stderr, "\rsynth: %d/%d frames, %.1f frames/s, %.0f s left   ", p.frames_done, p.frames_total, fps, left);
+      std::fflush(stderr);
+    };
+    const synth::SynthSummary summary = synth::synthesize(scenario, options, progress);
+    if (tty) std::fprintf(stderr, "\n");
+    std::cout << summary.one_line() << "\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace
+
+LCTRACK_REGISTER_COMMAND("synth", setup);
+
+}  // namespace lct::app

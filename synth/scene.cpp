@@ -1,0 +1,278 @@
+#include "synth/scene.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "core/se3.hpp"
+#include "synth/primitives.hpp"
+
+namespace lct::synth {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+bool has_distortion(const std::vector<double>& D) {
+  return std::any_of(D.begin(), D.end(), [](double d) { return d != 0.0; });
+}
+
+SE3 pose_from(const Mat3& R, const Vec3& t) {
+  SE3 T = SE3::Identity();
+  T.linear() = R;
+  T.translation() = t;
+  return T;
+}
+
+/// A rotation whose z axis is `z` (unit) and whose x axis is as close to `x_hint` as possible.
+Mat3 frame_with_z(const Vec3& z, const Vec3& x_hint) {
+  Vec3 x = (x_hint - x_hint.dot(z) * z);
+  if (x.norm() < 1e-9) x = z.unitOrthogonal();
+  x.normalize();
+  Mat3 R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  return R;
+}
+
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t h = a * 0x9E3779B97F4A7C15ULL ^ (b + 0x7F4A7C159E3779B9ULL + (a << 6) + (a >> 2));
+  h ^= h >> 31;
+  return h * 0xBF58476D1CE4E5B9ULL;
+}
+
+}  // namespace
+
+SceneRenderer::SceneRenderer(const Scenario& scenario) : scenario_(scenario) {
+  if (scenario.cameras.empty()) throw InputError(scenario.source.string() + ": cameras: expected at least one camera");
+  if (scenario.mechanism.num_links() > 254) {
+    throw InputError(scenario.source.string() + ": links: at most 254 links fit 8-bit masks");
+  }
+  int max_w = 0, max_h = 0;
+  for (const CameraSpec& c : scenario.cameras) {
+    max_w = std::max(max_w, c.camera.width);
+    max_h = std::max(max_h, c.camera.height);
+  }
+  renderer_ = std::make_unique<render::Renderer>(max_w, max_h);
+
+  std::vector<render::LinkModel> links(static_cast<std::size_t>(scenario.mechanism.num_links()));
+  for (int k = 0; k < scenario.mechanism.num_links(); ++k) {
+    links[k].role = scenario.mechanism.links[k].role;
+    if (k < static_cast<int>(scenario.link_meshes.size()) && !scenario.link_meshes[k].empty()) {
+      links[k].meshes.push_back(scenario.link_meshes[k]);
+    }
+  }
+  renderer_->set_links(links);
+
+  for (const CameraSpec& c : scenario.cameras) {
+    distortion_.push_back(has_distortion(c.distortion)
+                              ? make_distortion_maps(c.camera.K, c.distortion, cv::Size(c.camera.width, c.camera.height))
+                              : DistortionMaps{});
+  }
+
+  // The dressing is laid out around the object as camera 0 sees it at frame 0.
+  const PinholeCamera& cam0 = scenario.cameras[0].camera;
+  object_center_world_ = scenario.motion.base_pose(0).translation();
+  const SE3 T_world_cam0 = cam0.T_cam_world.inverse();
+  view_dir_world_ = T_world_cam0.linear().col(2);
+  right_world_ = T_world_cam0.linear().col(0);
+  down_world_ = T_world_cam0.linear().col(1);
+  object_distance_ = std::max(0.05, (object_center_world_ - cam0.center_world()).dot(view_dir_world_));
+
+  build_background();
+  build_distractors();
+  build_occluder();
+}
+
+SceneRenderer::~SceneRenderer() = default;
+
+void SceneRenderer::build_background() {
+  const SceneSpec& scene = scenario_.scene;
+  // A plane facing camera 0, 0.6 object distances behind the object, large
+  // enough to fill every camera's view at that depth.
+  const double depth = object_distance_ * 1.6;
+  const Vec3 centre = scenario_.cameras[0].camera.center_world() + depth * view_dir_world_;
+  double half_w = 0.0, half_h = 0.0;
+  for (const CameraSpec& c : scenario_.cameras) {
+    const Vec3 o = c.camera.center_world();
+    for (const Eigen::Vector2d px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(c.camera.width, 0),
+                                     Eigen::Vector2d(0, c.camera.height),
+                                     Eigen::Vector2d(c.camera.width, c.camera.height)}) {
+      const Vec3 d = c.camera.direction_world(px);
+      const double s = (centre - o).dot(view_dir_world_) / d.dot(view_dir_world_);
+      const Vec3 hit = o + s * d - centre;
+      half_w = std::max(half_w, std::abs(hit.dot(right_world_)));
+      half_h = std::max(half_h, std::abs(hit.dot(down_world_)));
+    }
+  }
+  const float w = static_cast<float>(2.4 * half_w), h = static_cast<float>(2.4 * half_h);
+  std::vector<Eigen::Vector2f> uv;
+  TriMesh plane = make_plane(w, h, scene.background_color, &uv);
+  // Plane frame: x right, y down (so texture rows run down the image), z towards camera 0.
+  Mat3 R;
+  R.col(0) = right_world_;
+  R.col(1) = down_world_;
+  R.col(2) = right_world_.cross(down_world_);
+  render::StaticTexture texture;
+  const int tex_w = 1024;
+  const int tex_h = std::max(16, static_cast<int>(tex_w * h / w));
+  texture.image = scene.background == Background::kClutter ? make_clutter(cv::Size(tex_w, tex_h), scene.seed)
+                                                           : make_plain(cv::Size(tex_w, tex_h), scene.seed);
+  if (scene.background == Background::kPlain) {
+    // Tint the plain texture with the scenario's background colour (linear → 8-bit sRGB-ish scale).
+    const Eigen::Vector3f c = scene.background_color;
+    std::vector<cv::Mat> ch;
+    cv::split(texture.image, ch);
+    const float rgb[3] = {c.z(), c.y(), c.x()};  // BGR order
+    for (int i = 0; i < 3; ++i) ch[i].convertTo(ch[i], CV_8U, std::pow(std::clamp(rgb[i], 0.0f, 1.0f), 1.0f / 2.2f) / 0.65);
+    cv::merge(ch, texture.image);
+    plane.base_color = Eigen::Vector3f::Ones();
+  } else {
+    plane.base_color = Eigen::Vector3f::Ones();
+  }
+  texture.uv = uv;
+  renderer_->add_static_mesh(plane, pose_from(R, centre), kBackgroundLabel, texture);
+}
+
+void SceneRenderer::build_distractors() {
+  const SceneSpec& scene = scenario_.scene;
+  cv::RNG rng(mix(scene.seed, 101));
+  const double depth = object_distance_ * 1.3;  // between the object and the background
+  const Vec3 plane_centre = scenario_.cameras[0].camera.center_world() + depth * view_dir_world_;
+  const double scale = object_distance_ * 0.35;  // arm sizes relative to the view
+  for (int i = 0; i < scene.distractors; ++i) {
+    Arm arm;
+    const double side = rng.uniform(0, 2) ? 1.0 : -1.0;
+    arm.shoulder_world = plane_centre + side * scale * rng.uniform(1.3, 1.7) * right_world_ +
+                         scale * rng.uniform(-0.6, 0.8) * down_world_;
+    arm.rest_direction_world = (-side * right_world_ + rng.uniform(-0.4, 0.4) * down_world_).normalized();
+    arm.swing_axis_world = right_world_.cross(down_world_);
+    arm.upper_len = scale * rng.uniform(0.7, 0.9);
+    arm.lower_len = scale * rng.uniform(0.6, 0.8);
+    arm.phase = rng.uniform(0.0, 2.0 * std::numbers::pi);
+    arm.speed = rng.uniform(0.03, 0.07);
+    const bool skin = rng.uniform(0, 2) == 0;
+    const Eigen::Vector3f color = skin ? Eigen::Vector3f(0.8f, 0.55f, 0.4f)
+                                       : Eigen::Vector3f(rng.uniform(0.1f, 0.9f), rng.uniform(0.1f, 0.9f), rng.uniform(0.1f, 0.9f));
+    const float thick = static_cast<float>(scale * 0.18);
+    // Boxes along +x from the origin (the joint end).
+    TriMesh upper = make_box({static_cast<float>(arm.upper_len), thick, thick}, color);
+    TriMesh lower = make_box({static_cast<float>(arm.lower_len), thick * 0.85f, thick * 0.85f}, color);
+    for (auto& p : upper.positions) p.x() += static_cast<float>(arm.upper_len * 0.5);
+    for (auto& p : lower.positions) p.x() += static_cast<float>(arm.lower_len * 0.5);
+    arm.upper = renderer_->add_static_mesh(upper, SE3::Identity(), kDistractorLabel + 2 * i);
+    arm.lower = renderer_->add_static_mesh(lower, SE3::Identity(), kDistractorLabel + 2 * i + 1);
+    arms_.push_back(arm);
+  }
+}
+
+void SceneRenderer::build_occluder() {
+  const OccluderSpec& occ = scenario_.scene.occluder;
+  if (!occ.enabled) return;
+  const float s = static_cast<float>(object_distance_ * 0.06);  // palm width, at 0.55 object distances
+  const Eigen::Vector3f skin(0.78f, 0.52f, 0.38f);
+  TriMesh hand;
+  if (occ.kind == "box") {
+    append_mesh(hand, make_box({s * 1.2f, s * 1.6f, s * 0.3f}, skin), Eigen::Matrix3f::Identity(), Eigen::Vector3f::Zero());
+  } else {
+    // Palm, four fingers and a thumb, fingers pointing up (−y, image up).
+    append_mesh(hand, make_box({s, s * 1.1f, s * 0.3f}, skin), Eigen::Matrix3f::Identity(), Eigen::Vector3f::Zero());
+    const Eigen::Matrix3f up = Eigen::AngleAxisf(std::numbers::pi_v<float> / 2, Eigen::Vector3f::UnitX()).toRotationMatrix();
+    for (int f = 0; f < 4; ++f) {
+      const float x = (-0.375f + 0.25f * f) * s;
+      const float len = s * (f == 0 || f == 3 ? 0.75f : 0.95f);
+      append_mesh(hand, make_cylinder(s * 0.1f, len, 16, skin), up, Eigen::Vector3f(x, -s * 0.5f, 0));
+    }
+    const Eigen::Matrix3f thumb = Eigen::AngleAxisf(std::numbers::pi_v<float> * 0.75f, Eigen::Vector3f::UnitZ()).toRotationMatrix() *
+                                  Eigen::AngleAxisf(std::numbers::pi_v<float> / 2, Eigen::Vector3f::UnitY()).toRotationMatrix();
+    append_mesh(hand, make_cylinder(s * 0.12f, s * 0.7f, 16, skin), thumb, Eigen::Vector3f(-0.5f * s, 0.1f * s, 0));
+    // Forearm reaching down out of the image.
+    append_mesh(hand, make_box({s * 0.8f, s * 3.0f, s * 0.35f}, skin), Eigen::Matrix3f::Identity(), Eigen::Vector3f(0, s * 2.0f, 0));
+  }
+  hand.base_color = skin;
+  occluder_ = renderer_->add_static_mesh(hand, SE3::Identity(), kOccluderLabel);
+  renderer_->set_static_mesh_visible(occluder_, false);
+}
+
+void SceneRenderer::pose_dressing(int frame) {
+  for (const Arm& arm : arms_) {
+    const double t = arm.phase + arm.speed * frame;
+    const double a1 = 0.6 * std::sin(t);
+    const double a2 = 0.5 + 0.7 * std::sin(1.6 * t + 0.8);
+    const Mat3 R1 = Eigen::AngleAxisd(a1, arm.swing_axis_world).toRotationMatrix() *
+                    frame_with_z(arm.swing_axis_world, arm.rest_direction_world);
+    const Vec3 elbow = arm.shoulder_world + arm.upper_len * R1.col(0);
+    const Mat3 R2 = Eigen::AngleAxisd(a2, arm.swing_axis_world).toRotationMatrix() * R1;
+    renderer_->set_static_mesh_pose(arm.upper, pose_from(R1, arm.shoulder_world));
+    renderer_->set_static_mesh_pose(arm.lower, pose_from(R2, elbow));
+  }
+  if (occluder_ >= 0) {
+    const OccluderSpec& occ = scenario_.scene.occluder;
+    const int last = occ.end_frame < 0 ? scenario_.motion.frames - 1 : occ.end_frame;
+    const bool visible = frame >= occ.start_frame && frame <= last;
+    renderer_->set_static_mesh_visible(occluder_, visible);
+    if (visible) {
+      // Halfway between camera 0 and the object, sweeping left-right across it.
+      const double span = std::max(1, last - occ.start_frame);
+      const double s = (frame - occ.start_frame) / span;
+      const double sweep = std::sin(2.0 * std::numbers::pi * s * 1.5);
+      const double dist = object_distance_ * 0.55;
+      const Vec3 c = scenario_.cameras[0].camera.center_world() + dist * view_dir_world_ +
+                     sweep * object_distance_ * 0.08 * right_world_ + object_distance_ * 0.03 * down_world_;
+      Mat3 R;
+      R.col(0) = right_world_;
+      R.col(1) = down_world_;
+      R.col(2) = right_world_.cross(down_world_);
+      const Mat3 tilt = Eigen::AngleAxisd(0.3 * sweep, R.col(2)).toRotationMatrix();
+      renderer_->set_static_mesh_pose(occluder_, pose_from(tilt * R, c));
+    }
+  }
+}
+
+std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3>& T_world_link) {
+  const SceneSpec& scene = scenario_.scene;
+  pose_dressing(frame);
+  render::RenderRequest request;
+  request.color = true;
+  request.ids = true;
+  request.depth = false;
+  request.tracked_ids_only = false;
+  // Lighting: the scenario's first light with a slow deterministic flicker of ±8 %.
+  const LightSpec light = scene.lights.empty() ? LightSpec{} : scene.lights.front();
+  request.lighting.direction_world = light.direction_world;
+  const double flicker = 1.0 + 0.08 * std::sin(0.05 * frame + static_cast<double>(scene.seed % 97));
+  request.lighting.intensity = light.intensity * flicker;
+  request.lighting.ambient = scene.ambient;
+
+  std::vector<CameraImages> out;
+  const int num_links = scenario_.mechanism.num_links();
+  for (std::size_t c = 0; c < scenario_.cameras.size(); ++c) {
+    auto t0 = Clock::now();
+    render::RenderOutput r = renderer_->render(scenario_.cameras[c].camera, T_world_link, request);
+    render_seconds_ += seconds_since(t0);
+    t0 = Clock::now();
+    CameraImages img;
+    // Labels of the links only: dressing and background become 0.
+    cv::Mat ids = r.ids;
+    img.mask = cv::Mat(ids.size(), CV_8UC1);
+    for (int y = 0; y < ids.rows; ++y) {
+      const auto* src = ids.ptr<std::uint16_t>(y);
+      auto* dst = img.mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < ids.cols; ++x) dst[x] = src[x] <= num_links ? static_cast<std::uint8_t>(src[x]) : 0;
+    }
+    img.color = r.color;
+    if (!distortion_[c].map_x.empty()) {
+      img.color = apply_distortion(img.color, distortion_[c]);
+      img.mask = apply_distortion(img.mask, distortion_[c]);
+    }
+    add_gaussian_noise(img.color, scene.noise_sigma, mix(mix(scene.seed, static_cast<std::uint64_t>(frame)), c));
+    dressing_seconds_ += seconds_since(t0);
+    out.push_back(std::move(img));
+  }
+  return out;
+}
+
+}  // namespace lct::synth

@@ -1,0 +1,71 @@
+#pragma once
+/// Renders the dressed stereo scene of a scenario at one frame: the
+/// mechanism, a background plane (plain or clutter texture) behind it,
+/// moving distractor arms between the two, an occluding hand in front,
+/// lighting variation, Gaussian noise and lens distortion.
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "render/renderer.hpp"
+#include "scenarios/scenario.hpp"
+#include "synth/dressing.hpp"
+
+namespace lct::synth {
+
+/// Labels of the dressing in the renderer's id buffer (links use 1..L).
+inline constexpr int kBackgroundLabel = 60000;
+inline constexpr int kDistractorLabel = 60001;  ///< + index of the distractor
+inline constexpr int kOccluderLabel = 65000;
+
+struct CameraImages {
+  cv::Mat color;  ///< CV_8UC3 BGR, as the camera records it (distorted when D is set)
+  cv::Mat mask;   ///< CV_8UC1 visible labels: 0 background or dressing, k + 1 for link k
+};
+
+class SceneRenderer {
+ public:
+  /// Uploads the mechanism and builds the dressing for the scenario's scene
+  /// (deterministic for scene.seed). Throws InputError when the scenario's
+  /// cameras cannot be rendered (no camera, size beyond 4096, > 254 links for
+  /// 8-bit masks).
+  explicit SceneRenderer(const Scenario& scenario);
+  ~SceneRenderer();
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+  /// Renders every camera at `frame` with the link poses of that frame.
+  std::vector<CameraImages> render(int frame, const std::vector<SE3>& T_world_link);
+
+  /// Seconds spent in GL rendering and in dressing (noise, distortion) so far.
+  double render_seconds() const { return render_seconds_; }
+  double dressing_seconds() const { return dressing_seconds_; }
+
+ private:
+  struct Arm {
+    int upper = -1, lower = -1;  ///< static mesh handles
+    Vec3 shoulder_world;
+    Vec3 swing_axis_world;
+    Vec3 rest_direction_world;
+    double upper_len = 0.0, lower_len = 0.0, phase = 0.0, speed = 0.0;
+  };
+  void build_background();
+  void build_distractors();
+  void build_occluder();
+  void pose_dressing(int frame);
+
+  const Scenario& scenario_;
+  std::unique_ptr<render::Renderer> renderer_;
+  std::vector<DistortionMaps> distortion_;  ///< per camera; empty maps when D is zero
+  std::vector<Arm> arms_;
+  int occluder_ = -1;
+  Vec3 object_center_world_ = Vec3::Zero();
+  Vec3 view_dir_world_ = Vec3::UnitZ();  ///< camera 0's optical axis
+  Vec3 right_world_ = Vec3::UnitX(), down_world_ = Vec3::UnitY();
+  double object_distance_ = 1.0;        ///< camera 0 to object centre, m
+  double render_seconds_ = 0.0;
+  double dressing_seconds_ = 0.0;
+};
+
+}  // namespace lct::synth

@@ -1,0 +1,214 @@
+#include "synth/synthesizer.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <unistd.h>
+
+#include "core/error.hpp"
+#include "scenarios/calib_io.hpp"
+#include "scenarios/ground_truth.hpp"
+#include "scenarios/io_util.hpp"
+#include "scenarios/state_io.hpp"
+#include "synth/png_writer.hpp"
+#include "synth/scene.hpp"
+
+namespace lct::synth {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+constexpr int kMaxImageSide = 4096;
+
+std::string frame_name(int frame) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%06d.png", frame);
+  return buf;
+}
+
+bool is_directory_empty(const fs::path& dir) { return fs::is_directory(dir) && fs::directory_iterator(dir) == fs::directory_iterator(); }
+
+/// The sequence's own copy of the scenario: meshes copied into DIR/meshes so
+/// the directory is self-contained.
+Scenario sequence_scenario(const Scenario& scenario, const fs::path& out, bool write_meshes) {
+  Scenario copy = scenario;
+  const fs::path mesh_dir = out / "meshes";
+  if (write_meshes) fs::create_directories(mesh_dir);
+  for (std::size_t k = 0; k < copy.link_mesh_files.size(); ++k) {
+    const fs::path& src = copy.link_mesh_files[k];
+    if (src.empty()) continue;
+    const fs::path dst = mesh_dir / (copy.mechanism.links[k].name + "_" + src.filename().string());
+    if (write_meshes) {
+      const std::string bytes = read_text_file(src);
+      write_text_atomic(dst, bytes);
+    }
+    copy.link_mesh_files[k] = dst;
+  }
+  return copy;
+}
+
+/// What save_scenario writes for this scenario, as text (to compare shards).
+std::string scenario_text(const Scenario& scenario, const fs::path& out) {
+  const fs::path probe = out / (".scenario-probe-" + std::to_string(::getpid()) + ".json");
+  save_scenario(scenario, probe);
+  std::string text = read_text_file(probe);
+  fs::remove(probe);
+  return text;
+}
+
+void remove_previous_outputs(const fs::path& out) {
+  for (const char* f : {"scenario.json", "calib.yaml", "init.json", "gt.json"}) fs::remove(out / f);
+  for (const auto& entry : fs::directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_directory() && (name.rfind("cam", 0) == 0 || name.rfind("mask", 0) == 0 || name == "meshes")) {
+      fs::remove_all(entry.path());
+    }
+  }
+}
+
+}  // namespace
+
+void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
+  if (o.frames) {
+    if (*o.frames < 1) throw InputError("--frames: expected a number of frames >= 1, got " + std::to_string(*o.frames));
+    scenario.motion.frames = *o.frames;
+  }
+  if (o.width || o.height) {
+    const int w = o.width.value_or(scenario.cameras.at(0).camera.width);
+    const int h = o.height.value_or(scenario.cameras.at(0).camera.height);
+    if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide) {
+      throw InputError("--size: expected 1..4096 pixels per side, got " + std::to_string(w) + "x" + std::to_string(h));
+    }
+    for (CameraSpec& c : scenario.cameras) {
+      // Scale about the pixel-centre convention: x' + 0.5 = s (x + 0.5).
+      const double sx = static_cast<double>(w) / c.camera.width, sy = static_cast<double>(h) / c.camera.height;
+      Mat3& K = c.camera.K;
+      K(0, 0) *= sx;
+      K(0, 1) *= sx;
+      K(0, 2) = (K(0, 2) + 0.5) * sx - 0.5;
+      K(1, 1) *= sy;
+      K(1, 2) = (K(1, 2) + 0.5) * sy - 0.5;
+      c.camera.width = w;
+      c.camera.height = h;
+    }
+  }
+  if (o.seed) scenario.scene.seed = *o.seed;
+  if (o.background) scenario.scene.background = *o.background;
+  if (o.distractors) {
+    if (*o.distractors < 0 || *o.distractors > 64) throw InputError("--distractors: expected 0..64, got " + std::to_string(*o.distractors));
+    scenario.scene.distractors = *o.distractors;
+  }
+  if (o.occluder) scenario.scene.occluder.enabled = *o.occluder;
+  if (o.noise_sigma) {
+    if (!std::isfinite(*o.noise_sigma) || *o.noise_sigma < 0.0 || *o.noise_sigma > 128.0) {
+      throw InputError("--noise: expected a sigma in grey levels in [0, 128]");
+    }
+    scenario.scene.noise_sigma = *o.noise_sigma;
+  }
+  if (o.distortion) {
+    const std::size_t n = o.distortion->size();
+    if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
+      throw InputError("--distortion: expected 4, 5, 8, 12 or 14 comma-separated OpenCV coefficients, got " + std::to_string(n));
+    }
+    for (double d : *o.distortion) {
+      if (!std::isfinite(d)) throw InputError("--distortion: expected finite coefficients");
+    }
+    for (CameraSpec& c : scenario.cameras) c.distortion = *o.distortion;
+  }
+}
+
+std::string SynthSummary::one_line() const {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "synth: wrote %d of %d frames in %.1f s (%.1f frames/s; ground truth %.2f s, render %.2f s, "
+                "dressing %.2f s, PNG encode+write %.2f s summed over threads)",
+                frames_written, frames_total, seconds, seconds > 0 ? frames_written / seconds : 0.0,
+                ground_truth_seconds, render_seconds, dressing_seconds, encode_seconds);
+  return buf;
+}
+
+SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
+                        const std::function<void(const SynthProgress&)>& progress) {
+  const auto t_start = Clock::now();
+  if (options.shard_count < 1 || options.shard_index < 0 || options.shard_index >= options.shard_count) {
+    throw InputError("--shard: expected I/N with 0 <= I < N");
+  }
+  const fs::path& out = options.out;
+  if (out.empty()) throw InputError("--out: expected a directory");
+  if (fs::exists(out) && !fs::is_directory(out)) throw InputError("--out: " + out.string() + " exists and is not a directory");
+  fs::create_directories(out);
+
+  // The output directory must be empty, hold shards of this very sequence, or be overwritten with --force.
+  const Scenario seq = sequence_scenario(scenario, out, /*write_meshes=*/false);
+  if (!is_directory_empty(out)) {
+    bool same_sequence = false;
+    if (options.shard_count > 1 && fs::exists(out / "scenario.json")) {
+      same_sequence = read_text_file(out / "scenario.json") == scenario_text(seq, out);
+    }
+    if (!same_sequence) {
+      if (!options.force) {
+        throw InputError("--out: " + out.string() +
+                         " is not empty and holds no shard of this sequence (use --force to overwrite it)");
+      }
+      if (options.shard_count == 1) remove_previous_outputs(out);
+    }
+  }
+
+  SynthSummary summary;
+  summary.frames_total = scenario.motion.frames;
+
+  // Ground truth of every frame (each frame solved from the same deterministic
+  // guess, so shards agree bit for bit); every shard writes the same gt.json.
+  auto t0 = Clock::now();
+  StateFile gt = make_state_file(scenario.mechanism);
+  gt.frames.reserve(static_cast<std::size_t>(scenario.motion.frames));
+  for (int f = 0; f < scenario.motion.frames; ++f) {
+    gt.frames.push_back(make_state_frame(scenario.mechanism, ground_truth_state(scenario, f), f));
+  }
+  summary.ground_truth_seconds = seconds_since(t0);
+
+  sequence_scenario(scenario, out, /*write_meshes=*/true);
+  save_scenario(seq, out / "scenario.json");
+  write_calib_yaml(calibration_from_scenario(scenario), out / "calib.yaml");
+  StateFile init = gt;
+  init.frames.resize(1);
+  write_state_file(init, out / "init.json");
+  write_state_file(gt, out / "gt.json");
+
+  const int num_cameras = static_cast<int>(scenario.cameras.size());
+  for (int c = 0; c < num_cameras; ++c) {
+    fs::create_directories(out / ("cam" + std::to_string(c)));
+    fs::create_directories(out / ("mask" + std::to_string(c)));
+  }
+
+  SceneRenderer scene(scenario);
+  const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  PngWriterPool pool(threads, 4 * threads);
+  int todo = 0;
+  for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) ++todo;
+  int done = 0;
+  for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) {
+    const std::vector<CameraImages> images = scene.render(f, gt.frames[static_cast<std::size_t>(f)].T_world_link);
+    for (int c = 0; c < num_cameras; ++c) {
+      pool.submit(out / ("cam" + std::to_string(c)) / frame_name(f), images[c].color);
+      pool.submit(out / ("mask" + std::to_string(c)) / frame_name(f), images[c].mask);
+    }
+    ++done;
+    if (progress) progress({done, todo, seconds_since(t_start)});
+  }
+  pool.finish();
+  summary.frames_written = done;
+  summary.render_seconds = scene.render_seconds();
+  summary.dressing_seconds = scene.dressing_seconds();
+  summary.encode_seconds = pool.busy_seconds();
+  summary.seconds = seconds_since(t_start);
+  return summary;
+}
+
+}  // namespace lct::synth

@@ -1,0 +1,231 @@
+#include "synth/synthesizer.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <catch2/catch.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/constraints.hpp"
+#include "core/error.hpp"
+#include "core/kinematics.hpp"
+#include "render/renderer.hpp"
+#include "scenarios/calib_io.hpp"
+#include "scenarios/state_io.hpp"
+
+using namespace lct;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kPiston = fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json";
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::path(LCTRACK_TEST_TMP) / "synth" / name;
+  fs::remove_all(p);
+  return p;
+}
+
+Scenario small_piston(int frames, bool dressed) {
+  Scenario s = load_scenario(kPiston);
+  synth::SynthOverrides o;
+  o.frames = frames;
+  o.width = 160;
+  o.height = 120;
+  if (dressed) {
+    o.background = Background::kClutter;
+    o.distractors = 2;
+    o.noise_sigma = 3.0;
+  } else {
+    o.background = Background::kPlain;
+    o.distractors = 0;
+    o.noise_sigma = 0.0;
+    o.occluder = false;
+  }
+  synth::apply_overrides(s, o);
+  return s;
+}
+
+std::string bytes_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Every regular file below `dir`, relative path → bytes.
+std::map<std::string, std::string> tree(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = bytes_of(e.path());
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a sequence directory follows the contract and its ground truth holds every constraint", "[synth]") {
+  const Scenario s = small_piston(6, true);
+  synth::SynthOptions opt;
+  opt.out = scratch("contract");
+  const synth::SynthSummary sum = synth::synthesize(s, opt);
+  CHECK(sum.frames_written == 6);
+  for (const char* f : {"scenario.json", "calib.yaml", "init.json", "gt.json"}) CHECK(fs::exists(opt.out / f));
+  for (int c = 0; c < 2; ++c) {
+    for (int f = 0; f < 6; ++f) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", f);
+      const cv::Mat img = cv::imread((opt.out / ("cam" + std::to_string(c)) / name).string(), cv::IMREAD_UNCHANGED);
+      const cv::Mat mask = cv::imread((opt.out / ("mask" + std::to_string(c)) / name).string(), cv::IMREAD_UNCHANGED);
+      REQUIRE(img.type() == CV_8UC3);
+      REQUIRE(mask.type() == CV_8UC1);
+      CHECK(img.size() == cv::Size(160, 120));
+      CHECK(mask.size() == cv::Size(160, 120));
+      double max_label = 0;
+      cv::minMaxLoc(mask, nullptr, &max_label);
+      CHECK(max_label <= s.mechanism.num_links());
+      CHECK(cv::countNonZero(mask) > 200);  // the mechanism is in view
+    }
+  }
+  const StateFile gt = read_state_file(opt.out / "gt.json");
+  REQUIRE(gt.frames.size() == 6);
+  ChainData data = make_chain_data(s.mechanism);
+  for (const StateFrame& f : gt.frames) {
+    forward_kinematics(s.mechanism, to_state(f), data);
+    CHECK(constraint_deviation(s.mechanism, data) < 1e-9);
+    for (int k = 0; k < s.mechanism.num_links(); ++k) {
+      CHECK((data.T_world_link[k].matrix() - f.T_world_link[k].matrix()).norm() < 1e-12);
+    }
+  }
+  const StateFile init = read_state_file(opt.out / "init.json");
+  REQUIRE(init.frames.size() == 1);
+  CHECK(init.frames[0].joints == gt.frames[0].joints);
+  // The copied scenario loads and is self-contained (meshes inside the sequence).
+  const Scenario back = load_scenario(opt.out / "scenario.json");
+  CHECK(back.motion.frames == 6);
+  for (const fs::path& m : back.link_mesh_files) {
+    if (!m.empty()) CHECK(fs::weakly_canonical(m).string().rfind(fs::weakly_canonical(opt.out).string(), 0) == 0);
+  }
+}
+
+TEST_CASE("calib.yaml loads with cv::FileStorage and R, T relate the two cameras", "[synth]") {
+  const Scenario s = small_piston(1, false);
+  synth::SynthOptions opt;
+  opt.out = scratch("calib");
+  synth::synthesize(s, opt);
+  cv::FileStorage fs_in((opt.out / "calib.yaml").string(), cv::FileStorage::READ);
+  REQUIRE(fs_in.isOpened());
+  CHECK(static_cast<int>(fs_in["num_cameras"]) == 2);
+  CHECK(static_cast<int>(fs_in["image_width"]) == 160);
+  cv::Mat T0, T1, R, T;
+  fs_in["T_cam_world_0"] >> T0;
+  fs_in["T_cam_world_1"] >> T1;
+  fs_in["R"] >> R;
+  fs_in["T"] >> T;
+  const cv::Mat T10 = T1 * T0.inv();
+  CHECK(cv::norm(T10(cv::Rect(0, 0, 3, 3)) - R) < 1e-9);
+  CHECK(cv::norm(T10(cv::Rect(3, 0, 1, 3)) - T.reshape(1, 3)) < 1e-9);
+  // K was scaled with the image: 640 → 160 is a factor 4 about pixel centres.
+  cv::Mat K0;
+  fs_in["K_0"] >> K0;
+  CHECK(K0.at<double>(0, 0) == Approx(s.cameras[0].camera.K(0, 0)));
+  CHECK(K0.at<double>(0, 2) == Approx((319.5 + 0.5) / 4.0 - 0.5));
+}
+
+TEST_CASE("masks equal the renderer's link ids of the ground-truth state", "[synth]") {
+  const Scenario s = small_piston(3, false);
+  synth::SynthOptions opt;
+  opt.out = scratch("masks");
+  synth::synthesize(s, opt);
+  const StateFile gt = read_state_file(opt.out / "gt.json");
+  std::vector<render::LinkModel> links(static_cast<std::size_t>(s.mechanism.num_links()));
+  for (int k = 0; k < s.mechanism.num_links(); ++k) {
+    links[k].role = s.mechanism.links[k].role;
+    if (!s.link_meshes[k].empty()) links[k].meshes.push_back(s.link_meshes[k]);
+  }
+  render::Renderer renderer(160, 120);
+  renderer.set_links(links);
+  render::RenderRequest req;
+  req.color = false;
+  req.depth = false;
+  for (int f = 0; f < 3; ++f) {
+    for (int c = 0; c < 2; ++c) {
+      const render::RenderOutput r = renderer.render(s.cameras[c].camera, gt.frames[f].T_world_link, req);
+      cv::Mat ids8;
+      r.ids.convertTo(ids8, CV_8U);
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", f);
+      const cv::Mat mask = cv::imread((opt.out / ("mask" + std::to_string(c)) / name).string(), cv::IMREAD_UNCHANGED);
+      CHECK(cv::countNonZero(mask != ids8) == 0);
+    }
+  }
+}
+
+TEST_CASE("the same seed gives identical files, another seed other clutter", "[synth]") {
+  const Scenario s = small_piston(2, true);
+  synth::SynthOptions a, b, c;
+  a.out = scratch("seed_a");
+  b.out = scratch("seed_b");
+  c.out = scratch("seed_c");
+  synth::synthesize(s, a);
+  synth::synthesize(s, b);
+  Scenario other = s;
+  other.scene.seed = s.scene.seed + 1;
+  synth::synthesize(other, c);
+  const auto ta = tree(a.out), tb = tree(b.out);
+  CHECK(ta == tb);
+  CHECK(bytes_of(a.out / "cam0/000000.png") != bytes_of(c.out / "cam0/000000.png"));
+  // The mechanism is where it was: ground truth does not depend on the seed.
+  CHECK(bytes_of(a.out / "gt.json") == bytes_of(c.out / "gt.json"));
+}
+
+TEST_CASE("shards written into one directory equal a single run byte for byte", "[synth]") {
+  const Scenario s = small_piston(5, true);
+  synth::SynthOptions single;
+  single.out = scratch("single");
+  synth::synthesize(s, single);
+  const fs::path sharded = scratch("sharded");
+  for (int i = 0; i < 3; ++i) {
+    synth::SynthOptions shard;
+    shard.out = sharded;
+    shard.shard_index = i;
+    shard.shard_count = 3;
+    CHECK(synth::synthesize(s, shard).frames_written == (i < 2 ? 2 : 1));
+  }
+  CHECK(tree(single.out) == tree(sharded));
+}
+
+TEST_CASE("a non-empty output directory is refused without --force", "[synth]") {
+  const Scenario s = small_piston(1, false);
+  synth::SynthOptions opt;
+  opt.out = scratch("nonempty");
+  fs::create_directories(opt.out);
+  std::ofstream(opt.out / "someone_elses_file.txt") << "keep me";
+  CHECK_THROWS_WITH(synth::synthesize(s, opt), Catch::Contains("not empty") && Catch::Contains("--force"));
+  // A shard of a different sequence is refused too.
+  opt.shard_count = 2;
+  CHECK_THROWS_AS(synth::synthesize(s, opt), InputError);
+  opt.shard_count = 1;
+  opt.force = true;
+  CHECK(synth::synthesize(s, opt).frames_written == 1);
+  CHECK(fs::exists(opt.out / "someone_elses_file.txt"));
+}
+
+TEST_CASE("bad overrides are rejected with the flag named", "[synth]") {
+  Scenario s = load_scenario(kPiston);
+  synth::SynthOverrides frames0;
+  frames0.frames = 0;
+  CHECK_THROWS_WITH(synth::apply_overrides(s, frames0), Catch::Contains("--frames"));
+  synth::SynthOverrides size0;
+  size0.width = 0;
+  size0.height = 10;
+  CHECK_THROWS_WITH(synth::apply_overrides(s, size0), Catch::Contains("--size"));
+  synth::SynthOverrides noise;
+  noise.noise_sigma = -1;
+  CHECK_THROWS_WITH(synth::apply_overrides(s, noise), Catch::Contains("--noise"));
+  synth::SynthOverrides dist;
+  dist.distortion = std::vector<double>{0.1, 0.2};
+  CHECK_THROWS_WITH(synth::apply_overrides(s, dist), Catch::Contains("--distortion"));
+}
