@@ -410,7 +410,14 @@ nlohmann::ordered_json mechanism_to_json(const MechanismModel& model, const std:
 MechanismModel load_mechanism(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   const json j = json_read::parse_file(path);
   const json_read::Context ctx{path.string(), warnings};
-  return parse_mechanism_json(ctx, j, "", std::filesystem::absolute(path).parent_path());
+  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+  // A scenario file stands for its mechanism (e.g. `track --model scenario.json`).
+  if (j.is_object() && j.value("format", "") == "lctrack-scenario/1") {
+    const json& m = jr::require(ctx, j, "", "mechanism", "a mechanism file name or an embedded mechanism object");
+    if (m.is_string()) return load_mechanism(dir / m.get<std::string>(), warnings);
+    return parse_mechanism_json(ctx, m, "mechanism", dir);
+  }
+  return parse_mechanism_json(ctx, j, "", dir);
 }
 
 void save_mechanism(const MechanismModel& model, const std::filesystem::path& path) {

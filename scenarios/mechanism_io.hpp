@@ -51,8 +51,8 @@ struct MechanismModel {
   int joint_index(const std::string& name) const;
 };
 
-/// Loads and validates a mechanism file; mesh paths are relative to its
-/// folder. Unknown keys are appended to `warnings` (when given) with their
+/// Loads and validates a mechanism file (or the mechanism of a scenario
+/// file, "lctrack-scenario/1"); mesh paths are relative to its folder. Unknown keys are appended to `warnings` (when given) with their
 /// JSON path. Throws InputError naming the file, the JSON path and what was
 /// expected.
 MechanismModel load_mechanism(const std::filesystem::path& path,

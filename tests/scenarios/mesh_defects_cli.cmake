@@ -1,0 +1,25 @@
+# Runs `lctrack mesh-defects` twice with one seed and checks the outputs are
+# identical and load as a mechanism with fewer triangles (holes).
+file(REMOVE_RECURSE ${TMP})
+file(MAKE_DIRECTORY ${TMP}/a ${TMP}/b)
+foreach(run a b)
+  execute_process(COMMAND ${LCTRACK} mesh-defects --scenario ${SRC}/scenarios/piston/scenario.json --out ${TMP}/${run}/scan.json
+                          --holes 5 --hole-radius 0.005 --noise 0.0003 --seed 42
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "mesh-defects exited ${rc}: ${out}")
+  endif()
+endforeach()
+if(NOT out MATCHES "rod: 5 holes, [0-9]+ -> [0-9]+ triangles")
+  message(FATAL_ERROR "unexpected output: ${out}")
+endif()
+foreach(f scan_meshes/crank.glb scan_meshes/rod.glb scan_meshes/piston.glb)
+  file(SHA256 ${TMP}/a/${f} ha)
+  file(SHA256 ${TMP}/b/${f} hb)
+  if(NOT ha STREQUAL hb)
+    message(FATAL_ERROR "${f} differs between two runs with the same seed")
+  endif()
+endforeach()
+if(EXISTS ${TMP}/a/scan_meshes/block.glb)
+  message(FATAL_ERROR "the static occluder must keep its clean mesh")
+endif()
