@@ -112,6 +112,21 @@ void CorrespondenceFinder::find(const ModelProjection& model, const cv::Mat& seg
   }
 }
 
+Correspondence to_solver(const ContourCorrespondence& c) {
+  Correspondence out;
+  out.link = c.link;
+  out.p_link = c.p_link;
+  out.ray_world = c.ray_world;
+  out.weight = c.weight;
+  return out;
+}
+
+void append_to_solver(const std::vector<ContourCorrespondence>& contour, std::vector<Correspondence>* out) {
+  if (out == nullptr) throw InputError("append_to_solver: out must not be null");
+  out->reserve(out->size() + contour.size());
+  for (const ContourCorrespondence& c : contour) out->push_back(to_solver(c));
+}
+
 std::vector<ContourCorrespondence> find_correspondences(const ModelProjection& model,
                                                         const cv::Mat& segmented_mask,
                                                         const PinholeCamera& camera,

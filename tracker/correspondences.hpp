@@ -10,21 +10,17 @@
 
 #include "core/camera.hpp"
 #include "core/plucker.hpp"
+#include "core/pose_solver.hpp"
 #include "core/types.hpp"
 
 namespace lct {
 
-/// Down-weighting of a correspondence by its image distance d (px).
-enum class RobustLoss {
-  kNone,   ///< w = 1
-  kHuber,  ///< w = 1 for d ≤ s, s / d beyond
-  kTukey,  ///< w = (1 − (d/s)²)² for d < s, 0 beyond
-};
-
 struct CorrespondenceOptions {
   double max_distance_px = 12.0;          ///< pairs farther apart than this are dropped, px
   int sample_stride_px = 2;               ///< model contour sampled at most once per stride×stride cell, px
-  RobustLoss robust = RobustLoss::kHuber;  ///< weighting of the pairs by distance
+  /// Weighting of the pairs by their image distance d (core's RobustLoss):
+  /// kNone w = 1; kHuber w = 1 for d ≤ s, s / d beyond; kTukey w = (1 − (d/s)²)² for d < s, 0 beyond.
+  RobustLoss robust = RobustLoss::kHuber;
   double robust_scale_px = 3.0;           ///< s of the robust weight, px
 
   /// True when every option is in range; otherwise false and *why (if not
@@ -33,7 +29,8 @@ struct CorrespondenceOptions {
 };
 
 /// One model-point / image-ray pair. Field names match the core solver's
-/// Correspondence {link, p_link, ray_world, weight}, so conversion is a copy.
+/// Correspondence {link, p_link, ray_world, weight} (core/pose_solver.hpp);
+/// to_solver() drops the two pixel fields.
 struct ContourCorrespondence {
   int link = -1;                        ///< index of the link (link_id − 1)
   Vec3 p_link = Vec3::Zero();           ///< model surface point in the link's frame, m
@@ -91,6 +88,13 @@ std::vector<ContourCorrespondence> find_correspondences(const ModelProjection& m
                                                         const PinholeCamera& camera,
                                                         const CorrespondenceOptions& options =
                                                             CorrespondenceOptions());
+
+/// The pose solver's correspondence (eq. 5-7) of a contour correspondence.
+Correspondence to_solver(const ContourCorrespondence& c);
+
+/// Appends to_solver() of every element of `contour` to *out (the rows of
+/// several cameras go into one solve).
+void append_to_solver(const std::vector<ContourCorrespondence>& contour, std::vector<Correspondence>* out);
 
 /// Robust weight of an image distance d (px) under `options`.
 double robust_weight(double distance_px, const CorrespondenceOptions& options);

@@ -56,6 +56,7 @@ bool SegmentationOptions::is_valid(std::string* why) const {
   else if (iterations < 0) msg = fmt_range("iterations", iterations, "an integer >= 0");
   else if (!(time_step > 0.0 && time_step <= 2.0)) msg = fmt_range("time_step", time_step, "a value in (0, 2]");
   else if (stats_every < 1) msg = fmt_range("stats_every", stats_every, "an integer >= 1");
+  else if (reinit_every < 1) msg = fmt_range("reinit_every", reinit_every, "an integer >= 1");
   else if (!(band_px >= 3.0 * heaviside_eps_px && band_px <= 64.0))
     msg = fmt_range("band_px", band_px, "a value in [3 * heaviside_eps_px, 64] px");
   else if (roi_margin_px < 0) msg = fmt_range("roi_margin_px", roi_margin_px, "an integer >= 0");
@@ -144,7 +145,7 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
     for (int step = 0; step < options_.iterations; ++step) {
       if (step % options_.stats_every == 0) update_densities(phi);
       descend(phi, phi0);
-      reinitialise(phi, false);
+      if ((step + 1) % options_.reinit_every == 0 || step + 1 == options_.iterations) reinitialise(phi, false);
     }
     result->steps = options_.iterations;
     result->evolved = true;

@@ -46,7 +46,8 @@ struct SegmentationOptions {
   double heaviside_eps_px = 1.5;   ///< ε of the erf Heaviside, px
   int iterations = 8;              ///< gradient-descent steps of eq. 9 (the contour moves at most τ·δ(0)·max_log_ratio ≈ 2.4 px per step)
   double time_step = 0.8;          ///< explicit step τ of the descent (Φ in px per unit force)
-  int stats_every = 3;             ///< re-estimate the local densities p1, p2 every N steps (alternating scheme)
+  int stats_every = 4;             ///< re-estimate the local densities p1, p2 every N steps (alternating scheme)
+  int reinit_every = 2;            ///< re-initialise Φ to a signed distance in the band every N steps
   double band_px = 5.0;            ///< half-width of the narrow band kept a signed distance around Φ = 0, px (≥ 3ε)
   int roi_margin_px = 24;          ///< margin added around the projected model to get the ROI, px
   double min_sigma = 4.0;          ///< floor of the local standard deviation, 8-bit grey levels

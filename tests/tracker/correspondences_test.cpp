@@ -242,3 +242,21 @@ TEST_CASE("silhouette_iou and debug images", "[tracker][correspondences]") {
   CHECK((e == cv::Vec3b(0, 0, 0) || heat.at<cv::Vec3b>(edge - cv::Point(1, 0)) == cv::Vec3b(0, 0, 0) ||
          heat.at<cv::Vec3b>(edge - cv::Point(0, 1)) == cv::Vec3b(0, 0, 0)));
 }
+
+TEST_CASE("contour correspondences convert to the pose solver's", "[tracker][correspondences]") {
+  const lct::PinholeCamera cam = make_camera();
+  const lct::ModelProjection model = make_model();
+  const auto corr = lct::find_correspondences(model, shifted_mask(model.link_id, 5, 0), cam);
+  REQUIRE_FALSE(corr.empty());
+  std::vector<lct::Correspondence> rows(2);
+  lct::append_to_solver(corr, &rows);
+  REQUIRE(rows.size() == corr.size() + 2);
+  for (size_t i = 0; i < corr.size(); ++i) {
+    const lct::Correspondence& r = rows[i + 2];
+    CHECK(r.link == corr[i].link);
+    CHECK(r.p_link == corr[i].p_link);
+    CHECK(r.ray_world.n == corr[i].ray_world.n);
+    CHECK(r.ray_world.m == corr[i].ray_world.m);
+    CHECK(r.weight == corr[i].weight);
+  }
+}
