@@ -1,0 +1,92 @@
+#include "tracker/debug.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/kinematics.hpp"
+#include "tracker/image_ops.hpp"
+
+namespace lct {
+namespace {
+
+bool to_pixel(const PinholeCamera& camera, const Vec3& p_world, cv::Point2d* px) {
+  const Vec3 pc = camera.to_camera(p_world);
+  if (!(pc.z() > 1e-6)) return false;
+  const Eigen::Vector2d uv = camera.project(p_world);
+  if (!uv.allFinite() || std::abs(uv.x()) > 1e6 || std::abs(uv.y()) > 1e6) return false;
+  *px = cv::Point2d(uv.x(), uv.y());
+  return true;
+}
+
+void draw_constraints(cv::Mat& img, const Mechanism& mechanism, const State& state, const PinholeCamera& camera,
+                      double half_length_m) {
+  ChainData data = make_chain_data(mechanism);
+  forward_kinematics(mechanism, state, data);
+  for (const Constraint& c : mechanism.constraints) {
+    const Vec3 p_a = data.T_world_link[c.link_a] * c.p_a;
+    cv::Point2d pa_px;
+    if (c.type == ConstraintType::kPointOnLine) {
+      const SE3& T = data.T_world_link[c.link_b];
+      const Vec3 n_b = c.line_b.n.normalized();
+      const Vec3 n = T.linear() * n_b;
+      const Vec3 q = T * (n_b.cross(c.line_b.m));  // the line's point closest to link_b's origin
+      const Vec3 centre = q + n * n.dot(p_a - q);  // the line's point closest to the constrained point
+      cv::Point2d a, b;
+      if (to_pixel(camera, centre - half_length_m * n, &a) && to_pixel(camera, centre + half_length_m * n, &b))
+        cv::line(img, a, b, cv::Scalar(255, 255, 0), 1, cv::LINE_AA);
+    } else {
+      cv::Point2d pb;
+      if (to_pixel(camera, data.T_world_link[c.link_b] * c.p_b, &pb))
+        cv::circle(img, pb, 4, cv::Scalar(255, 255, 0), 1, cv::LINE_AA);
+    }
+    if (to_pixel(camera, p_a, &pa_px)) cv::circle(img, pa_px, 3, cv::Scalar(0, 128, 255), cv::FILLED, cv::LINE_AA);
+  }
+}
+
+std::string numbered(const char* what, int camera, int frame) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%s_c%d_%06d.png", what, camera, frame);
+  return buf;
+}
+
+}  // namespace
+
+cv::Mat debug_overlay(const cv::Mat& image_bgr, const CameraStage& stage, bool segmented,
+                      const std::vector<ViewCorrespondence>& correspondences, const Mechanism& mechanism,
+                      const State& state, const PinholeCamera& camera, double line_half_length_m) {
+  std::vector<ContourCorrespondence> pairs;
+  pairs.reserve(correspondences.size());
+  for (const ViewCorrespondence& v : correspondences) {
+    ContourCorrespondence c;
+    c.link = v.link;
+    c.model_px = v.model_px;
+    c.image_px = v.image_px;
+    pairs.push_back(c);
+  }
+  const std::vector<cv::Point> none;
+  const std::vector<cv::Point> model = segmented ? stage.model_contour_px() : none;
+  cv::Mat out = draw_overlay(image_bgr, segmented ? stage.segmented_contour() : none, model, pairs);
+  draw_constraints(out, mechanism, state, camera, line_half_length_m);
+  if (segmented) cv::rectangle(out, stage.roi(), cv::Scalar(128, 128, 128), 1);
+  return out;
+}
+
+void write_debug_images(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& image_bgr,
+                        const CameraStage& stage, bool segmented,
+                        const std::vector<ViewCorrespondence>& correspondences, const Mechanism& mechanism,
+                        const State& state, const PinholeCamera& camera_model) {
+  const cv::Mat overlay =
+      debug_overlay(image_bgr, stage, segmented, correspondences, mechanism, state, camera_model);
+  const std::filesystem::path overlay_file = dir / numbered("overlay", camera, frame);
+  if (!cv::imwrite(overlay_file.string(), overlay))
+    throw std::runtime_error(overlay_file.string() + ": cannot write the debug overlay");
+  cv::Mat heat(image_bgr.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  if (segmented && !stage.phi().empty()) phi_heatmap(stage.phi()).copyTo(heat(stage.roi()));
+  const std::filesystem::path phi_file = dir / numbered("phi", camera, frame);
+  if (!cv::imwrite(phi_file.string(), heat)) throw std::runtime_error(phi_file.string() + ": cannot write the Φ heat map");
+}
+
+}  // namespace lct

@@ -1,0 +1,35 @@
+#pragma once
+/// Debug dumps of the tracker (`lctrack track --debug-dir DIR`): per frame and
+/// camera an overlay (the image with the segmented contour, the projected
+/// model contour, the correspondence segments and the mechanism's constraint
+/// lines projected) and a heat map of Φ, so a person can see why a frame
+/// went wrong.
+#include <filesystem>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/camera.hpp"
+#include "core/mechanism.hpp"
+#include "tracker/tracker_camera.hpp"
+
+namespace lct {
+
+/// The overlay image of one camera (BGR, the image's size): draw_overlay's
+/// contours and correspondence segments plus, in cyan, every point-on-line
+/// constraint's line (fixed to link_b, ±`line_half_length_m` around its point
+/// closest to the constrained point) and in orange the constrained points, at
+/// `state`.
+cv::Mat debug_overlay(const cv::Mat& image_bgr, const CameraStage& stage, bool segmented,
+                      const std::vector<ViewCorrespondence>& correspondences, const Mechanism& mechanism,
+                      const State& state, const PinholeCamera& camera, double line_half_length_m = 0.08);
+
+/// Writes DIR/overlay_c<cam>_<frame>.png and DIR/phi_c<cam>_<frame>.png (the
+/// Φ heat map in the ROI, pasted into a black image of the full size). Throws
+/// std::runtime_error when a file cannot be written.
+void write_debug_images(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& image_bgr,
+                        const CameraStage& stage, bool segmented,
+                        const std::vector<ViewCorrespondence>& correspondences, const Mechanism& mechanism,
+                        const State& state, const PinholeCamera& camera_model);
+
+}  // namespace lct

@@ -1,0 +1,258 @@
+#include "tracker/sequence.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cctype>
+#include <sstream>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.hpp"
+#include "scenarios/json_read.hpp"
+#include "scenarios/mechanism_io.hpp"
+#include "scenarios/state_io.hpp"
+
+namespace lct {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool is_frame_name(const fs::path& p) {
+  const std::string stem = p.stem().string();
+  return p.extension() == ".png" && !stem.empty() &&
+         std::all_of(stem.begin(), stem.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+}
+
+/// PNG files of a camera folder, by frame: numbered names (NNNNNN.png) must
+/// run 0..N-1 without a gap; other names are taken in sorted order.
+std::vector<fs::path> list_frames(const fs::path& folder) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(folder))
+    if (e.is_regular_file() || e.is_symlink())
+      if (e.path().extension() == ".png") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw InputError(folder.string() + ": expected PNG frames (000000.png, ...), found none");
+  if (!std::all_of(files.begin(), files.end(), is_frame_name)) return files;
+  std::map<long, fs::path> by_index;
+  for (const auto& f : files) by_index[std::stol(f.stem().string())] = f;
+  const long last = by_index.rbegin()->first;
+  std::vector<fs::path> out;
+  for (long i = 0; i <= last; ++i) {
+    auto it = by_index.find(i);
+    if (it == by_index.end()) {
+      std::ostringstream name;
+      name.width(6);
+      name.fill('0');
+      name << i;
+      throw InputError((folder / (name.str() + ".png")).string() + ": missing frame " + std::to_string(i) +
+                       " (the folder has frames up to " + std::to_string(last) + ")");
+    }
+    out.push_back(it->second);
+  }
+  return out;
+}
+
+bool has_distortion(const std::vector<double>& d) {
+  return std::any_of(d.begin(), d.end(), [](double v) { return v != 0.0; });
+}
+
+}  // namespace
+
+Sequence::Sequence(const SequenceOptions& options) : options_(options) {
+  if (options_.prefetch_threads < 1)
+    throw InputError("--threads: expected at least 1 decoding thread, got " + std::to_string(options_.prefetch_threads));
+  if (options_.prefetch_depth < 1) throw InputError("sequence prefetch depth: expected ≥ 1");
+  if (!fs::is_directory(options_.dir))
+    throw InputError(options_.dir.string() + ": expected a sequence directory");
+  find_images();
+  load_calibration();
+  load_model();
+  load_init();
+  start_workers(options_.prefetch_threads);
+}
+
+Sequence::~Sequence() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_space_.notify_all();
+  cv_ready_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+void Sequence::find_images() {
+  std::vector<fs::path> folders;
+  for (int c = 0;; ++c) {
+    const fs::path f = options_.dir / ("cam" + std::to_string(c));
+    if (!fs::is_directory(f)) break;
+    folders.push_back(f);
+  }
+  if (folders.empty() && fs::is_directory(options_.dir / "left")) {
+    folders.push_back(options_.dir / "left");
+    if (fs::is_directory(options_.dir / "right")) folders.push_back(options_.dir / "right");
+  }
+  if (folders.empty())
+    throw InputError(options_.dir.string() + ": expected image folders cam0/, cam1/ (or left/, right/)");
+  for (const auto& f : folders) image_files_.push_back(list_frames(f));
+  num_frames_ = static_cast<int>(image_files_[0].size());
+  for (std::size_t c = 1; c < image_files_.size(); ++c) {
+    const int n = static_cast<int>(image_files_[c].size());
+    if (n == num_frames_) continue;
+    const std::size_t shorter = n < num_frames_ ? c : 0;
+    const int k = std::min(n, num_frames_);
+    throw InputError(folders[shorter].string() + ": missing frame " + std::to_string(k) + " (" +
+                     folders[0].string() + " has " + std::to_string(num_frames_) + " frames, " +
+                     folders[c].string() + " has " + std::to_string(n) + ")");
+  }
+}
+
+void Sequence::load_calibration() {
+  const fs::path yaml = options_.dir / "calib.yaml";
+  const fs::path intr = options_.dir / "intrinsics.yml", extr = options_.dir / "extrinsics.yml";
+  if (fs::exists(yaml)) {
+    calib_ = read_calib_yaml(yaml);
+  } else if (fs::exists(intr) && fs::exists(extr)) {
+    std::string error;
+    const cv::Mat first = decode(image_files_[0][0], &error);
+    if (first.empty()) throw InputError(error);
+    calib_ = read_stereo_calib(intr, extr, first.cols, first.rows);
+  } else {
+    throw InputError((options_.dir / "calib.yaml").string() +
+                     ": missing (expected calib.yaml, or intrinsics.yml and extrinsics.yml of stereo_calib)");
+  }
+  const fs::path calib_file = fs::exists(yaml) ? yaml : intr;
+  if (static_cast<int>(calib_.cameras.size()) != num_cameras())
+    throw InputError(calib_file.string() + ": num_cameras: the calibration has " +
+                     std::to_string(calib_.cameras.size()) + " camera(s), the sequence has " +
+                     std::to_string(num_cameras()) + " image folder(s)");
+  for (int c = 0; c < num_cameras(); ++c) {
+    cameras_.push_back(calib_.pinhole(c));
+    const CalibratedCamera& cc = calib_.cameras[c];
+    cv::Mat m1, m2;
+    if (has_distortion(cc.D)) {
+      needs_undistortion_ = true;
+      cv::Mat K(3, 3, CV_64F), D(1, static_cast<int>(cc.D.size()), CV_64F);
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) K.at<double>(r, k) = cc.K(r, k);
+      for (std::size_t i = 0; i < cc.D.size(); ++i) D.at<double>(0, static_cast<int>(i)) = cc.D[i];
+      cv::initUndistortRectifyMap(K, D, cv::Mat(), K, image_size(), CV_16SC2, m1, m2);
+    }
+    map1_.push_back(m1);
+    map2_.push_back(m2);
+  }
+  // Frame 0 of every camera is decoded now so that a wrong size fails early.
+  for (int c = 0; c < num_cameras(); ++c) {
+    std::string error;
+    if (decode(image_files_[c][0], &error).empty()) throw InputError(error);
+  }
+}
+
+void Sequence::load_model() {
+  const fs::path seq_scenario = options_.dir / "scenario.json";
+  if (options_.model.empty()) {
+    if (!fs::exists(seq_scenario))
+      throw InputError(seq_scenario.string() + ": missing (or give the model with --model FILE)");
+    scenario_ = load_scenario(seq_scenario);
+    return;
+  }
+  if (!fs::exists(options_.model)) throw InputError(options_.model.string() + ": --model file not found");
+  const auto root = json_read::parse_file(options_.model);
+  const std::string format = root.is_object() && root.contains("format") && root["format"].is_string()
+                                 ? root["format"].get<std::string>()
+                                 : std::string();
+  if (format.rfind("lctrack-mechanism", 0) == 0) {
+    MechanismModel model = load_mechanism(options_.model);
+    if (fs::exists(seq_scenario)) scenario_ = load_scenario(seq_scenario);
+    else scenario_.name = model.mechanism.name;
+    scenario_.set_mechanism_model(std::move(model));
+  } else {
+    scenario_ = load_scenario(options_.model);
+  }
+}
+
+void Sequence::load_init() {
+  const fs::path init = options_.dir / "init.json";
+  if (!fs::exists(init)) throw InputError(init.string() + ": missing (the frame-0 state is required)");
+  const StateFile file = read_state_file(init);
+  const Mechanism& m = scenario_.mechanism;
+  if (file.frames.empty()) throw InputError(init.string() + ": frames: expected the frame-0 state, found none");
+  if (static_cast<int>(file.joints.size()) != m.num_joints())
+    throw InputError(init.string() + ": joints: expected " + std::to_string(m.num_joints()) + " joints of mechanism '" +
+                     m.name + "', got " + std::to_string(file.joints.size()));
+  for (int j = 0; j < m.num_joints(); ++j)
+    if (file.joints[j] != m.joints[j].name)
+      throw InputError(init.string() + ": joints[" + std::to_string(j) + "]: expected '" + m.joints[j].name +
+                       "', got '" + file.joints[j] + "'");
+  init_state_ = to_state(file.frames[0]);
+}
+
+cv::Mat Sequence::decode(const fs::path& file, std::string* error) const {
+  cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
+  if (img.empty()) {
+    *error = file.string() + ": unreadable image (expected an 8-bit PNG)";
+    return img;
+  }
+  if (calib_.image_width > 0 && (img.cols != calib_.image_width || img.rows != calib_.image_height)) {
+    *error = file.string() + ": image size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+             " differs from the calibration's " + std::to_string(calib_.image_width) + "x" +
+             std::to_string(calib_.image_height);
+    return cv::Mat();
+  }
+  return img;
+}
+
+void Sequence::start_workers(int threads) {
+  for (int i = 0; i < threads; ++i) workers_.emplace_back([this] { worker(); });
+}
+
+void Sequence::worker() {
+  for (;;) {
+    int index;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_space_.wait(lock, [&] { return stop_ || next_claim_ < std::min(num_frames_, next_consume_ + options_.prefetch_depth); });
+      if (stop_ || next_claim_ >= num_frames_) return;
+      index = next_claim_++;
+    }
+    SequenceFrame frame;
+    frame.index = index;
+    std::string error;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int c = 0; c < num_cameras() && error.empty(); ++c) frame.images.push_back(decode(image_files_[c][index], &error));
+    frame.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!error.empty()) errors_[index] = error;
+      ready_[index] = std::move(frame);
+    }
+    cv_ready_.notify_all();
+  }
+}
+
+bool Sequence::next(SequenceFrame* frame) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (next_consume_ >= num_frames_) return false;
+  const int index = next_consume_;
+  cv_ready_.wait(lock, [&] { return ready_.count(index) != 0; });
+  auto err = errors_.find(index);
+  if (err != errors_.end()) throw InputError(err->second);
+  *frame = std::move(ready_[index]);
+  ready_.erase(index);
+  ++next_consume_;
+  lock.unlock();
+  cv_space_.notify_all();
+  return true;
+}
+
+void Sequence::undistort(int camera, const cv::Mat& raw, cv::Mat* out) const {
+  if (map1_[camera].empty()) {
+    *out = raw;
+    return;
+  }
+  cv::remap(raw, *out, map1_[camera], map2_[camera], cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+}
+
+}  // namespace lct

@@ -1,0 +1,115 @@
+#pragma once
+/// Sequence reader of the tracker: a sequence directory (DESIGN.md
+/// "Contract": calib.yaml or OpenCV stereo_calib intrinsics.yml +
+/// extrinsics.yml, init.json, scenario.json or a `--model` file, one image
+/// folder per camera) opened and validated up front, and the frames decoded
+/// ahead of the tracking thread by a bounded prefetch pool.
+///
+/// The reader never opens gt.json nor mask*/: the tracker must not see ground
+/// truth. Bad input throws lct::InputError naming the file (exit code 2).
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/camera.hpp"
+#include "core/mechanism.hpp"
+#include "scenarios/calib_io.hpp"
+#include "scenarios/mesh.hpp"
+#include "scenarios/scenario.hpp"
+
+namespace lct {
+
+struct SequenceOptions {
+  std::filesystem::path dir;    ///< the sequence directory
+  /// Optional tracking model: a mechanism file ("lctrack-mechanism/1") or a
+  /// scenario file; empty = DIR/scenario.json.
+  std::filesystem::path model;
+  int prefetch_threads = 1;     ///< decoding threads, ≥ 1
+  int prefetch_depth = 4;       ///< frames decoded ahead of the consumer, ≥ 1
+};
+
+/// One decoded frame: the raw (still distorted) BGR image of every camera.
+struct SequenceFrame {
+  int index = -1;
+  std::vector<cv::Mat> images;  ///< CV_8UC3, one per camera
+  double decode_ms = 0.0;       ///< wall-clock decode time of all cameras (worker thread)
+};
+
+/// An opened sequence. Construction validates everything that can be checked
+/// without decoding every frame: calibration, camera folders and their count,
+/// every frame file present, frame 0 decodable with the calibrated size, the
+/// model and init.json matching it. Frames are then decoded on worker threads.
+class Sequence {
+ public:
+  /// Throws InputError naming the file and what was expected.
+  explicit Sequence(const SequenceOptions& options);
+  ~Sequence();
+  Sequence(const Sequence&) = delete;
+  Sequence& operator=(const Sequence&) = delete;
+
+  int num_frames() const { return num_frames_; }
+  int num_cameras() const { return static_cast<int>(image_files_.size()); }
+  cv::Size image_size() const { return {calib_.image_width, calib_.image_height}; }
+
+  /// The model and tracker defaults (the sequence's scenario, with the
+  /// mechanism replaced by a `--model` mechanism file when given; for a real
+  /// recording with only a mechanism file, default TrackerDefaults).
+  const Scenario& scenario() const { return scenario_; }
+  const Calibration& calibration() const { return calib_; }
+  /// Ideal pinhole cameras (the images are undistorted to them).
+  const std::vector<PinholeCamera>& cameras() const { return cameras_; }
+  /// The frame-0 state from init.json.
+  const State& init_state() const { return init_state_; }
+  /// Image files of camera c, by frame.
+  const std::vector<std::filesystem::path>& image_files(int camera) const { return image_files_[camera]; }
+  /// True when some camera has non-zero distortion coefficients.
+  bool needs_undistortion() const { return needs_undistortion_; }
+
+  /// The next frame in order (blocks until decoded). Returns false after the
+  /// last frame. Throws InputError for an unreadable image or one whose size
+  /// differs from the calibration (naming the file).
+  bool next(SequenceFrame* frame);
+
+  /// Undistorts camera c's raw image to the ideal pinhole (cv::remap with
+  /// maps built once); copies when the camera has no distortion.
+  void undistort(int camera, const cv::Mat& raw, cv::Mat* out) const;
+
+ private:
+  void load_calibration();
+  void find_images();
+  void load_model();
+  void load_init();
+  void start_workers(int threads);
+  void worker();
+  cv::Mat decode(const std::filesystem::path& file, std::string* error) const;
+
+  SequenceOptions options_;
+  Calibration calib_;
+  std::vector<PinholeCamera> cameras_;
+  Scenario scenario_;
+  State init_state_;
+  std::vector<std::vector<std::filesystem::path>> image_files_;  // [camera][frame]
+  int num_frames_ = 0;
+  bool needs_undistortion_ = false;
+  std::vector<cv::Mat> map1_, map2_;
+
+  // Prefetch: workers claim frame indices in order and stay at most
+  // prefetch_depth frames ahead of the consumer.
+  std::mutex mutex_;
+  std::condition_variable cv_ready_, cv_space_;
+  std::map<int, SequenceFrame> ready_;
+  std::map<int, std::string> errors_;
+  int next_claim_ = 0;
+  int next_consume_ = 0;
+  bool stop_ = false;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace lct

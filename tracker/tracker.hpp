@@ -1,0 +1,146 @@
+#pragma once
+/// The per-frame tracking loop (sect. 2.4, 2.5 and 3 of the reference
+/// paper): predict the state, then for a few outer iterations render the
+/// model in every camera, segment with the projected silhouette as shape
+/// prior, find contour correspondences and solve the whole chain with the
+/// point-on-line constraint rows in the same least-squares system (eq. 7 +
+/// 12), soft by default.
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/camera.hpp"
+#include "core/mechanism.hpp"
+#include "core/pose_solver.hpp"
+#include "render/renderer.hpp"
+#include "scenarios/mesh.hpp"
+#include "scenarios/scenario.hpp"
+#include "scenarios/state_io.hpp"
+#include "tracker/sequence.hpp"
+#include "tracker/tracker_camera.hpp"
+
+namespace lct {
+
+struct TrackerOptions {
+  ConstraintMode constraints = ConstraintMode::kSoft;  ///< soft (the paper), hard or off
+  double constraint_weight = kDefaultConstraintWeight;  ///< w of the soft constraint rows, dimensionless
+  bool fix_base = false;          ///< hold the base pose (e.g. the piston's engine) fixed
+  int outer_iterations = 5;       ///< render → segment → correspond → solve rounds per frame, ≥ 1
+  int first_frame_extra_iterations = 10;  ///< added on frame 0 (init.json only roughly right), ≥ 0
+  int solver_iterations = 10;     ///< LM iterations per solve, ≥ 1
+  bool constant_velocity = false; ///< predict θ and the base with the last frame-to-frame motion
+  double lost_iou = 0.5;          ///< a frame is lost when some camera's silhouette IoU is below
+  bool compare_hard = false;      ///< also solve the final correspondences in hard mode (soft_hard_deg)
+  int roi_margin_px = 24;         ///< margin of the render / segmentation ROI around the projected model, px
+  CameraStageOptions stage;       ///< segmentation (eq. 8-9) and correspondence options
+
+  bool is_valid(std::string* why) const;
+};
+
+/// The scenario's tracker defaults (constraint mode and weight, fix_base,
+/// outer iterations, lost IoU, segmentation λ / window / iterations) as options.
+TrackerOptions tracker_options_from(const TrackerDefaults& defaults);
+
+/// Time split of one frame, ms.
+struct TrackTiming {
+  double undistort_ms = 0.0, render_ms = 0.0, segment_ms = 0.0, correspond_ms = 0.0, solve_ms = 0.0;
+  double total_ms = 0.0;  ///< the whole tracking work of the frame (time_ms)
+};
+
+/// Result of one frame (the fields of track.json's FrameExtras).
+struct TrackResult {
+  State state;
+  int iterations = 0;                 ///< outer iterations
+  int solver_iterations = 0;          ///< LM iterations summed over them
+  std::vector<int> correspondences;   ///< per camera, of the last iteration
+  double residual_px = 0.0;           ///< rms image distance of the final correspondences after the solve
+  std::vector<double> silhouette_iou; ///< per camera, final model vs final segmentation
+  bool lost = false;
+  double soft_hard_deg = 0.0;         ///< with compare_hard: max |θ_soft − θ_hard| over revolute joints
+  TrackTiming timing;
+};
+
+class Tracker {
+ public:
+  /// `link_meshes` one per link (empty for hidden links); `cameras` ideal
+  /// pinholes of the (undistorted) images. Throws InputError on invalid
+  /// options, sizes, or a start state that does not fit the mechanism.
+  Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_meshes,
+          const std::vector<PinholeCamera>& cameras, const TrackerOptions& options, const State& init);
+
+  /// Tracks one frame from the undistorted images (one per camera, CV_8UC3,
+  /// the cameras' size). Frame 0 (the first call) starts from init with the
+  /// extra iterations. Never throws for an unusable frame: it is lost and the
+  /// previous state kept.
+  TrackResult track(const std::vector<cv::Mat>& images);
+
+  const TrackerOptions& options() const { return options_; }
+  const Mechanism& mechanism() const { return mechanism_; }
+  const std::vector<PinholeCamera>& cameras() const { return cameras_; }
+  /// The image-side state of camera c after the last track() (debug output).
+  const CameraStage& stage(int c) const { return stages_[c]; }
+  /// True when camera c was segmented in the last round of the last track().
+  bool segmented(int c) const { return last_segmented_[c]; }
+  /// Correspondences of camera c used by the last solve.
+  const std::vector<ViewCorrespondence>& correspondences(int c) const { return view_corrs_[c]; }
+
+ private:
+  cv::Rect projected_roi(int camera, const State& state, bool* visible);
+  void render_camera(int camera, const State& state, const cv::Rect& roi, render::RenderOutput& out);
+  double residual_px(const State& state) const;
+  State predict() const;
+
+  Mechanism mechanism_;
+  std::vector<PinholeCamera> cameras_;
+  TrackerOptions options_;
+  render::Renderer renderer_;
+  PoseSolver solver_;
+  PoseSolver hard_solver_;
+  ChainData chain_;
+  std::vector<CameraStage> stages_;
+  std::vector<std::vector<Vec3>> roi_points_;  ///< per link: mesh vertices (subsampled) for the ROI, link frame
+  std::vector<render::RenderOutput> renders_;
+  std::vector<std::vector<ViewCorrespondence>> view_corrs_;
+  std::vector<Correspondence> rows_;
+  std::vector<bool> last_segmented_;
+  State current_, previous_;
+  bool has_previous_ = false;
+  int frame_ = 0;
+};
+
+/// What `lctrack track` runs: a sequence, tracker options from its scenario
+/// with the command line's overrides, the output and debug folders.
+struct TrackRunOptions {
+  SequenceOptions sequence;
+  std::filesystem::path out_dir;                 ///< OUT/track.json is written (atomic)
+  std::optional<ConstraintMode> constraints;     ///< overrides the scenario's mode
+  std::optional<double> constraint_weight;       ///< overrides the scenario's w
+  bool compare_hard = false;
+  std::filesystem::path debug_dir;               ///< empty: no debug images
+  /// Called after every frame with (frames done, frames total, time_ms of the frame).
+  std::function<void(int, int, double)> progress;
+  /// Applied to the options derived from the scenario, after the overrides (tests, benchmarks).
+  std::function<void(TrackerOptions&)> adjust;
+};
+
+struct TrackRunSummary {
+  StateFile track;               ///< what was written to track.json
+  int frames = 0;
+  int lost_frames = 0;
+  double median_time_ms = 0.0;   ///< of time_ms (fps = 1000 / median)
+  TrackTiming median_split;      ///< medians of each part, ms
+  double decode_ms_per_frame = 0.0;  ///< mean decode time of all cameras of a frame (worker threads)
+};
+
+/// Tracks a whole sequence and writes OUT/track.json (frames with the state
+/// and the extras time_ms, iterations, solver_iterations, correspondences,
+/// residual_px, silhouette_iou, lost, soft_hard_deg with compare_hard, and the
+/// time split time_render_ms, time_segment_ms, time_correspond_ms,
+/// time_solve_ms, time_undistort_ms). Throws InputError on bad input.
+TrackRunSummary track_sequence(const TrackRunOptions& options);
+
+}  // namespace lct

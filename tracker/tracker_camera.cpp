@@ -1,0 +1,124 @@
+#include "tracker/tracker_camera.hpp"
+
+#include <sstream>
+
+#include "core/error.hpp"
+#include "tracker/correspondences.hpp"
+#include "tracker/image_ops.hpp"
+
+namespace lct {
+
+bool CameraStageOptions::is_valid(std::string* why) const {
+  std::ostringstream err;
+  std::string seg_why;
+  if (!segmentation.is_valid(&seg_why)) err << "segmentation: " << seg_why;
+  else if (!(max_distance_px > 0.0)) err << "max_distance_px: expected > 0 px, got " << max_distance_px;
+  else if (sample_stride_px < 1) err << "sample_stride_px: expected ≥ 1 px, got " << sample_stride_px;
+  else if (!(robust_scale_px > 0.0)) err << "robust_scale_px: expected > 0 px, got " << robust_scale_px;
+  if (why) *why = err.str();
+  return err.str().empty();
+}
+
+struct CameraStage::Impl {
+  Impl(const CameraStageOptions& o, std::vector<LinkRole> r)
+      : options(o), roles(std::move(r)), segmenter(o.segmentation), finder(correspondence_options(o)) {}
+
+  static CorrespondenceOptions correspondence_options(const CameraStageOptions& o) {
+    CorrespondenceOptions c;
+    c.max_distance_px = o.max_distance_px;
+    c.sample_stride_px = o.sample_stride_px;
+    c.robust = o.huber ? RobustLoss::kHuber : RobustLoss::kNone;
+    c.robust_scale_px = o.robust_scale_px;
+    return c;
+  }
+
+  /// Splits a render's ids into tracked-link ids (others 0) and the occluder mask.
+  void split_ids(const cv::Mat& ids, cv::Mat& link_id, cv::Mat& occluded, cv::Mat& fg) const {
+    link_id.create(ids.size(), CV_16UC1);
+    occluded.create(ids.size(), CV_8UC1);
+    fg.create(ids.size(), CV_8UC1);
+    for (int y = 0; y < ids.rows; ++y) {
+      const uint16_t* in = ids.ptr<uint16_t>(y);
+      uint16_t* out = link_id.ptr<uint16_t>(y);
+      uchar* occ = occluded.ptr<uchar>(y);
+      uchar* f = fg.ptr<uchar>(y);
+      for (int x = 0; x < ids.cols; ++x) {
+        const int k = static_cast<int>(in[x]) - 1;
+        const LinkRole role = (k >= 0 && k < static_cast<int>(roles.size())) ? roles[k] : LinkRole::kHidden;
+        const bool tracked = k >= 0 && role == LinkRole::kTracked;
+        out[x] = tracked ? in[x] : 0;
+        f[x] = tracked ? 255 : 0;
+        occ[x] = (k >= 0 && !tracked) ? 255 : 0;
+      }
+    }
+  }
+
+  CameraStageOptions options;
+  std::vector<LinkRole> roles;
+  Segmenter segmenter;
+  CorrespondenceFinder finder;
+  ModelProjection projection;
+  cv::Mat silhouette;  ///< CV_8UC1 tracked-link mask of the projection
+  cv::Mat phi0;
+  SegmentationResult seg;
+  bool segmented = false;
+  std::vector<ContourCorrespondence> corrs;
+  cv::Mat iou_ids, iou_occluded, iou_fg;  // scratch of iou_with
+};
+
+CameraStage::CameraStage(const CameraStageOptions& options, std::vector<LinkRole> roles) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InputError("tracker options: " + why);
+  impl_ = std::make_unique<Impl>(options, std::move(roles));
+}
+CameraStage::~CameraStage() = default;
+CameraStage::CameraStage(CameraStage&&) noexcept = default;
+CameraStage& CameraStage::operator=(CameraStage&&) noexcept = default;
+
+bool CameraStage::set_projection(const render::RenderOutput& render) {
+  Impl& s = *impl_;
+  s.projection.roi = render.roi;
+  s.split_ids(render.ids, s.projection.link_id, s.projection.occluded, s.silhouette);
+  s.projection.points = render.points;
+  s.segmented = false;
+  return cv::countNonZero(s.silhouette) > 0;
+}
+
+void CameraStage::segment(const cv::Mat& image_bgr) {
+  Impl& s = *impl_;
+  s.phi0 = signed_distance(s.silhouette);
+  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded);
+  s.segmented = true;
+}
+
+void CameraStage::correspond(const PinholeCamera& camera, std::vector<ViewCorrespondence>* out) {
+  Impl& s = *impl_;
+  out->clear();
+  if (!s.segmented) return;
+  s.finder.find(s.projection, s.seg.mask, camera, &s.corrs);
+  out->reserve(s.corrs.size());
+  for (const ContourCorrespondence& c : s.corrs)
+    out->push_back(ViewCorrespondence{c.link, c.p_link, c.ray_world, c.weight, c.model_px, c.image_px});
+}
+
+double CameraStage::iou_with(const render::RenderOutput& render) {
+  Impl& s = *impl_;
+  s.split_ids(render.ids, s.iou_ids, s.iou_occluded, s.iou_fg);
+  if (!s.segmented) return 0.0;
+  if (render.roi != s.seg.roi) throw std::logic_error("CameraStage::iou_with: the render's ROI differs from the segmentation's");
+  return silhouette_iou(s.iou_fg, s.seg.mask);
+}
+
+const cv::Rect& CameraStage::roi() const { return impl_->projection.roi; }
+bool CameraStage::has_segmentation() const { return impl_->segmented; }
+const cv::Mat& CameraStage::phi() const { return impl_->seg.phi; }
+const std::vector<cv::Point>& CameraStage::segmented_contour() const { return impl_->seg.contour; }
+
+std::vector<cv::Point> CameraStage::model_contour_px() const {
+  std::vector<cv::Point> out;
+  if (impl_->projection.link_id.empty()) return out;
+  model_contour(impl_->projection.link_id, impl_->projection.occluded, impl_->projection.roi.tl(), &out);
+  return out;
+}
+
+}  // namespace lct

@@ -1,0 +1,81 @@
+#pragma once
+/// One camera's image side of a tracker iteration (sect. 2.4 and eq. 8-9 of
+/// the reference paper): the rendered model → tracked-link mask, static
+/// occluder mask and Φ0 → level-set segmentation → contour correspondences.
+/// The solver side (tracker.cpp) talks to this stage through the plain types
+/// below, so the segmentation and correspondence headers stay out of the
+/// tracker's public interface.
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/camera.hpp"
+#include "core/mechanism.hpp"
+#include "core/plucker.hpp"
+#include "core/types.hpp"
+#include "render/renderer.hpp"
+#include "tracker/segmentation.hpp"
+
+namespace lct {
+
+/// Options of the image side: the segmentation and the correspondence search.
+struct CameraStageOptions {
+  SegmentationOptions segmentation;
+  double max_distance_px = 12.0;  ///< correspondences farther apart are dropped, px
+  int sample_stride_px = 2;       ///< model contour sampled once per stride×stride cell, px
+  bool huber = true;              ///< Huber weights on the image distance (false: all 1)
+  double robust_scale_px = 3.0;   ///< scale of the Huber weight, px
+
+  bool is_valid(std::string* why) const;
+};
+
+/// A model point / world ray pair of one camera (the solver's Correspondence
+/// plus the two pixels, for residuals and debug output).
+struct ViewCorrespondence {
+  int link = -1;
+  Vec3 p_link = Vec3::Zero();    ///< m, link frame
+  PluckerLine ray_world;         ///< through the camera centre and image_px
+  double weight = 1.0;           ///< robust weight in [0, 1]
+  Eigen::Vector2d model_px = Eigen::Vector2d::Zero();  ///< full-image px
+  Eigen::Vector2d image_px = Eigen::Vector2d::Zero();  ///< full-image px
+};
+
+/// Per-camera state of the image side; owns the segmenter's and the
+/// correspondence finder's scratch buffers. Not thread-safe.
+class CameraStage {
+ public:
+  /// `roles`: the role of every link (ids k + 1 of the render are link k).
+  CameraStage(const CameraStageOptions& options, std::vector<LinkRole> roles);
+  ~CameraStage();
+  CameraStage(CameraStage&&) noexcept;
+  CameraStage& operator=(CameraStage&&) noexcept;
+
+  /// Takes a render of the model (ids with every label, i.e.
+  /// tracked_ids_only = false, and points) and derives the tracked-link id
+  /// image, the static occluder mask and the silhouette. Returns false when
+  /// no tracked link is visible (empty silhouette).
+  bool set_projection(const render::RenderOutput& render);
+  /// Segments `image_bgr` (undistorted, full image) in the projection's ROI
+  /// from Φ0 = signed distance of the projected silhouette, with the static
+  /// occluder as the ignore mask (eq. 9).
+  void segment(const cv::Mat& image_bgr);
+  /// Correspondences of the current projection and segmentation (cleared first).
+  void correspond(const PinholeCamera& camera, std::vector<ViewCorrespondence>* out);
+  /// IoU of the tracked-link silhouette of `render` (same ROI as the last
+  /// segmentation) with that segmentation; 0 when both are empty.
+  double iou_with(const render::RenderOutput& render);
+
+  const cv::Rect& roi() const;
+  bool has_segmentation() const;
+  const cv::Mat& phi() const;                         ///< Φ of the last segmentation (ROI), px
+  const std::vector<cv::Point>& segmented_contour() const;  ///< full-image px
+  /// Contour of the current projection (full-image px).
+  std::vector<cv::Point> model_contour_px() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lct
