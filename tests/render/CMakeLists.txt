@@ -1,6 +1,14 @@
 # render/ tests: real OSMesa contexts, real images, a CPU reference rasteriser.
-add_executable(test_render renderer_test.cpp context_test.cpp test_scenes.cpp)
+set(LCTRACK_RENDER_TEST_SOURCES renderer_test.cpp context_test.cpp test_scenes.cpp)
+# The seed mechanisms' meshes come through scenarios/ when it is built.
+if(TARGET lctrack_scenarios)
+  list(APPEND LCTRACK_RENDER_TEST_SOURCES seed_mechanisms_test.cpp)
+endif()
+add_executable(test_render ${LCTRACK_RENDER_TEST_SOURCES})
 target_link_libraries(test_render PRIVATE lctrack_render lctrack_catch_main opencv_core
                                           opencv_calib3d opencv_imgcodecs)
-target_compile_definitions(test_render PRIVATE LCTRACK_TEST_TMP="${LCTRACK_TEST_TMP}")
+if(TARGET lctrack_scenarios)
+  target_link_libraries(test_render PRIVATE lctrack_scenarios)
+endif()
+target_compile_definitions(test_render PRIVATE LCTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 catch_discover_tests(test_render PROPERTIES LABELS render)

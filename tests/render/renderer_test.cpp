@@ -98,6 +98,7 @@ TEST_CASE("link ids of a cube at random poses equal the cv::projectPoints refere
                   << " pixels, " << c.compared_foreground << " foreground");
     CHECK(c.mismatches == 0);
     CHECK(c.compared_foreground > 500);
+    CHECK(cv::countNonZero(ref.depth_tie) == 0);
   }
 }
 
@@ -128,6 +129,8 @@ TEST_CASE("link ids of a crank-like assembly seen by a stereo pair equal the ref
                     << num_triangles(assembly) << " triangles");
       CHECK(c.mismatches == 0);
       CHECK(c.compared_foreground > 2000);
+      // The links do not interpenetrate: no pixel is left out for a depth tie.
+      CHECK(cv::countNonZero(ref.depth_tie) == 0);
     }
   }
 }

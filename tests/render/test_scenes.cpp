@@ -152,12 +152,17 @@ double edge(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vec
 }  // namespace
 
 RefImage reference_ids(const std::vector<RefItem>& items, const Mat3& K, int width, int height,
-                       int subpixel_bits, double edge_margin_px) {
+                       int subpixel_bits, double edge_margin_px, double depth_tie_rel) {
   RefImage ref;
   ref.ids = cv::Mat::zeros(height, width, CV_16UC1);
   ref.depth = cv::Mat::zeros(height, width, CV_64FC1);
   ref.uncertain = cv::Mat::zeros(height, width, CV_8UC1);
+  ref.depth_tie = cv::Mat::zeros(height, width, CV_8UC1);
   cv::Mat zbuf(height, width, CV_64FC1, cv::Scalar(std::numeric_limits<double>::infinity()));
+  // Nearest depth of a link other than the winner: second pass.
+  cv::Mat zother(height, width, CV_64FC1, cv::Scalar(std::numeric_limits<double>::infinity()));
+  cv::Mat zslack = cv::Mat::zeros(height, width, CV_64FC1);  // depth uncertainty of each
+  cv::Mat oslack = cv::Mat::zeros(height, width, CV_64FC1);
   const cv::Matx33d K_cv(K(0, 0), K(0, 1), K(0, 2), K(1, 0), K(1, 1), K(1, 2), K(2, 0), K(2, 1),
                          K(2, 2));
   const double grid = std::ldexp(1.0, subpixel_bits);
@@ -165,6 +170,7 @@ RefImage reference_ids(const std::vector<RefItem>& items, const Mat3& K, int wid
   // may go either way (in grid units: 0.02 = 8e-5 px for 8 bits).
   constexpr double kTieTolerance = 0.02;
 
+  for (int pass = 0; pass < 2; ++pass) {
   for (const RefItem& item : items) {
     const TriMesh& mesh = *item.mesh;
     std::vector<cv::Point3d> p_mesh;
@@ -239,6 +245,7 @@ RefImage reference_ids(const std::vector<RefItem>& items, const Mat3& K, int wid
           bool near_edge = false;
           int covered_count = 0;
           double z_pixel = 0.0;
+          double z_slack = 0.0;
           for (int m = 0; m < num_variants; ++m) {
             const auto& q = variants[m];
             for (int j = 0; j < 3; ++j) {
@@ -252,22 +259,51 @@ RefImage reference_ids(const std::vector<RefItem>& items, const Mat3& K, int wid
             ++covered_count;
             if (m == 0) {
               // Perspective-correct depth from screen-space barycentrics.
-              const double area = e[0] + e[1] + e[2];
-              double inv_z = 0.0;
-              for (int j = 0; j < 3; ++j) inv_z += (e[j] / area) / z_cam[v[j]];
-              z_pixel = 1.0 / inv_z;
+              auto depth_at = [&](const Eigen::Vector2d& r) {
+                const std::array<double, 3> b{edge(q[1], q[2], r), edge(q[2], q[0], r),
+                                              edge(q[0], q[1], r)};
+                const double area = b[0] + b[1] + b[2];
+                double inv_z = 0.0;
+                for (int j = 0; j < 3; ++j) inv_z += (b[j] / area) / z_cam[v[j]];
+                return 1.0 / inv_z;
+              };
+              z_pixel = depth_at(p);
+              // The rasteriser may interpolate over unsnapped vertices: its
+              // depth can differ by the screen slope times the snap step.
+              const double slope = std::max(std::abs(depth_at(p + Eigen::Vector2d(1, 0)) - z_pixel),
+                                            std::abs(depth_at(p + Eigen::Vector2d(0, 1)) - z_pixel));
+              z_slack = slope / grid;
             }
           }
           if (near_edge || (covered_count != 0 && covered_count != num_variants)) {
             ref.uncertain.at<std::uint8_t>(py, px) = 255;
           }
-          if (covered_count == num_variants && z_pixel > 0.0 &&
-              z_pixel < zbuf.at<double>(py, px)) {
+          if (covered_count != num_variants || !(z_pixel > 0.0)) continue;
+          if (pass == 0 && z_pixel < zbuf.at<double>(py, px)) {
             zbuf.at<double>(py, px) = z_pixel;
+            zslack.at<double>(py, px) = z_slack;
             ref.ids.at<std::uint16_t>(py, px) = item.id;
             ref.depth.at<double>(py, px) = z_pixel;
+          } else if (pass == 1 && item.id != ref.ids.at<std::uint16_t>(py, px) &&
+                     z_pixel < zother.at<double>(py, px)) {
+            zother.at<double>(py, px) = z_pixel;
+            oslack.at<double>(py, px) = z_slack;
           }
         }
+      }
+    }
+  }
+  }
+  // Surfaces of two links closer in depth than depth_tie_rel·Z plus their
+  // snapping slack: which one a depth buffer keeps is not defined
+  // (coincident or intersecting geometry).
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const double z1 = ref.depth.at<double>(y, x);
+      const double slack = zslack.at<double>(y, x) + oslack.at<double>(y, x);
+      if (z1 > 0.0 && zother.at<double>(y, x) - z1 < depth_tie_rel * z1 + slack) {
+        ref.depth_tie.at<std::uint8_t>(y, x) = 255;
+        ref.uncertain.at<std::uint8_t>(y, x) = 255;
       }
     }
   }

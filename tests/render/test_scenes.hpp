@@ -54,16 +54,22 @@ struct RefItem {
 /// 1/2^subpixel_bits pixel grid as GL does; a pixel is covered when its
 /// centre (integer coordinates) is strictly inside a projected triangle;
 /// the nearest interpolated camera Z wins. `uncertain` marks pixels whose
-/// centre is within edge_margin_px of a projected (snapped) edge, or whose
+/// centre is within edge_margin_px of a projected (snapped) edge, whose
 /// coverage changes when a vertex coordinate lies within float rounding of
-/// a snapping tie.
+/// a snapping tie, or (`depth_tie`) where the nearest surface of another
+/// link is within depth_tie_rel·Z (float depth resolution is ~1e-7·Z) plus
+/// both surfaces' screen-space depth slope times the snap step of the
+/// winner's: coincident or intersecting surfaces of two links, where no
+/// depth buffer defines the winner.
 struct RefImage {
   cv::Mat ids;        ///< CV_16UC1
   cv::Mat depth;      ///< CV_64FC1, camera-frame Z, 0 where empty
   cv::Mat uncertain;  ///< CV_8UC1, 255 where the comparison is not defined
+  cv::Mat depth_tie;  ///< CV_8UC1, 255 where two links' surfaces tie in depth
 };
 RefImage reference_ids(const std::vector<RefItem>& items, const Mat3& K, int width, int height,
-                       int subpixel_bits, double edge_margin_px = 1e-3);
+                       int subpixel_bits, double edge_margin_px = 1e-3,
+                       double depth_tie_rel = 1e-5);
 
 /// Camera of width × height with focal f (px) and principal point (cx, cy).
 PinholeCamera make_camera(int width, int height, double f, double cx, double cy,
