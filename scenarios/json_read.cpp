@@ -30,6 +30,10 @@ json parse_text(const std::string& text, const std::string& file) {
     std::ostringstream os;
     os << file << ":" << line << ":" << column << ": malformed JSON: " << what;
     throw InputError(os.str());
+  } catch (const json::exception& e) {
+    // e.g. out_of_range.406 for a number that overflows a double (JSON has no
+    // infinity): no position is reported by the parser.
+    throw InputError(file + ": malformed JSON: " + e.what() + " (expected finite numbers)");
   }
 }
 
