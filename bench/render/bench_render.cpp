@@ -1,7 +1,7 @@
 /// Renderer benchmarks on a generated piston-like mesh set: an engine block
 /// (static occluder: an open box and a cylinder liner), crankshaft, crank
 /// web, crank pin, connecting rod (shank, big and small end), piston and
-/// wrist pin; 3,104 triangles in all, about 17 cm across, seen from 0.5 m by
+/// wrist pin; 3,068 triangles in all, about 17 cm across, seen from 0.5 m by
 /// a 640×480 camera (fx = fy = 600 px). The crank turns between iterations.
 ///
 /// Run: LP_NUM_THREADS=2 build/bench/render/bench_render
