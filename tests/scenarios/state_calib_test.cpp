@@ -1,0 +1,164 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+#include "scenarios/calib_io.hpp"
+#include "scenarios/ground_truth.hpp"
+#include "scenarios/state_io.hpp"
+#include "test_util.hpp"
+
+using namespace lct;
+
+TEST_CASE("state files round-trip exactly, extras included", "[scenarios]") {
+  const Scenario s = load_scenario(test::scenario_path("pantograph"));
+  StateFile f = make_state_file(s.mechanism);
+  for (int k = 0; k < 5; ++k) {
+    StateFrame fr = make_state_frame(s.mechanism, ground_truth_state(s, k * 10), k * 10);
+    fr.extras.set("time_ms", 12.5 + k);
+    fr.extras.set("iterations", 4.0);
+    fr.extras.set("correspondences", std::vector<double>{310, 295});
+    fr.extras.set("silhouette_iou", std::vector<double>{0.93, std::nan("")});
+    fr.extras.set("residual_px", std::nan(""));
+    fr.extras.set("lost", k == 3);
+    f.frames.push_back(fr);
+  }
+  const auto dir = test::scratch("state");
+  write_state_file(f, dir / "track.json");
+  const StateFile r = read_state_file(dir / "track.json");
+  CHECK(r.mechanism == "pantograph");
+  CHECK(r.joints == f.joints);
+  CHECK(r.links == f.links);
+  REQUIRE(r.frames.size() == 5);
+  for (std::size_t i = 0; i < 5; ++i) {
+    CHECK(r.frames[i].index == f.frames[i].index);
+    CHECK(r.frames[i].joints == f.frames[i].joints);
+    CHECK(r.frames[i].T_world_base.matrix() == f.frames[i].T_world_base.matrix());
+    for (std::size_t k = 0; k < r.links.size(); ++k) CHECK(r.frames[i].T_world_link[k].matrix() == f.frames[i].T_world_link[k].matrix());
+    CHECK(r.frames[i].constraint_deviation_m == f.frames[i].constraint_deviation_m);
+    CHECK(r.frames[i].extras.number("time_ms") == f.frames[i].extras.number("time_ms"));
+    CHECK(r.frames[i].extras.number("iterations").value() == 4.0);
+    CHECK(r.frames[i].extras.array("correspondences").value() == std::vector<double>{310, 295});
+    CHECK(std::isnan(r.frames[i].extras.array("silhouette_iou").value()[1]));
+    CHECK(std::isnan(r.frames[i].extras.number("residual_px").value()));
+    CHECK(r.frames[i].extras.flag("lost").value() == (i == 3));
+    CHECK(f.frames[i].constraint_deviation_m < 1e-9);
+  }
+  // The base pose and T_world_link agree with forward kinematics.
+  CHECK(r.frames[0].T_world_link[0].isApprox(r.frames[0].T_world_base, 1e-15));
+}
+
+TEST_CASE("bad state files name the file and the field", "[scenarios]") {
+  const auto dir = test::scratch("state_bad");
+  const std::string head = R"({"format": "lctrack-state/1", "mechanism": "m", "joints": ["j"], "links": ["base", "arm"], "frames": [)";
+  const std::string I = "[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]";
+  const auto error = [&](const std::string& frames) {
+    test::write_file(dir / "s.json", head + frames + "]}");
+    try {
+      read_state_file(dir / "s.json");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const std::string ok = R"({"index": 0, "T_world_base": )" + I + R"(, "joints": [0.5], "T_world_link": {"base": )" + I +
+                         R"(, "arm": )" + I + R"(}, "constraint_deviation_m": 0})";
+  CHECK(error(ok) == "(no error)");
+  CHECK_THAT(error(R"({"index": 0, "T_world_base": [1, 2], "joints": [0.5]})"),
+             Catch::Contains("s.json: frames[0].T_world_base: expected 16 numbers, got 2"));
+  CHECK_THAT(error(R"({"index": 0, "T_world_base": )" + I + R"(, "joints": [0.5, 1]})"),
+             Catch::Contains("s.json: frames[0].joints: expected 1 numbers, got 2"));
+  CHECK_THAT(error(R"({"index": 0, "T_world_base": )" + I + R"(, "joints": [0.5], "T_world_link": {"base": )" + I + "}}"),
+             Catch::Contains("s.json: frames[0].T_world_link.arm: missing required field"));
+  CHECK_THAT(error(R"({"index": 0, "T_world_base": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "joints": [0.5]})"),
+             Catch::Contains("frames[0].T_world_base: expected a rigid motion"));
+  CHECK_THAT(error(R"({"index": 0, "T_world_base": )" + I + R"(, "joints": [null]})"),
+             Catch::Contains("frames[0].joints[0]: expected a number, got null"));
+}
+
+TEST_CASE("calib.yaml round trip; cv::FileStorage reads it; R, T agree with the two camera poses", "[scenarios]") {
+  const Scenario s = load_scenario(test::scenario_path("piston"));
+  Calibration c = calibration_from_scenario(s);
+  c.cameras[1].D = {0.01, -0.02, 0.001, 0.002, 0.003, 0, 0, 0};  // 8 coefficients (rational model)
+  const auto dir = test::scratch("calib");
+  write_calib_yaml(c, dir / "calib.yaml");
+
+  cv::FileStorage fs((dir / "calib.yaml").string(), cv::FileStorage::READ);
+  REQUIRE(fs.isOpened());
+  CHECK(static_cast<int>(fs["num_cameras"]) == 2);
+  CHECK(static_cast<int>(fs["image_width"]) == 640);
+  CHECK(static_cast<int>(fs["image_height"]) == 480);
+  cv::Mat K0, D0, T0, T1, R, T;
+  fs["K_0"] >> K0;
+  fs["D_0"] >> D0;
+  fs["T_cam_world_0"] >> T0;
+  fs["T_cam_world_1"] >> T1;
+  fs["R"] >> R;
+  fs["T"] >> T;
+  CHECK(K0.at<double>(0, 0) == 600.0);
+  CHECK(D0.rows == 1);
+  CHECK(D0.cols == 5);
+  // x_cam1 = R x_cam0 + T for any world point.
+  const cv::Mat X = (cv::Mat_<double>(4, 1) << 0.03, -0.02, 0.1, 1.0);
+  const cv::Mat x0 = T0 * X, x1 = T1 * X;
+  const cv::Mat x1_from_0 = R * x0.rowRange(0, 3) + T;
+  CHECK(cv::norm(x1_from_0 - x1.rowRange(0, 3)) < 1e-12);
+  // The stereo baseline of the piston rig is 0.1 m.
+  CHECK(cv::norm(T) == Approx(0.1).epsilon(1e-9));
+
+  const Calibration r = read_calib_yaml(dir / "calib.yaml");
+  REQUIRE(r.cameras.size() == 2);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(r.cameras[static_cast<std::size_t>(i)].K == c.cameras[static_cast<std::size_t>(i)].K);
+    CHECK(r.cameras[static_cast<std::size_t>(i)].T_cam_world.matrix() == c.cameras[static_cast<std::size_t>(i)].T_cam_world.matrix());
+  }
+  CHECK(r.cameras[1].D == c.cameras[1].D);
+  CHECK(r.pinhole(0).project(Vec3(0, 0, 0.1)).isApprox(s.cameras[0].camera.project(Vec3(0, 0, 0.1))));
+}
+
+TEST_CASE("bad calib.yaml files name the key", "[scenarios]") {
+  const auto dir = test::scratch("calib_bad");
+  const auto error = [&](const std::string& text) {
+    test::write_file(dir / "calib.yaml", "%YAML:1.0\n---\n" + text);
+    try {
+      read_calib_yaml(dir / "calib.yaml");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const std::string K = "K_0: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n";
+  const std::string T = "T_cam_world_0: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n   data: [ 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1. ]\n";
+  const std::string head = "num_cameras: 1\nimage_width: 640\nimage_height: 480\n";
+  const auto D = [](int n) {
+    std::string d = "D_0: !!opencv-matrix\n   rows: 1\n   cols: " + std::to_string(n) + "\n   dt: d\n   data: [";
+    for (int i = 0; i < n; ++i) d += std::string(i ? ", " : " ") + "0.";
+    return d + " ]\n";
+  };
+  for (int n : {4, 5, 8, 12, 14}) CHECK(error(head + K + D(n) + T) == "(no error)");
+  CHECK_THAT(error(head + K + D(6) + T), Catch::Contains("calib.yaml: D_0: expected a 1xN or Nx1 vector with N = 4, 5, 8, 12 or 14"));
+  CHECK_THAT(error(head + D(5) + T), Catch::Contains("calib.yaml: K_0: missing (expected a 3x3 matrix)"));
+  CHECK_THAT(error("num_cameras: 1\nimage_width: 640\n" + K + D(5) + T), Catch::Contains("calib.yaml: image_height: missing or not an integer"));
+  std::string bad_T = T;
+  bad_T.replace(bad_T.find("[ 1."), 4, "[ 3.");
+  CHECK_THAT(error(head + K + D(5) + bad_T), Catch::Contains("calib.yaml: T_cam_world_0: expected a rotation"));
+  CHECK_THAT(error("num_cameras: [ unclosed\n"), Catch::Contains("calib.yaml"));
+}
+
+TEST_CASE("OpenCV stereo_calib intrinsics.yml / extrinsics.yml are read with camera 0 as the world", "[scenarios]") {
+  const auto dir = test::scratch("stereo_calib");
+  {
+    cv::FileStorage in((dir / "intrinsics.yml").string(), cv::FileStorage::WRITE);
+    const cv::Mat M = (cv::Mat_<double>(3, 3) << 700, 0, 320, 0, 700, 240, 0, 0, 1);
+    in << "M1" << M << "D1" << cv::Mat::zeros(1, 5, CV_64F) << "M2" << M << "D2" << cv::Mat::zeros(1, 14, CV_64F);
+    cv::FileStorage ex((dir / "extrinsics.yml").string(), cv::FileStorage::WRITE);
+    ex << "R" << cv::Mat::eye(3, 3, CV_64F) << "T" << (cv::Mat_<double>(3, 1) << -120.0, 0, 0);
+  }
+  const Calibration c = read_stereo_calib(dir / "intrinsics.yml", dir / "extrinsics.yml", 640, 480, 1e-3);  // T in mm
+  REQUIRE(c.cameras.size() == 2);
+  CHECK(c.cameras[0].T_cam_world.matrix() == Mat4::Identity());
+  CHECK(c.stereo_T().isApprox(Vec3(-0.12, 0, 0)));
+  CHECK(c.cameras[1].D.size() == 14);
+  CHECK_THROWS_WITH(read_stereo_calib(dir / "extrinsics.yml", dir / "extrinsics.yml", 640, 480),
+                    Catch::Contains("extrinsics.yml: M1: missing"));
+}
