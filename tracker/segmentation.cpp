@@ -147,6 +147,14 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
       descend(phi, phi0);
       if ((step + 1) % options_.reinit_every == 0 || step + 1 == options_.iterations) reinitialise(phi, false);
     }
+    // Beyond the band Φ only knows its sign: saturate it at ±ceil(band_px).
+    const float far = static_cast<float>(std::ceil(options_.band_px));
+    const int* stamp = stamp_.ptr<int>();
+    float* p = phi.ptr<float>();
+    for (int i = 0; i < roi.area(); ++i) {
+      const float a = stamp[i] == stamp_gen_ ? std::min(std::abs(p[i]), far) : far;
+      p[i] = p[i] > 0.0f ? a : -a;
+    }
     result->steps = options_.iterations;
     result->evolved = true;
   }

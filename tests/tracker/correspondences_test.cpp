@@ -2,14 +2,17 @@
 #include "tracker/correspondences.hpp"
 
 #include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <set>
 #include <utility>
 
 #include "core/error.hpp"
+#include "tests/tracker/synthetic_scene.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/segmentation.hpp"
 
@@ -258,5 +261,47 @@ TEST_CASE("contour correspondences convert to the pose solver's", "[tracker][cor
     CHECK(r.ray_world.n == corr[i].ray_world.n);
     CHECK(r.ray_world.m == corr[i].ray_world.m);
     CHECK(r.weight == corr[i].weight);
+  }
+}
+
+TEST_CASE("correspondences of a segmented cluttered frame land on the true contour", "[tracker][correspondences]") {
+  // The crank of segmentation_test.cpp: model = prior 5 deg off, image segmented from it.
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const cv::Size size(640, 480);
+  lct::test::CrankShape shape;
+  shape.crank_center = {320.0, 340.0};
+  const cv::Mat truth = lct::test::crank_mask(size, shape, 0.6);
+  const cv::Mat image = lct::test::cluttered_scene(truth, 7u);
+  const cv::Mat prior = lct::test::crank_mask(size, shape, 0.6 + 5.0 * kDeg, {2.0, -2.0});
+  lct::ModelProjection model;
+  model.roi = lct::expand_roi(cv::boundingRect(prior), lct::SegmentationOptions().roi_margin_px, size);
+  prior(model.roi).convertTo(model.link_id, CV_16UC1, 1.0 / 255.0);
+  model.points = cv::Mat(model.roi.size(), CV_32FC3, cv::Scalar(0.01, 0.02, 0.03));
+  lct::Segmenter seg;
+  const lct::SegmentationResult r = seg.segment(image, lct::signed_distance(prior(model.roi)), model.roi);
+  lct::PinholeCamera cam = make_camera();
+  const auto corr = lct::find_correspondences(model, r.mask, cam);
+  REQUIRE(corr.size() > 200);
+
+  std::vector<cv::Point> truth_contour;
+  lct::mask_contour(truth, cv::Mat(), cv::Point(0, 0), &truth_contour);
+  int on_truth = 0, moved = 0;
+  for (const auto& c : corr) {
+    CHECK(c.link == 0);
+    if (nearest_distance(truth_contour, c.image_px) <= 1.5) ++on_truth;
+    if ((c.model_px - c.image_px).norm() > 1.5) ++moved;
+  }
+  INFO(corr.size() << " pairs, " << on_truth << " on the true contour, " << moved << " longer than 1.5 px");
+  CHECK(on_truth >= 0.9 * corr.size());
+  CHECK(moved >= 0.3 * corr.size());
+
+  const char* dir = std::getenv("LCTRACK_TRACKER_DEBUG_DIR");
+  if (dir != nullptr) {
+    std::vector<cv::Point> model_contour;
+    lct::model_contour(model.link_id, cv::Mat(), model.roi.tl(), &model_contour);
+    cv::Mat big;
+    cv::resize(lct::draw_overlay(image, r.contour, model_contour, corr)(model.roi), big, cv::Size(), 3.0, 3.0,
+               cv::INTER_NEAREST);
+    cv::imwrite(std::string(dir) + "/corr_overlay.png", big);
   }
 }

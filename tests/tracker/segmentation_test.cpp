@@ -108,6 +108,23 @@ TEST_CASE("segmentation from a prior 5 deg off in the crank angle reaches IoU >=
     INFO("dtheta " << dtheta / kDeg << " deg: IoU prior " << iou_prior << ", segmented " << iou_seg);
     CHECK(iou_seg >= 0.9);
     CHECK(iou_seg > iou_prior + 0.05);
+    // Φ is a signed distance near the zero level (|∇Φ| ≈ 1) and saturated beyond the band.
+    const float far = static_cast<float>(std::ceil(seg.options().band_px));
+    int near_zero = 0, unit_gradient = 0;
+    for (int y = 1; y + 1 < r.phi.rows; ++y) {
+      for (int x = 1; x + 1 < r.phi.cols; ++x) {
+        const float v = r.phi.at<float>(y, x);
+        REQUIRE(std::abs(v) <= far);
+        REQUIRE((v > 0.0f) == (r.mask.at<uchar>(y, x) == 255));
+        if (std::abs(v) >= 3.0f) continue;
+        const float gx = 0.5f * (r.phi.at<float>(y, x + 1) - r.phi.at<float>(y, x - 1));
+        const float gy = 0.5f * (r.phi.at<float>(y + 1, x) - r.phi.at<float>(y - 1, x));
+        ++near_zero;
+        if (std::abs(std::hypot(gx, gy) - 1.0f) < 0.25f) ++unit_gradient;
+      }
+    }
+    INFO("pixels with |phi| < 3: " << near_zero << ", with |grad phi| within 0.25 of 1: " << unit_gradient);
+    CHECK(unit_gradient >= 0.9 * near_zero);
     // Every contour pixel is an inside pixel of the mask, in full-image coordinates.
     REQUIRE_FALSE(r.contour.empty());
     for (const cv::Point& p : r.contour) REQUIRE(r.mask.at<uchar>(p - s.roi.tl()) == 255);
@@ -118,7 +135,7 @@ TEST_CASE("segmentation from a prior 5 deg off in the crank angle reaches IoU >=
     cv::Mat overlay = lct::draw_overlay(s.image, r.contour, prior_contour, {})(s.roi), big;
     cv::resize(overlay, big, cv::Size(), 3.0, 3.0, cv::INTER_NEAREST);
     dump(tag + "_overlay", big);
-    cv::resize(lct::phi_heatmap(r.phi), big, cv::Size(), 3.0, 3.0, cv::INTER_NEAREST);
+    cv::resize(lct::phi_heatmap(r.phi, seg.options().band_px), big, cv::Size(), 3.0, 3.0, cv::INTER_NEAREST);
     dump(tag + "_phi", big);
   }
 }
