@@ -120,7 +120,8 @@ struct GateThresholds {
   std::optional<double> joint_offset_rms_mm;
   std::optional<double> constraint_deviation_mean_mm;
   std::optional<double> soft_hard_max_deg;
-  /// Minimum of (joint angle rms with --constraints off) / (rms with soft).
+  /// Minimum of (mean constraint deviation with --constraints off) / (mean
+  /// deviation with soft): the paper's fig. 4 (issue 7: at least 10).
   std::optional<double> off_soft_ratio_min;
   std::optional<double> ground_plane_mean_mm;
   std::optional<int> max_lost_frames;
