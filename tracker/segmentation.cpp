@@ -18,6 +18,8 @@ constexpr float kSqrtPi = 1.77245385091f;
 constexpr float kMinRegionWeight = 0.02f;
 /// Bound of |κ|, 1/px: curvatures above the pixel scale are discretisation noise.
 constexpr float kMaxCurvature = 1.0f;
+/// Band tags are generation * kLayerTags + BFS layer (layers ≤ 64 < kLayerTags).
+constexpr int kLayerTags = 128;
 
 std::string fmt_range(const char* name, double value, const char* expected) {
   std::ostringstream s;
@@ -149,10 +151,10 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
     }
     // Beyond the band Φ only knows its sign: saturate it at ±ceil(band_px).
     const float far = static_cast<float>(std::ceil(options_.band_px));
-    const int* stamp = stamp_.ptr<int>();
+    const int band_tag = stamp_gen_ * kLayerTags;
     float* p = phi.ptr<float>();
     for (int i = 0; i < roi.area(); ++i) {
-      const float a = stamp[i] == stamp_gen_ ? std::min(std::abs(p[i]), far) : far;
+      const float a = cells_[i].tag >= band_tag ? std::min(std::abs(p[i]), far) : far;
       p[i] = p[i] > 0.0f ? a : -a;
     }
     result->steps = options_.iterations;
@@ -186,13 +188,10 @@ void Segmenter::prepare(const cv::Mat& image_bgr, const cv::Rect& roi, const cv:
   cv::boxFilter(moments_w_, total_a_, -1, k, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
   cv::boxFilter(moments_w2_, total_b_, -1, k, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
 
-  if (stamp_.size() != roi.size()) {
-    stamp_.create(h, w, CV_32SC1);
-    stamp_.setTo(0);
+  if (cells_size_ != roi.size()) {
+    cells_size_ = roi.size();
+    cells_.assign(static_cast<size_t>(w) * h, BandCell());
     stamp_gen_ = 0;
-    layer_.create(h, w, CV_8UC1);
-    dist_.create(h, w, CV_32FC1);
-    seed_.create(h, w, CV_32FC2);
     log_ratio_.create(h, w, CV_32FC1);
     log_ratio_stamp_.create(h, w, CV_32SC1);
     log_ratio_stamp_.setTo(0);
@@ -296,15 +295,13 @@ void Segmenter::descend(cv::Mat& phi, const cv::Mat& phi0) {
 void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
   const int w = phi.cols, h = phi.rows;
   float* p = phi.ptr<float>();
-  int* stamp = stamp_.ptr<int>();
-  uchar* layer = layer_.ptr<uchar>();
-  float* dist = dist_.ptr<float>();
-  cv::Vec2f* seed = seed_.ptr<cv::Vec2f>();
-  if (stamp_gen_ == std::numeric_limits<int>::max()) {
-    stamp_.setTo(0);
+  BandCell* cell = cells_.data();
+  if (stamp_gen_ >= std::numeric_limits<int>::max() / kLayerTags - 1) {
+    std::fill(cells_.begin(), cells_.end(), BandCell());
     stamp_gen_ = 0;
   }
   const int gen = ++stamp_gen_;
+  const int band_tag = gen * kLayerTags;  // tag of layer k: band_tag + k; older bands are smaller
   const int layers = static_cast<int>(std::ceil(options_.band_px));
   const float active = std::min(static_cast<float>(options_.band_px),
                                  3.0f * static_cast<float>(options_.heaviside_eps_px));
@@ -336,10 +333,7 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
     if (y > 0) edge(i - w, 0.0f, -1.0f);
     if (y + 1 < h) edge(i + w, 0.0f, 1.0f);
     if (best <= 1.0f) {
-      stamp[i] = gen;
-      layer[i] = 0;
-      dist[i] = best * best;
-      seed[i] = best_pt;
+      cell[i] = BandCell{band_tag, best * best, best_pt[0], best_pt[1]};
       front_.push_back(i);
     }
   };
@@ -368,13 +362,14 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
         const int xx = x + dx, yy = y + dy;
         if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
         const int j = yy * w + xx;
-        if (stamp[j] != gen) continue;
-        const cv::Vec2f& s = seed[j];
-        const float ex = s[0] - x, ey = s[1] - y;
+        if (cell[j].tag != band_tag) continue;
+        const float sx = cell[j].sx, sy = cell[j].sy;
+        const float ex = sx - x, ey = sy - y;
         const float d = ex * ex + ey * ey;
-        if (d < dist[i]) {
-          dist[i] = d;
-          seed[i] = s;
+        if (d < cell[i].d2) {
+          cell[i].d2 = d;
+          cell[i].sx = sx;
+          cell[i].sy = sy;
         }
       }
     }
@@ -389,26 +384,25 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
   const int off_y[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
   for (int k = 1; k <= layers && !front_.empty(); ++k) {
     next_front_.clear();
-    const uchar layer_k = static_cast<uchar>(k);
+    const int tag_k = band_tag + k;
     for (const int i : front_) {
       const int y = i / w, x = i - y * w;
-      const cv::Vec2f s = seed[i];
+      const float sx = cell[i].sx, sy = cell[i].sy;
       const bool inner = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
       for (int n = 0; n < 8; ++n) {
         const int xx = x + off_x[n], yy = y + off_y[n];
         if (!inner && (xx < 0 || yy < 0 || xx >= w || yy >= h)) continue;
         const int j = i + offsets[n];
-        const float ex = s[0] - xx, ey = s[1] - yy;
+        const float ex = sx - xx, ey = sy - yy;
         const float d = ex * ex + ey * ey;
-        if (stamp[j] != gen) {
-          stamp[j] = gen;
-          layer[j] = layer_k;
-          dist[j] = d;
-          seed[j] = s;
+        BandCell& c = cell[j];
+        if (c.tag < band_tag) {
+          c = BandCell{tag_k, d, sx, sy};
           next_front_.push_back(j);
-        } else if (layer[j] == layer_k && d < dist[j]) {
-          dist[j] = d;
-          seed[j] = s;
+        } else if (c.tag == tag_k && d < c.d2) {
+          c.d2 = d;
+          c.sx = sx;
+          c.sy = sy;
         }
       }
     }
@@ -420,13 +414,13 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
   // every step whatever the descent does to them.
   band_.clear();
   for (const int i : visited_) {
-    const float d = std::sqrt(dist[i]);
+    const float d = std::sqrt(cell[i].d2);
     p[i] = p[i] > 0.0f ? d : -d;
     if (d < active) band_.push_back(i);
   }
   const float far = static_cast<float>(layers);
   auto clamp_far = [&](int i) {
-    if (stamp[i] == gen) return;
+    if (cell[i].tag >= band_tag) return;
     if (p[i] > 0.0f) p[i] = std::max(p[i], far);
     else p[i] = std::min(p[i], -far);
   };

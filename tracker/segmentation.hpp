@@ -67,7 +67,8 @@ struct SegmentationResult {
   cv::Mat mask;                      ///< Φ > 0, CV_8UC1, 255 inside, 0 outside
   std::vector<cv::Point> contour;    ///< inside pixels with a 4-neighbour outside (ROI border excluded)
   int steps = 0;                     ///< descent steps performed (0 when the prior was degenerate)
-  bool evolved = false;              ///< false when Φ0 had no inside or no outside pixel: Φ = Φ0 returned
+  bool evolved = false;              ///< false when Φ0 had no inside or no outside pixel, or iterations = 0:
+                                     ///< Φ = Φ0 returned
 };
 
 /// Signed distance (px) of a binary mask (CV_8UC1, nonzero = inside):
@@ -123,10 +124,15 @@ class Segmenter {
   cv::Mat moments_h2_;
   cv::Mat inside_a_;    ///< box filter of moments_h_ / moments_h2_
   cv::Mat inside_b_;
-  cv::Mat stamp_;       ///< CV_32SC1 band membership stamp of the reinitialisation
-  cv::Mat layer_;       ///< CV_8UC1 BFS layer of each band pixel
-  cv::Mat dist_;        ///< CV_32FC1 squared distance to the zero level in the band, px²
-  cv::Mat seed_;        ///< CV_32FC2 nearest zero-crossing point of each band pixel
+  /// Per-pixel state of the band re-initialisation, kept together for locality.
+  struct BandCell {
+    int tag = 0;      ///< generation · 128 + BFS layer; < current generation · 128: not in the band
+    float d2 = 0.0f;  ///< squared distance to the nearest zero crossing, px²
+    float sx = 0.0f;  ///< that zero crossing, ROI px
+    float sy = 0.0f;
+  };
+  std::vector<BandCell> cells_;
+  cv::Size cells_size_;
   int stamp_gen_ = 0;
   cv::Mat log_ratio_;        ///< CV_32FC1 cached log p1 − log p2, nats
   cv::Mat log_ratio_stamp_;  ///< CV_32SC1 density generation of log_ratio_

@@ -17,9 +17,14 @@ struct Frame {
   cv::Rect roi;
 };
 
-/// The crank at 0.6 rad; prior 5 deg off and shifted (2, -2) px. `full_image`
-/// segments the whole frame instead of the model's ROI.
-Frame make_frame(bool full_image) {
+enum class RoiKind {
+  kModel,      ///< the prior's bounding box + roi_margin_px (118x281 px here)
+  kSquare200,  ///< a 200x200 px square centred on the prior (the object crosses its border)
+  kFullImage,  ///< the whole 640x480 frame
+};
+
+/// The crank at 0.6 rad; prior 5 deg off and shifted (2, -2) px.
+Frame make_frame(RoiKind kind) {
   Frame f;
   const cv::Size size(640, 480);
   lct::test::CrankShape shape;
@@ -27,13 +32,23 @@ Frame make_frame(bool full_image) {
   f.truth = lct::test::crank_mask(size, shape, 0.6);
   f.image = lct::test::cluttered_scene(f.truth, 7u);
   f.prior = lct::test::crank_mask(size, shape, 0.6 + 5.0 * kDeg, {2.0, -2.0});
-  f.roi = full_image ? cv::Rect(0, 0, size.width, size.height)
-                     : lct::expand_roi(cv::boundingRect(f.prior), lct::SegmentationOptions().roi_margin_px, size);
+  const cv::Rect bbox = cv::boundingRect(f.prior);
+  switch (kind) {
+    case RoiKind::kModel:
+      f.roi = lct::expand_roi(bbox, lct::SegmentationOptions().roi_margin_px, size);
+      break;
+    case RoiKind::kSquare200:
+      f.roi = cv::Rect(bbox.x + bbox.width / 2 - 100, bbox.y + bbox.height / 2 - 100, 200, 200);
+      break;
+    case RoiKind::kFullImage:
+      f.roi = cv::Rect(0, 0, size.width, size.height);
+      break;
+  }
   return f;
 }
 
-void segment(benchmark::State& state, bool full_image) {
-  const Frame f = make_frame(full_image);
+void segment(benchmark::State& state, RoiKind kind) {
+  const Frame f = make_frame(kind);
   const cv::Mat phi0 = lct::signed_distance(f.prior(f.roi));
   lct::Segmenter seg;
   lct::SegmentationResult r;
@@ -46,12 +61,13 @@ void segment(benchmark::State& state, bool full_image) {
   state.counters["iou"] = lct::silhouette_iou(r.mask, f.truth(f.roi));
 }
 
-void BM_SegmentRoi(benchmark::State& state) { segment(state, false); }
-void BM_SegmentFullImage(benchmark::State& state) { segment(state, true); }
+void BM_SegmentRoi(benchmark::State& state) { segment(state, RoiKind::kModel); }
+void BM_SegmentRoi200(benchmark::State& state) { segment(state, RoiKind::kSquare200); }
+void BM_SegmentFullImage(benchmark::State& state) { segment(state, RoiKind::kFullImage); }
 
 /// Φ0 from the projected silhouette: the signed distance of the ROI mask.
 void BM_SignedDistanceRoi(benchmark::State& state) {
-  const Frame f = make_frame(false);
+  const Frame f = make_frame(RoiKind::kModel);
   const cv::Mat prior = f.prior(f.roi).clone();
   for (auto _ : state) {
     cv::Mat phi0 = lct::signed_distance(prior);
@@ -60,7 +76,7 @@ void BM_SignedDistanceRoi(benchmark::State& state) {
 }
 
 void BM_CorrespondencesRoi(benchmark::State& state) {
-  const Frame f = make_frame(false);
+  const Frame f = make_frame(RoiKind::kModel);
   lct::ModelProjection model;
   model.roi = f.roi;
   f.prior(f.roi).convertTo(model.link_id, CV_16UC1, 1.0 / 255.0);
@@ -85,6 +101,7 @@ void BM_CorrespondencesRoi(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_SegmentRoi)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentRoi200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentFullImage)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SignedDistanceRoi)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CorrespondencesRoi)->Unit(benchmark::kMillisecond);
