@@ -140,6 +140,25 @@ TEST_CASE("segmentation from a prior 5 deg off in the crank angle reaches IoU >=
   }
 }
 
+TEST_CASE("segmentation beats a 5 deg prior over crank angles and clutter seeds", "[tracker][segmentation]") {
+  lct::Segmenter seg;
+  lct::SegmentationResult r;
+  for (const double theta : {0.6, 2.0, 3.5, 5.0}) {
+    for (const unsigned seed : {1u, 2u}) {
+      for (const double dtheta : {5.0 * kDeg, -5.0 * kDeg}) {
+        const Scene s = make_scene(theta, dtheta, {2.0, -2.0}, seed);
+        seg.segment(s.image, lct::signed_distance(s.prior(s.roi)), s.roi, &r);
+        const double iou_prior = lct::silhouette_iou(s.prior(s.roi), s.truth(s.roi));
+        const double iou_seg = lct::silhouette_iou(r.mask, s.truth(s.roi));
+        INFO("theta " << theta << " seed " << seed << " dtheta " << dtheta / kDeg << ": IoU prior " << iou_prior
+                      << ", segmented " << iou_seg);
+        CHECK(iou_seg >= 0.9);
+        CHECK(iou_seg > iou_prior);
+      }
+    }
+  }
+}
+
 TEST_CASE("segmentation is deterministic and reuses its buffers", "[tracker][segmentation]") {
   const Scene s = make_scene(1.2, 5.0 * kDeg, {0.0, 0.0}, 11u);
   const cv::Mat phi0 = lct::signed_distance(s.prior(s.roi));
