@@ -47,6 +47,7 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
       cameras_(cameras),
       options_(options),
       renderer_(cameras.empty() ? 1 : cameras[0].width, cameras.empty() ? 1 : cameras[0].height),
+      tracked_renderer_(cameras.empty() ? 1 : cameras[0].width, cameras.empty() ? 1 : cameras[0].height),
       solver_(mechanism),
       hard_solver_(mechanism),
       chain_(make_chain_data(mechanism)),
@@ -77,8 +78,17 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
     for (std::size_t i = 0; i < pos.size(); i += step) roi_points_[k].push_back(pos[i].cast<double>());
   }
   renderer_.set_links(models);
+  std::vector<render::LinkModel> tracked_models = models;
+  for (int k = 0; k < mechanism_.num_links(); ++k) {
+    if (roles[k] == LinkRole::kTracked) continue;
+    has_occluders_ = has_occluders_ || (roles[k] == LinkRole::kStaticOccluder && !models[k].meshes.empty());
+    tracked_models[k].meshes.clear();
+    tracked_models[k].role = LinkRole::kHidden;
+  }
+  tracked_renderer_.set_links(tracked_models);
   for (std::size_t c = 0; c < cameras_.size(); ++c) stages_.emplace_back(options_.stage, roles);
   renders_.resize(cameras_.size());
+  tracked_renders_.resize(cameras_.size());
   view_corrs_.resize(cameras_.size());
   last_segmented_.assign(cameras_.size(), false);
 }
@@ -116,16 +126,20 @@ cv::Rect Tracker::projected_roi(int camera, const State& state, bool* visible) {
   return roi;
 }
 
-void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi, render::RenderOutput& out) {
+void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi, bool with_tracked) {
   forward_kinematics(mechanism_, state, chain_);
   render::RenderRequest req;
   req.color = false;
   req.ids = true;
   req.depth = false;
-  req.points = true;
-  req.tracked_ids_only = false;  // the stage needs the static occluder's ids as its ignore mask
+  req.points = with_tracked && !has_occluders_;
+  req.tracked_ids_only = false;  // the stage tells the static occluders from the background
   req.roi = roi;
-  renderer_.render(cameras_[camera], chain_.T_world_link, req, out);
+  renderer_.render(cameras_[camera], chain_.T_world_link, req, renders_[camera]);
+  tracked_renders_[camera].ids.release();
+  if (!with_tracked || !has_occluders_) return;
+  req.points = true;
+  tracked_renderer_.render(cameras_[camera], chain_.T_world_link, req, tracked_renders_[camera]);
 }
 
 double Tracker::residual_px(const State& state) const {
@@ -183,9 +197,9 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
       const cv::Rect roi = projected_roi(c, state, &visible);
       if (!visible) continue;
       auto t = Clock::now();
-      render_camera(c, state, roi, renders_[c]);
+      render_camera(c, state, roi, true);
       result.timing.render_ms += ms_since(t);
-      if (!stages_[c].set_projection(renders_[c])) continue;
+      if (!stages_[c].set_projection(renders_[c], tracked_renders_[c])) continue;
       t = Clock::now();
       stages_[c].segment(images[c]);
       segmented[c] = true;
@@ -248,7 +262,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
       continue;
     }
     const auto t = Clock::now();
-    render_camera(c, state, stages_[c].roi(), renders_[c]);
+    render_camera(c, state, stages_[c].roi(), false);
     result.timing.render_ms += ms_since(t);
     result.silhouette_iou[c] = stages_[c].iou_with(renders_[c]);
     if (result.silhouette_iou[c] < options_.lost_iou) low_iou = true;

@@ -32,7 +32,7 @@ struct TrackerOptions {
   int outer_iterations = 5;       ///< render → segment → correspond → solve rounds per frame, ≥ 1
   int first_frame_extra_iterations = 10;  ///< added on frame 0 (init.json only roughly right), ≥ 0
   int solver_iterations = 10;     ///< LM iterations per solve, ≥ 1
-  bool constant_velocity = false; ///< predict θ and the base with the last frame-to-frame motion
+  bool constant_velocity = true;  ///< predict θ (and a free base) with the last frame-to-frame motion; false: start from the last state
   double lost_iou = 0.5;          ///< a frame is lost when some camera's silhouette IoU is below
   bool compare_hard = false;      ///< also solve the final correspondences in hard mode (soft_hard_deg)
   int roi_margin_px = 24;         ///< margin of the render / segmentation ROI around the projected model, px
@@ -90,20 +90,25 @@ class Tracker {
 
  private:
   cv::Rect projected_roi(int camera, const State& state, bool* visible);
-  void render_camera(int camera, const State& state, const cv::Rect& roi, render::RenderOutput& out);
+  /// Renders camera `camera` at `state` in `roi`: every link's ids into
+  /// renders_ (with points when there is no static occluder) and, when there
+  /// is one, the tracked links alone with points into tracked_renders_.
+  void render_camera(int camera, const State& state, const cv::Rect& roi, bool with_tracked);
   double residual_px(const State& state) const;
   State predict() const;
 
   Mechanism mechanism_;
   std::vector<PinholeCamera> cameras_;
   TrackerOptions options_;
-  render::Renderer renderer_;
+  render::Renderer renderer_;          ///< every link
+  render::Renderer tracked_renderer_;  ///< the tracked links alone (used when there are static occluders)
+  bool has_occluders_ = false;
   PoseSolver solver_;
   PoseSolver hard_solver_;
   ChainData chain_;
   std::vector<CameraStage> stages_;
   std::vector<std::vector<Vec3>> roi_points_;  ///< per link: mesh vertices (subsampled) for the ROI, link frame
-  std::vector<render::RenderOutput> renders_;
+  std::vector<render::RenderOutput> renders_, tracked_renders_;
   std::vector<std::vector<ViewCorrespondence>> view_corrs_;
   std::vector<Correspondence> rows_;
   std::vector<bool> last_segmented_;

@@ -32,13 +32,17 @@ struct CameraStage::Impl {
     return c;
   }
 
-  /// Splits a render's ids into tracked-link ids (others 0) and the occluder mask.
-  void split_ids(const cv::Mat& ids, cv::Mat& link_id, cv::Mat& occluded, cv::Mat& fg) const {
+  /// Splits a full render's ids into visible tracked-link ids (others 0), the
+  /// silhouette and the occluded mask (occluder in front of a tracked link
+  /// of `tracked_ids`, when given).
+  void split_ids(const cv::Mat& ids, const cv::Mat& tracked_ids, cv::Mat& link_id, cv::Mat& occluded,
+                 cv::Mat& fg) const {
     link_id.create(ids.size(), CV_16UC1);
     occluded.create(ids.size(), CV_8UC1);
     fg.create(ids.size(), CV_8UC1);
     for (int y = 0; y < ids.rows; ++y) {
       const uint16_t* in = ids.ptr<uint16_t>(y);
+      const uint16_t* behind = tracked_ids.empty() ? nullptr : tracked_ids.ptr<uint16_t>(y);
       uint16_t* out = link_id.ptr<uint16_t>(y);
       uchar* occ = occluded.ptr<uchar>(y);
       uchar* f = fg.ptr<uchar>(y);
@@ -48,7 +52,7 @@ struct CameraStage::Impl {
         const bool tracked = k >= 0 && role == LinkRole::kTracked;
         out[x] = tracked ? in[x] : 0;
         f[x] = tracked ? 255 : 0;
-        occ[x] = (k >= 0 && !tracked) ? 255 : 0;
+        occ[x] = (k >= 0 && !tracked && behind && behind[x] != 0) ? 255 : 0;
       }
     }
   }
@@ -75,11 +79,13 @@ CameraStage::~CameraStage() = default;
 CameraStage::CameraStage(CameraStage&&) noexcept = default;
 CameraStage& CameraStage::operator=(CameraStage&&) noexcept = default;
 
-bool CameraStage::set_projection(const render::RenderOutput& render) {
+bool CameraStage::set_projection(const render::RenderOutput& full, const render::RenderOutput& tracked) {
   Impl& s = *impl_;
-  s.projection.roi = render.roi;
-  s.split_ids(render.ids, s.projection.link_id, s.projection.occluded, s.silhouette);
-  s.projection.points = render.points;
+  if (!tracked.ids.empty() && tracked.roi != full.roi)
+    throw std::logic_error("CameraStage::set_projection: the two renders cover different ROIs");
+  s.projection.roi = full.roi;
+  s.split_ids(full.ids, tracked.ids, s.projection.link_id, s.projection.occluded, s.silhouette);
+  s.projection.points = tracked.ids.empty() ? full.points : tracked.points;
   s.segmented = false;
   return cv::countNonZero(s.silhouette) > 0;
 }
@@ -103,7 +109,7 @@ void CameraStage::correspond(const PinholeCamera& camera, std::vector<ViewCorres
 
 double CameraStage::iou_with(const render::RenderOutput& render) {
   Impl& s = *impl_;
-  s.split_ids(render.ids, s.iou_ids, s.iou_occluded, s.iou_fg);
+  s.split_ids(render.ids, cv::Mat(), s.iou_ids, s.iou_occluded, s.iou_fg);
   if (!s.segmented) return 0.0;
   if (render.roi != s.seg.roi) throw std::logic_error("CameraStage::iou_with: the render's ROI differs from the segmentation's");
   return silhouette_iou(s.iou_fg, s.seg.mask);

@@ -51,11 +51,15 @@ class CameraStage {
   CameraStage(CameraStage&&) noexcept;
   CameraStage& operator=(CameraStage&&) noexcept;
 
-  /// Takes a render of the model (ids with every label, i.e.
-  /// tracked_ids_only = false, and points) and derives the tracked-link id
-  /// image, the static occluder mask and the silhouette. Returns false when
-  /// no tracked link is visible (empty silhouette).
-  bool set_projection(const render::RenderOutput& render);
+  /// Takes two renders of the model in the same ROI: `full` with every link
+  /// and every label (tracked_ids_only = false), `tracked` with the tracked
+  /// links alone and their surface points (empty when the mechanism has no
+  /// static occluder: `full` then needs the points). Derives the visible
+  /// tracked-link ids, the silhouette, and the occluded mask: pixels where a
+  /// static occluder is in FRONT of a tracked link (there the silhouette edge
+  /// is an occlusion edge; where the occluder is behind, it is background).
+  /// Returns false when no tracked link is visible (empty silhouette).
+  bool set_projection(const render::RenderOutput& full, const render::RenderOutput& tracked);
   /// Segments `image_bgr` (undistorted, full image) in the projection's ROI
   /// from Φ0 = signed distance of the projected silhouette, with the static
   /// occluder as the ignore mask (eq. 9).

@@ -1,0 +1,112 @@
+#pragma once
+/// Test sequences for the tracker, rendered here from a scenario and its
+/// ground truth (scenarios/ground_truth.hpp) in the contract's layout:
+/// scenario.json, calib.yaml, init.json, cam0/, cam1/. The ground truth stays
+/// in memory (returned to the test); DIR/gt.json is made a directory and
+/// mask0/ holds unreadable PNGs, so a tracker that opened either would fail.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "render/renderer.hpp"
+#include "scenarios/calib_io.hpp"
+#include "scenarios/ground_truth.hpp"
+#include "scenarios/scenario.hpp"
+#include "scenarios/state_io.hpp"
+
+namespace lct::test {
+
+inline std::filesystem::path scratch(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(LCTRACK_TRACKING_TMP) / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+inline Scenario piston_scenario(int width, int height) {
+  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json");
+  for (CameraSpec& c : sc.cameras) {
+    const double s = static_cast<double>(width) / c.camera.width;
+    c.camera.K(0, 0) *= s;
+    c.camera.K(1, 1) *= s;
+    c.camera.K(0, 2) = (c.camera.K(0, 2) + 0.5) * s - 0.5;
+    c.camera.K(1, 2) = (c.camera.K(1, 2) + 0.5) * s - 0.5;
+    c.camera.width = width;
+    c.camera.height = height;
+  }
+  return sc;
+}
+
+struct SequenceSpec {
+  int frames = 30;
+  double noise_sigma = 3.0;  ///< 8-bit grey levels
+  /// The state of frame f rendered into the images (default: the ground truth).
+  std::function<State(const Scenario&, int)> image_state;
+  /// The frame-0 state written to init.json (default: image_state(0)).
+  std::function<State(const Scenario&)> init_state;
+};
+
+/// Renders the sequence into dir; returns the states the images show.
+inline std::vector<State> write_sequence(const std::filesystem::path& dir, const Scenario& sc,
+                                         const SequenceSpec& spec) {
+  namespace fs = std::filesystem;
+  auto image_state = spec.image_state ? spec.image_state : [](const Scenario& s, int f) { return ground_truth_state(s, f); };
+  render::Renderer renderer(sc.cameras[0].camera.width, sc.cameras[0].camera.height);
+  std::vector<render::LinkModel> links(sc.mechanism.num_links());
+  for (int k = 0; k < sc.mechanism.num_links(); ++k) {
+    links[k].role = sc.mechanism.links[k].role;
+    if (!sc.link_meshes[k].empty() && links[k].role != LinkRole::kHidden) links[k].meshes.push_back(sc.link_meshes[k]);
+  }
+  renderer.set_links(links);
+  render::RenderRequest req;
+  req.color = true;
+  req.ids = false;
+  req.depth = false;
+  req.background_bgr = cv::Vec3b(150, 135, 120);
+  req.lighting.direction_world = Vec3(0.4, 0.8, -0.45).normalized();
+  req.lighting.ambient = 0.3;
+  std::vector<State> states;
+  ChainData data = make_chain_data(sc.mechanism);
+  cv::RNG rng(12345);
+  for (std::size_t c = 0; c < sc.cameras.size(); ++c) fs::create_directories(dir / ("cam" + std::to_string(c)));
+  for (int f = 0; f < spec.frames; ++f) {
+    const State s = image_state(sc, f);
+    states.push_back(s);
+    forward_kinematics(sc.mechanism, s, data);
+    for (std::size_t c = 0; c < sc.cameras.size(); ++c) {
+      const render::RenderOutput out = renderer.render(sc.cameras[c].camera, data.T_world_link, req);
+      cv::Mat noisy;
+      out.color.convertTo(noisy, CV_16SC3);
+      cv::Mat n(noisy.size(), CV_16SC3);
+      rng.fill(n, cv::RNG::NORMAL, 0.0, spec.noise_sigma);
+      noisy += n;
+      noisy.convertTo(noisy, CV_8UC3);
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", f);
+      cv::imwrite((dir / ("cam" + std::to_string(c)) / name).string(), noisy);
+    }
+  }
+  write_calib_yaml(calibration_from_scenario(sc), dir / "calib.yaml");
+  save_scenario(sc, dir / "scenario.json");
+  StateFile init = make_state_file(sc.mechanism);
+  init.frames.push_back(make_state_frame(sc.mechanism, spec.init_state ? spec.init_state(sc) : states[0], 0));
+  write_state_file(init, dir / "init.json");
+  // Ground truth the tracker must not open.
+  fs::create_directories(dir / "gt.json");
+  fs::create_directories(dir / "mask0");
+  std::ofstream(dir / "mask0" / "000000.png") << "not a png";
+  return states;
+}
+
+inline double wrap_deg(double rad) {
+  double d = std::remainder(rad, 2.0 * M_PI) * 180.0 / M_PI;
+  return d;
+}
+
+}  // namespace lct::test

@@ -1,0 +1,168 @@
+// The tracking loop end to end on piston sequences rendered from the
+// scenario's ground truth: crank accuracy, constraint deviation soft vs off,
+// soft vs hard, an object leaving the view.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "core/constraints.hpp"
+#include "tests/tracking/test_sequences.hpp"
+#include "tracker/tracker.hpp"
+
+namespace lct {
+namespace {
+
+struct Run {
+  TrackRunSummary summary;
+  double crank_rms_deg = 0.0;
+  double crank_max_deg = 0.0;
+  double frame0_err_deg = 0.0;
+  double deviation_mean_mm = 0.0;
+  double soft_hard_max_deg = 0.0;
+};
+
+Run track(const std::filesystem::path& dir, const std::vector<State>& truth, std::optional<ConstraintMode> mode,
+          bool compare_hard) {
+  TrackRunOptions opt;
+  opt.sequence.dir = dir;
+  opt.sequence.prefetch_threads = 2;
+  opt.out_dir = dir / "out";
+  opt.constraints = mode;
+  opt.compare_hard = compare_hard;
+  Run r;
+  r.summary = track_sequence(opt);
+  const StateFile back = read_state_file(dir / "out" / "track.json");
+  REQUIRE(back.frames.size() == truth.size());
+  const Scenario sc = load_scenario(dir / "scenario.json");
+  const int crank = sc.mechanism_model().joint_index("crank");
+  REQUIRE(crank >= 0);
+  double sum2 = 0.0, dev = 0.0;
+  ChainData data = make_chain_data(sc.mechanism);
+  for (std::size_t f = 0; f < truth.size(); ++f) {
+    const State s = to_state(back.frames[f]);
+    const double e = test::wrap_deg(s.theta[crank] - truth[f].theta[crank]);
+    if (f == 0) r.frame0_err_deg = std::abs(e);
+    if (f > 0) {
+      sum2 += e * e;
+      r.crank_max_deg = std::max(r.crank_max_deg, std::abs(e));
+      forward_kinematics(sc.mechanism, s, data);
+      dev += constraint_deviation(sc.mechanism, data);  // recomputed, not the file's number
+    }
+    if (compare_hard) r.soft_hard_max_deg = std::max(r.soft_hard_max_deg, *back.frames[f].extras.number("soft_hard_deg"));
+  }
+  const double n = static_cast<double>(truth.size() - 1);
+  r.crank_rms_deg = std::sqrt(sum2 / n);
+  r.deviation_mean_mm = 1e3 * dev / n;
+  return r;
+}
+
+TEST_CASE("piston at 320x240: crank within 1 deg, soft constraints hold, off deviates 10x more, soft ~ hard",
+          "[tracker][tracking]") {
+  const Scenario sc = test::piston_scenario(320, 240);
+  const auto dir = test::scratch("piston_accuracy");
+  test::SequenceSpec spec;
+  spec.frames = 30;
+  // A hand-written start: the crank 3 degrees off, the rest of the chain
+  // left where it was (constraints violated).
+  spec.init_state = [](const Scenario& s) {
+    State st = ground_truth_state(s, 0);
+    st.theta[s.mechanism_model().joint_index("crank")] += 3.0 * M_PI / 180.0;
+    return st;
+  };
+  const std::vector<State> truth = test::write_sequence(dir, sc, spec);
+
+  const Run soft = track(dir, truth, std::nullopt, true);
+  const Run off = track(dir, truth, ConstraintMode::kOff, false);
+  INFO("soft: crank rms " << soft.crank_rms_deg << " deg, max " << soft.crank_max_deg << ", frame 0 "
+                          << soft.frame0_err_deg << ", deviation mean " << soft.deviation_mean_mm
+                          << " mm, soft-hard " << soft.soft_hard_max_deg << " deg, lost " << soft.summary.lost_frames
+                          << ", median " << soft.summary.median_time_ms << " ms");
+  INFO("off: crank rms " << off.crank_rms_deg << " deg, deviation mean " << off.deviation_mean_mm << " mm");
+  CHECK(soft.summary.frames == 30);
+  CHECK(soft.summary.lost_frames == 0);
+  CHECK(soft.frame0_err_deg < 1.0);
+  CHECK(soft.crank_rms_deg < 1.0);
+  CHECK(soft.deviation_mean_mm < 0.01);
+  CHECK(off.deviation_mean_mm >= 10.0 * soft.deviation_mean_mm);
+  CHECK(soft.soft_hard_max_deg < 0.01);
+  for (const StateFrame& f : soft.summary.track.frames) {
+    const auto iou = f.extras.array("silhouette_iou");
+    REQUIRE(iou);
+    REQUIRE(iou->size() == 2);
+    CHECK((*iou)[0] > 0.8);
+    CHECK((*iou)[1] > 0.8);
+    CHECK(*f.extras.number("residual_px") < 2.0);
+    CHECK(*f.extras.number("iterations") >= 1.0);
+    const auto corr = f.extras.array("correspondences");
+    REQUIRE(corr);
+    CHECK((*corr)[0] > 20.0);
+  }
+}
+
+bool all_finite(const StateFile& file) {
+  for (const StateFrame& f : file.frames) {
+    if (!f.joints.allFinite() || !f.T_world_base.matrix().allFinite() || !std::isfinite(f.constraint_deviation_m))
+      return false;
+    for (const auto& [key, value] : f.extras.values()) {
+      if (const double* d = std::get_if<double>(&value); d && !std::isfinite(*d)) return false;
+      if (const auto* v = std::get_if<std::vector<double>>(&value))
+        for (double x : *v)
+          if (!std::isfinite(x)) return false;
+    }
+  }
+  return true;
+}
+
+TEST_CASE("an object leaving the view gives lost frames and valid, finite JSON", "[tracker][tracking]") {
+  Scenario sc = test::piston_scenario(320, 240);
+  sc.tracker.fix_base = false;  // the tracker follows the base
+  const auto dir = test::scratch("piston_leaving");
+  test::SequenceSpec spec;
+  spec.frames = 20;
+  spec.image_state = [](const Scenario& s, int f) {
+    State st = ground_truth_state(s, f);
+    if (f >= 2) st.T_world_base.translation().x() += 0.02 * (f - 1);  // 2 cm (~12 px) per frame to the side
+    return st;
+  };
+  test::write_sequence(dir, sc, spec);
+  TrackRunOptions opt;
+  opt.sequence.dir = dir;
+  opt.out_dir = dir / "out";
+  const TrackRunSummary s = track_sequence(opt);
+  CHECK(s.frames == 20);
+  CHECK(s.lost_frames >= 3);
+  const StateFile back = read_state_file(dir / "out" / "track.json");  // valid JSON, validated states
+  REQUIRE(back.frames.size() == 20);
+  CHECK(all_finite(back));
+  CHECK_FALSE(*back.frames[2].extras.flag("lost"));
+  CHECK(*back.frames.back().extras.flag("lost"));
+}
+
+TEST_CASE("a model projected entirely out of view: every frame lost, the start state kept, no NaN",
+          "[tracker][tracking]") {
+  const Scenario sc = test::piston_scenario(320, 240);
+  const auto dir = test::scratch("piston_out_of_view");
+  test::SequenceSpec spec;
+  spec.frames = 4;
+  spec.init_state = [](const Scenario& s) {
+    State st = ground_truth_state(s, 0);
+    st.T_world_base.translation().x() += 2.0;  // 2 m to the side: empty projected silhouette
+    return st;
+  };
+  test::write_sequence(dir, sc, spec);
+  TrackRunOptions opt;
+  opt.sequence.dir = dir;
+  opt.out_dir = dir / "out";
+  const TrackRunSummary s = track_sequence(opt);
+  CHECK(s.lost_frames == 4);
+  const StateFile back = read_state_file(dir / "out" / "track.json");
+  CHECK(all_finite(back));
+  for (const StateFrame& f : back.frames) {
+    CHECK(*f.extras.flag("lost"));
+    CHECK((*f.extras.array("correspondences"))[0] == 0.0);
+    CHECK(f.T_world_base.translation().x() == Approx(spec.init_state(sc).T_world_base.translation().x()));
+  }
+}
+
+}  // namespace
+}  // namespace lct
