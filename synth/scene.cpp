@@ -134,7 +134,34 @@ void SceneRenderer::build_background() {
     plane.base_color = Eigen::Vector3f::Ones();
   }
   texture.uv = uv;
-  renderer_->add_static_mesh(plane, pose_from(R, centre), kBackgroundLabel, texture);
+  // The plane never moves: render it once per camera with a renderer of its
+  // own and composite it where nothing else is drawn, instead of shading
+  // every background pixel again in every frame.
+  int max_w = 0, max_h = 0;
+  for (const CameraSpec& c : scenario_.cameras) {
+    max_w = std::max(max_w, c.camera.width);
+    max_h = std::max(max_h, c.camera.height);
+  }
+  render::Renderer plane_renderer(max_w, max_h);
+  plane_renderer.set_links({});
+  plane_renderer.add_static_mesh(plane, pose_from(R, centre), kBackgroundLabel, texture);
+  render::RenderRequest request;
+  request.ids = false;
+  request.depth = false;
+  request.lighting = base_lighting();
+  for (const CameraSpec& c : scenario_.cameras) {
+    background_.push_back(plane_renderer.render(c.camera, {}, request).color);
+  }
+}
+
+render::Lighting SceneRenderer::base_lighting() const {
+  const SceneSpec& scene = scenario_.scene;
+  const LightSpec light = scene.lights.empty() ? LightSpec{} : scene.lights.front();
+  render::Lighting lighting;
+  lighting.direction_world = light.direction_world;
+  lighting.intensity = light.intensity;
+  lighting.ambient = scene.ambient;
+  return lighting;
 }
 
 void SceneRenderer::build_distractors() {
@@ -241,11 +268,9 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
   request.depth = false;
   request.tracked_ids_only = false;
   // Lighting: the scenario's first light with a slow deterministic flicker of ±8 %.
-  const LightSpec light = scene.lights.empty() ? LightSpec{} : scene.lights.front();
-  request.lighting.direction_world = light.direction_world;
   const double flicker = 1.0 + 0.08 * std::sin(0.05 * frame + static_cast<double>(scene.seed % 97));
-  request.lighting.intensity = light.intensity * flicker;
-  request.lighting.ambient = scene.ambient;
+  request.lighting = base_lighting();
+  request.lighting.intensity *= flicker;
 
   std::vector<CameraImages> out;
   const int num_links = scenario_.mechanism.num_links();
@@ -255,8 +280,12 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
     render_seconds_ += seconds_since(t0);
     t0 = Clock::now();
     CameraImages img;
-    // Labels of the links only: dressing and background become 0.
-    cv::Mat ids = r.ids;
+    const cv::Mat& ids = r.ids;
+    // The background plane where nothing nearer is drawn, under the same flicker.
+    background_[c].convertTo(background_scaled_, CV_8UC3, flicker);
+    cv::compare(ids, 0, nothing_drawn_, cv::CMP_EQ);
+    background_scaled_.copyTo(r.color, nothing_drawn_);
+    // Labels of the links only: dressing becomes 0.
     img.mask = cv::Mat(ids.size(), CV_8UC1);
     for (int y = 0; y < ids.rows; ++y) {
       const auto* src = ids.ptr<std::uint16_t>(y);

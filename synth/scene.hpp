@@ -54,10 +54,13 @@ class SceneRenderer {
   void build_distractors();
   void build_occluder();
   void pose_dressing(int frame);
+  render::Lighting base_lighting() const;
 
   const Scenario& scenario_;
   std::unique_ptr<render::Renderer> renderer_;
   std::vector<DistortionMaps> distortion_;  ///< per camera; empty maps when D is zero
+  std::vector<cv::Mat> background_;         ///< per camera: the background plane alone, rendered once
+  cv::Mat background_scaled_, nothing_drawn_;  ///< per-frame scratch
   std::vector<Arm> arms_;
   int occluder_ = -1;
   Vec3 object_center_world_ = Vec3::Zero();
