@@ -8,7 +8,7 @@
 using namespace lct;
 using namespace lct::eval;
 
-TEST_CASE("wrap_angle maps to (-pi, pi]", "[stats]") {
+TEST_CASE("wrap_angle maps angles into the interval from -pi (open) to pi (closed)", "[stats]") {
   const double pi = std::numbers::pi;
   CHECK(wrap_angle(0.0) == 0.0);
   CHECK(wrap_angle(pi) == Approx(pi));
