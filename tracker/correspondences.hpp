@@ -50,8 +50,9 @@ struct ModelProjection {
 };
 
 /// Finds the correspondences of one camera. Holds scratch buffers (distance
-/// transform, labels); after the first call for a given ROI size it
-/// allocates nothing but the output vector's growth. Not thread-safe.
+/// transform, labels, contours); after the first call for a given ROI size
+/// none of them is reallocated (cv::distanceTransform keeps its internal
+/// buffers per call). Not thread-safe.
 class CorrespondenceFinder {
  public:
   /// Throws lct::InputError when !options.is_valid().

@@ -292,20 +292,10 @@ void Segmenter::descend(cv::Mat& phi, const cv::Mat& phi0) {
   for (size_t n = 0; n < band_.size(); ++n) p[band_[n]] = update_[n];
 }
 
-void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
+void Segmenter::seed_zero_crossings(cv::Mat& phi, bool full_scan, int band_tag) {
   const int w = phi.cols, h = phi.rows;
-  float* p = phi.ptr<float>();
+  const float* p = phi.ptr<float>();
   BandCell* cell = cells_.data();
-  if (stamp_gen_ >= std::numeric_limits<int>::max() / kLayerTags - 1) {
-    std::fill(cells_.begin(), cells_.end(), BandCell());
-    stamp_gen_ = 0;
-  }
-  const int gen = ++stamp_gen_;
-  const int band_tag = gen * kLayerTags;  // tag of layer k: band_tag + k; older bands are smaller
-  const int layers = static_cast<int>(std::ceil(options_.band_px));
-  const float active = std::min(static_cast<float>(options_.band_px),
-                                 3.0f * static_cast<float>(options_.heaviside_eps_px));
-
   // Layer 0: pixels with a 4-neighbour across the zero level; seed = the
   // nearest linearly interpolated zero crossing on their four edges. Only
   // band pixels change sign in a descent step, and only those within about
@@ -374,6 +364,10 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
       }
     }
   }
+}
+
+void Segmenter::propagate_band(int w, int h, int band_tag, int layers) {
+  BandCell* cell = cells_.data();
   // Pixels of the previous band that leave it: at least `layers` px from Φ = 0.
   std::swap(visited_, prev_visited_);
   visited_.clear();
@@ -409,6 +403,24 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
     std::swap(front_, next_front_);
     for (const int j : front_) visited_.push_back(j);
   }
+}
+
+void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
+  const int w = phi.cols, h = phi.rows;
+  float* p = phi.ptr<float>();
+  BandCell* cell = cells_.data();
+  if (stamp_gen_ >= std::numeric_limits<int>::max() / kLayerTags - 1) {
+    std::fill(cells_.begin(), cells_.end(), BandCell());
+    stamp_gen_ = 0;
+  }
+  const int gen = ++stamp_gen_;
+  const int band_tag = gen * kLayerTags;  // tag of layer k: band_tag + k; older bands are smaller
+  const int layers = static_cast<int>(std::ceil(options_.band_px));
+  const float active = std::min(static_cast<float>(options_.band_px),
+                                 3.0f * static_cast<float>(options_.heaviside_eps_px));
+
+  seed_zero_crossings(phi, full_scan, band_tag);
+  propagate_band(phi.cols, phi.rows, band_tag, layers);
   // Write the signed distance. The descent band keeps only the pixels where
   // δ(Φ) is not negligible (|Φ| < 3ε): the others are rewritten here after
   // every step whatever the descent does to them.

@@ -84,8 +84,9 @@ cv::Rect expand_roi(const cv::Rect& bbox, int margin_px, const cv::Size& image_s
 
 /// Local-Gaussian level-set segmentation with a shape prior (eq. 9). Holds
 /// scratch buffers: after the first call for a given ROI size, segment()
-/// with a reused result allocates nothing. Not thread-safe; use one per
-/// thread (or per camera).
+/// with a reused result allocates none of its own images or vectors (only
+/// cv::boxFilter's internal row buffers remain per call). Not thread-safe;
+/// use one per thread (or per camera).
 class Segmenter {
  public:
   /// Throws lct::InputError when !options.is_valid().
@@ -112,6 +113,8 @@ class Segmenter {
   void update_densities(const cv::Mat& phi);
   void descend(cv::Mat& phi, const cv::Mat& phi0);
   void reinitialise(cv::Mat& phi, bool full_scan);
+  void seed_zero_crossings(cv::Mat& phi, bool full_scan, int band_tag);
+  void propagate_band(int w, int h, int band_tag, int layers);
 
   SegmentationOptions options_;
   cv::Mat image_;       ///< ROI colour, CV_32FC3, 0..255
