@@ -26,10 +26,15 @@
 ///   colours are ambiguous (|e| of about a nat), which is its role.
 /// - The prior term is integrated semi-implicitly (unconditionally stable for
 ///   any λ); data and curvature terms explicitly with time_step.
-/// - After every step Φ is re-initialised to a signed distance inside the
-///   narrow band by vector distance propagation from the sub-pixel zero
-///   crossings (the zero level is preserved); without it the erf δ confines
-///   the motion of the contour to about ε.
+/// - p1, p2: per-channel Gaussians whose mean and variance at x are those of
+///   the window_px × window_px window around x, weighted by H(Φ) (inside) or
+///   1 − H(Φ) (outside): normalised box filters of the weighted moments
+///   (w·H, w·H·I, w·H·I²) over the whole ROI, re-estimated every stats_every
+///   steps (the alternating scheme); σ is floored at min_sigma.
+/// - Every reinit_every steps (and after the last) Φ is re-initialised to a
+///   signed distance inside the narrow band by vector distance propagation
+///   from the sub-pixel zero crossings (the zero level is preserved); without
+///   it the erf δ confines the motion of the contour to about ε.
 #include <opencv2/core.hpp>
 
 #include <string>
