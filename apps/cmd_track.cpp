@@ -1,6 +1,6 @@
 /// `lctrack track --sequence DIR --out DIR [--model FILE] [--constraints
 /// soft|hard|off] [--weight W] [--compare-hard] [--debug-dir DIR]
-/// [--threads N]`: tracks a sequence (tracker/tracker.hpp track_sequence)
+/// [--threads N] [--outer-iterations N] [--seg-iterations N]`: tracks a sequence (tracker/tracker.hpp track_sequence)
 /// and writes OUT/track.json. A progress line on stderr when it is a
 /// terminal; a one-line summary on stdout.
 #include <unistd.h>
@@ -22,6 +22,8 @@ struct TrackCliOptions {
   bool weight_given = false;
   bool compare_hard = false;
   int threads = 1;
+  int outer_iterations = 0;  // 0: the scenario's
+  int seg_iterations = 0;    // 0: the scenario's
 };
 
 ConstraintMode parse_mode(const std::string& s) {
@@ -45,6 +47,10 @@ int run_track(const TrackCliOptions& opt) {
   }
   run.compare_hard = opt.compare_hard;
   run.debug_dir = opt.debug_dir;
+  run.adjust = [&opt](TrackerOptions& o) {
+    if (opt.outer_iterations > 0) o.outer_iterations = opt.outer_iterations;
+    if (opt.seg_iterations > 0) o.stage.segmentation.iterations = opt.seg_iterations;
+  };
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (tty) {
     run.progress = [](int done, int total, double time_ms) {
@@ -58,9 +64,10 @@ int run_track(const TrackCliOptions& opt) {
   const double fps = s.median_time_ms > 0 ? 1000.0 / s.median_time_ms : 0.0;
   std::printf(
       "tracked %d frames, %d lost, median time_ms %.2f (%.1f fps; render %.2f, segment %.2f, correspond %.2f, "
-      "solve %.2f, undistort %.2f; decode %.2f ms/frame off the tracking thread) -> %s\n",
+      "solve %.2f, undistort %.2f; main-thread CPU %.2f ms; decode %.2f ms/frame off the tracking thread) -> %s\n",
       s.frames, s.lost_frames, s.median_time_ms, fps, s.median_split.render_ms, s.median_split.segment_ms,
-      s.median_split.correspond_ms, s.median_split.solve_ms, s.median_split.undistort_ms, s.decode_ms_per_frame,
+      s.median_split.correspond_ms, s.median_split.solve_ms, s.median_split.undistort_ms, s.median_cpu_ms,
+      s.decode_ms_per_frame,
       (run.out_dir / "track.json").string().c_str());
   return kExitOk;
 }
@@ -76,6 +83,8 @@ std::function<int()> setup_track(CLI::App& app) {
   sub->add_flag("--compare-hard", opt->compare_hard, "also solve each frame in hard mode and record soft_hard_deg");
   sub->add_option("--debug-dir", opt->debug_dir, "write overlay and Φ heat-map PNGs per frame and camera");
   sub->add_option("--threads", opt->threads, "PNG decoding threads (prefetch)")->check(CLI::PositiveNumber);
+  sub->add_option("--outer-iterations", opt->outer_iterations, "render-segment-correspond-solve rounds per frame (default: the scenario's)")->check(CLI::PositiveNumber);
+  sub->add_option("--seg-iterations", opt->seg_iterations, "level-set steps per segmentation (default: the scenario's)")->check(CLI::PositiveNumber);
   return [opt] { return run_track(*opt); };
 }
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <time.h>
+
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
 #include "tracker/debug.hpp"
@@ -299,6 +301,14 @@ TrackerOptions tracker_options_from(const TrackerDefaults& d) {
 
 namespace {
 
+/// CPU time of the calling thread, ms (excludes time the thread waits for a
+/// core: on a loaded machine this is the work, the wall clock is not).
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -323,18 +333,20 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   Tracker tracker(scenario.mechanism, scenario.link_meshes, seq.cameras(), options, seq.init_state());
   TrackRunSummary summary;
   summary.track = make_state_file(scenario.mechanism);
-  std::vector<double> times, t_render, t_segment, t_correspond, t_solve, t_undistort;
+  std::vector<double> times, cpu, t_render, t_segment, t_correspond, t_solve, t_undistort;
   double decode_total = 0.0;
   SequenceFrame frame;
   std::vector<cv::Mat> undistorted(seq.num_cameras());
   while (seq.next(&frame)) {
     decode_total += frame.decode_ms;
     const auto t0 = Clock::now();
+    const double cpu0 = thread_cpu_ms();
     for (int c = 0; c < seq.num_cameras(); ++c) seq.undistort(c, frame.images[c], &undistorted[c]);
     const double undistort_ms = ms_since(t0);
     TrackResult r = tracker.track(undistorted);
     r.timing.undistort_ms = undistort_ms;
     const double time_ms = undistort_ms + r.timing.total_ms;
+    const double cpu_ms = thread_cpu_ms() - cpu0;
 
     StateFrame out = make_state_frame(scenario.mechanism, r.state, frame.index);
     FrameExtras& x = out.extras;
@@ -351,9 +363,11 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     x.set("time_correspond_ms", r.timing.correspond_ms);
     x.set("time_solve_ms", r.timing.solve_ms);
     x.set("time_undistort_ms", undistort_ms);
+    x.set("cpu_ms", cpu_ms);
     summary.track.frames.push_back(std::move(out));
 
     times.push_back(time_ms);
+    cpu.push_back(cpu_ms);
     t_render.push_back(r.timing.render_ms);
     t_segment.push_back(r.timing.segment_ms);
     t_correspond.push_back(r.timing.correspond_ms);
@@ -375,6 +389,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   summary.median_split.solve_ms = median(t_solve);
   summary.median_split.undistort_ms = median(t_undistort);
   summary.median_split.total_ms = summary.median_time_ms;
+  summary.median_cpu_ms = median(cpu);
   summary.decode_ms_per_frame = summary.frames > 0 ? decode_total / summary.frames : 0.0;
   std::filesystem::create_directories(run.out_dir);
   write_state_file(summary.track, run.out_dir / "track.json");

@@ -138,6 +138,9 @@ struct TrackRunSummary {
   int lost_frames = 0;
   double median_time_ms = 0.0;   ///< of time_ms (fps = 1000 / median)
   TrackTiming median_split;      ///< medians of each part, ms
+  /// Median main-thread CPU time of a frame's tracking work, ms ("cpu_ms" in
+  /// track.json; with LP_NUM_THREADS=0 llvmpipe renders on that thread too).
+  double median_cpu_ms = 0.0;
   double decode_ms_per_frame = 0.0;  ///< mean decode time of all cameras of a frame (worker threads)
 };
 
@@ -145,7 +148,8 @@ struct TrackRunSummary {
 /// and the extras time_ms, iterations, solver_iterations, correspondences,
 /// residual_px, silhouette_iou, lost, soft_hard_deg with compare_hard, and the
 /// time split time_render_ms, time_segment_ms, time_correspond_ms,
-/// time_solve_ms, time_undistort_ms). Throws InputError on bad input.
+/// time_solve_ms, time_undistort_ms, and cpu_ms: the main thread's CPU time
+/// of the same work). Throws InputError on bad input.
 TrackRunSummary track_sequence(const TrackRunOptions& options);
 
 }  // namespace lct
