@@ -19,6 +19,7 @@ struct SynthArgs {
   long long seed = -1;
   int distractors = -1;
   double noise = -1.0;
+  double blur = -1.0;
   bool force = false;
   int threads = 0;
 };
@@ -67,6 +68,7 @@ synth::SynthOverrides overrides_from(const SynthArgs& a, CLI::App& sub) {
     o.occluder = a.occluder == "on";
   }
   if (sub.count("--noise")) o.noise_sigma = a.noise;
+  if (sub.count("--blur")) o.blur_sigma_px = a.blur;
   if (!a.distortion.empty()) o.distortion = parse_numbers("--distortion", a.distortion);
   return o;
 }
@@ -84,6 +86,7 @@ std::function<int()> setup(CLI::App& app) {
   sub->add_option("--distractors", args->distractors, "Number of moving distractor arms (>= 0)");
   sub->add_option("--occluder", args->occluder, "on or off: a hand passing in front");
   sub->add_option("--noise", args->noise, "Gaussian pixel noise sigma, grey levels (>= 0)");
+  sub->add_option("--blur", args->blur, "Gaussian blur sigma of the colour images, pixels (>= 0)");
   sub->add_option("--distortion", args->distortion, "Lens distortion k1,k2,p1,p2[,k3...] for every camera");
   sub->add_option("--shard", args->shard, "I/N: write every N-th frame starting at I");
   sub->add_option("--threads", args->threads, "PNG encoder threads (default: number of cores)");

@@ -206,7 +206,7 @@ CameraSpec parse_camera(const jr::Context& ctx, const json& j, const std::string
 }
 
 SceneSpec parse_scene(const jr::Context& ctx, const json& j, const std::string& path) {
-  jr::expect_object(ctx, j, path, {"background", "background_color", "distractors", "occluder", "lights", "ambient", "noise_sigma_8bit", "seed"});
+  jr::expect_object(ctx, j, path, {"background", "background_color", "distractors", "occluder", "lights", "ambient", "noise_sigma_8bit", "blur_sigma_px", "seed"});
   SceneSpec scene;
   const std::string bg = jr::string_or(ctx, j, path, "background", "plain");
   if (bg == "plain") {
@@ -254,6 +254,8 @@ SceneSpec parse_scene(const jr::Context& ctx, const json& j, const std::string& 
   if (scene.ambient < 0) jr::fail(ctx, jr::join(path, "ambient"), "expected ambient >= 0");
   scene.noise_sigma = jr::number_or(ctx, j, path, "noise_sigma_8bit", 0.0);
   if (scene.noise_sigma < 0) jr::fail(ctx, jr::join(path, "noise_sigma_8bit"), "expected sigma >= 0");
+  scene.blur_sigma_px = jr::number_or(ctx, j, path, "blur_sigma_px", 0.0);
+  if (scene.blur_sigma_px < 0) jr::fail(ctx, jr::join(path, "blur_sigma_px"), "expected sigma >= 0 (pixels)");
   if (const json* s = jr::optional(j, "seed")) {
     if (!s->is_number_unsigned() && !(s->is_number_integer() && s->get<long long>() >= 0)) {
       jr::fail(ctx, jr::join(path, "seed"), "expected a non-negative integer");
@@ -513,6 +515,7 @@ void save_scenario(const Scenario& sc, const std::filesystem::path& path) {
   scene["lights"] = lights;
   scene["ambient"] = sc.scene.ambient;
   scene["noise_sigma_8bit"] = sc.scene.noise_sigma;
+  scene["blur_sigma_px"] = sc.scene.blur_sigma_px;
   scene["seed"] = sc.scene.seed;
   j["scene"] = scene;
   const TrackerDefaults& t = sc.tracker;

@@ -92,6 +92,7 @@ struct SceneSpec {
   std::vector<LightSpec> lights;
   double ambient = 0.3;     ///< ambient light, relative
   double noise_sigma = 0.0; ///< Gaussian image noise σ in 8-bit grey levels
+  double blur_sigma_px = 0.0;  ///< Gaussian blur σ of the colour images, pixels (0: none)
   std::uint64_t seed = 1;   ///< seed of every random choice of the scene
 };
 

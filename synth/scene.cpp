@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/error.hpp"
 #include "core/se3.hpp"
 #include "synth/primitives.hpp"
@@ -293,6 +295,7 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
       for (int x = 0; x < ids.cols; ++x) dst[x] = src[x] <= num_links ? static_cast<std::uint8_t>(src[x]) : 0;
     }
     img.color = r.color;
+    if (scene.blur_sigma_px > 0.0) cv::GaussianBlur(img.color, img.color, cv::Size(0, 0), scene.blur_sigma_px);
     if (!distortion_[c].map_x.empty()) {
       img.color = apply_distortion(img.color, distortion_[c]);
       img.mask = apply_distortion(img.mask, distortion_[c]);

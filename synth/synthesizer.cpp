@@ -111,6 +111,12 @@ void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
     }
     scenario.scene.noise_sigma = *o.noise_sigma;
   }
+  if (o.blur_sigma_px) {
+    if (!std::isfinite(*o.blur_sigma_px) || *o.blur_sigma_px < 0.0 || *o.blur_sigma_px > 20.0) {
+      throw InputError("--blur: expected a sigma in pixels in [0, 20]");
+    }
+    scenario.scene.blur_sigma_px = *o.blur_sigma_px;
+  }
   if (o.distortion) {
     const std::size_t n = o.distortion->size();
     if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {

@@ -24,6 +24,7 @@ struct SynthOverrides {
   std::optional<int> distractors;
   std::optional<bool> occluder;
   std::optional<double> noise_sigma;
+  std::optional<double> blur_sigma_px;
   std::optional<std::vector<double>> distortion;  ///< applied to every camera
 };
 

@@ -6,7 +6,9 @@
 
 #include <catch2/catch.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/constraints.hpp"
 #include "core/error.hpp"
@@ -228,4 +230,62 @@ TEST_CASE("bad overrides are rejected with the flag named", "[synth]") {
   synth::SynthOverrides dist;
   dist.distortion = std::vector<double>{0.1, 0.2};
   CHECK_THROWS_WITH(synth::apply_overrides(s, dist), Catch::Contains("--distortion"));
+}
+
+TEST_CASE("lens distortion is applied to colour and masks alike and recorded in calib.yaml", "[synth]") {
+  Scenario ideal = small_piston(1, false);
+  synth::SynthOverrides larger;  // at 160x120 the lens moves the object's edges by < 0.5 px
+  larger.width = 320;
+  larger.height = 240;
+  synth::apply_overrides(ideal, larger);
+  Scenario lens = ideal;
+  synth::SynthOverrides o;
+  o.distortion = std::vector<double>{-0.45, 0.2, 0.001, -0.001, 0.0};
+  synth::apply_overrides(lens, o);
+  synth::SynthOptions a, b;
+  a.out = scratch("ideal");
+  b.out = scratch("lens");
+  synth::synthesize(ideal, a);
+  synth::synthesize(lens, b);
+  const Calibration calib = read_calib_yaml(b.out / "calib.yaml");
+  REQUIRE(calib.cameras[0].D.size() == 5);
+  CHECK(calib.cameras[0].D[0] == Approx(-0.45));
+  const cv::Mat mask_ideal = cv::imread((a.out / "mask0/000000.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat mask_lens = cv::imread((b.out / "mask0/000000.png").string(), cv::IMREAD_UNCHANGED);
+  CHECK(cv::countNonZero(mask_ideal != mask_lens) > 50);  // the lens moved the silhouette
+  // Undistorting the recorded mask with the recorded model gives back the ideal one.
+  cv::Mat K(3, 3, CV_64F), map1, map2, undistorted;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = calib.cameras[0].K(r, c);
+  cv::initUndistortRectifyMap(K, cv::Mat(calib.cameras[0].D), cv::noArray(), K, mask_lens.size(), CV_32FC1, map1, map2);
+  cv::remap(mask_lens, undistorted, map1, map2, cv::INTER_NEAREST);
+  const double inter = cv::countNonZero((undistorted > 0) & (mask_ideal > 0));
+  const double uni = cv::countNonZero((undistorted > 0) | (mask_ideal > 0));
+  CHECK(inter / uni > 0.95);
+}
+
+TEST_CASE("blur softens the colour images but not the masks", "[synth]") {
+  Scenario sharp = small_piston(1, true);
+  Scenario soft = sharp;
+  synth::SynthOverrides o;
+  o.blur_sigma_px = 1.5;
+  synth::apply_overrides(soft, o);
+  synth::SynthOptions a, b;
+  a.out = scratch("sharp");
+  b.out = scratch("blurred");
+  synth::synthesize(sharp, a);
+  synth::synthesize(soft, b);
+  auto sharpness = [](const fs::path& p) {
+    cv::Mat grey, lap;
+    cv::cvtColor(cv::imread(p.string()), grey, cv::COLOR_BGR2GRAY);
+    cv::Laplacian(grey, lap, CV_64F);
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(lap, mean, stddev);
+    return stddev[0];
+  };
+  CHECK(sharpness(b.out / "cam0/000000.png") < 0.7 * sharpness(a.out / "cam0/000000.png"));
+  CHECK(bytes_of(a.out / "mask0/000000.png") == bytes_of(b.out / "mask0/000000.png"));
+  synth::SynthOverrides bad;
+  bad.blur_sigma_px = -1.0;
+  CHECK_THROWS_WITH(synth::apply_overrides(soft, bad), Catch::Contains("--blur"));
 }
