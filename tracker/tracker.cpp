@@ -275,7 +275,9 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   result.state = state;
 
   previous_ = current_;
-  has_previous_ = frame_ > 0 || has_previous_;
+  // No velocity from or across a lost frame: the next one starts from the state.
+  has_previous_ = frame_ > 0 && !result.lost && !last_lost_;
+  last_lost_ = result.lost;
   current_ = state;
   ++frame_;
   result.timing.total_ms = ms_since(t_start);

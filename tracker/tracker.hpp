@@ -114,6 +114,7 @@ class Tracker {
   std::vector<bool> last_segmented_;
   State current_, previous_;
   bool has_previous_ = false;
+  bool last_lost_ = false;
   int frame_ = 0;
 };
 
