@@ -34,6 +34,7 @@ TEST_CASE("rotation_angle_between is the angle of the relative rotation", "[stat
   const Mat3 Ra = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
   for (double angle : {1e-9, 1e-4, 0.3, 2.0, 3.1}) {
     const Mat3 Rb = Ra * Eigen::AngleAxisd(angle, Vec3(-1, 0.5, 2).normalized()).toRotationMatrix();
-    CHECK(rotation_angle_between(Ra, Rb) == Approx(angle).epsilon(1e-9));
+    // R_a^T R_b carries ~1e-16 of roundoff, so 1e-9 rad is known to ~1e-7 relative.
+    CHECK(rotation_angle_between(Ra, Rb) == Approx(angle).epsilon(1e-9).margin(1e-15));
   }
 }

@@ -29,6 +29,7 @@ Stats compute_stats(const std::vector<double>& values) {
   s.rms = std::sqrt(sum_sq / s.count);
   std::vector<double> sorted = values;
   std::sort(sorted.begin(), sorted.end());
+  s.min = sorted.front();
   s.max = sorted.back();
   auto quantile = [&](double q) {
     const double pos = q * (s.count - 1);

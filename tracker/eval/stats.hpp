@@ -13,6 +13,7 @@ struct Stats {
   int count = 0;
   double mean = 0.0;
   double rms = 0.0;
+  double min = 0.0;  ///< smallest value
   double max = 0.0;  ///< largest value (not absolute)
   double median = 0.0;
   double p95 = 0.0;  ///< 95th percentile (linear interpolation between order statistics)

@@ -1,0 +1,313 @@
+// report.json math on hand-made state files: known offsets give known rms /
+// max, wrapping at ±180°, frame 0 left out, lost frames counted, prismatic
+// joints in mm, ground-plane deviation, constraint deviation recomputed from
+// the state, no-gt mode, mismatched inputs, and the gates.
+#include "tracker/eval/report.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include <catch2/catch.hpp>
+
+#include "core/error.hpp"
+#include "scenarios/scenario.hpp"
+#include "scenarios/state_io.hpp"
+
+using namespace lct;
+using namespace lct::eval;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+double deg(double d) { return d * kPi / 180.0; }
+
+/// base → arm (revolute about world z through the origin) → slide (prismatic
+/// along the arm's x). Constraint: the arm's point (0.1, 0, 0) on the base's x axis.
+Mechanism test_mechanism() {
+  Mechanism m;
+  m.name = "testarm";
+  m.links.push_back({"base", -1, SE3::Identity(), LinkRole::kStaticOccluder});
+  m.links.push_back({"arm", 0, SE3::Identity(), LinkRole::kTracked});
+  m.links.push_back({"slide", 1, SE3::Identity(), LinkRole::kTracked});
+  Joint arm;
+  arm.name = "arm";
+  arm.xi << 0, 0, 1, 0, 0, 0;
+  Joint slide;
+  slide.name = "slide";
+  slide.type = JointType::kPrismatic;
+  slide.xi << 0, 0, 0, 1, 0, 0;
+  m.joints = {arm, slide};
+  Constraint c;
+  c.name = "tip_on_x";
+  c.link_a = 1;
+  c.p_a = Vec3(0.1, 0, 0);
+  c.link_b = 0;
+  c.line_b = PluckerLine::from_point_direction(Vec3::Zero(), Vec3::UnitX());
+  m.constraints = {c};
+  return m;
+}
+
+StateFrame frame_at(const Mechanism& m, int index, double arm_rad, double slide_m, const Vec3& base_t = Vec3::Zero()) {
+  State s;
+  s.T_world_base = SE3::Identity();
+  s.T_world_base.translation() = base_t;
+  s.theta = VecX(2);
+  s.theta << arm_rad, slide_m;
+  return make_state_frame(m, s, index);
+}
+
+/// gt: arm at 10° per frame (continuous, past 180°), slide at 1 mm per frame.
+StateFile make_gt(const Mechanism& m, int frames) {
+  StateFile f = make_state_file(m);
+  for (int i = 0; i < frames; ++i) f.frames.push_back(frame_at(m, i, deg(10.0 * i), 0.001 * i));
+  return f;
+}
+
+std::filesystem::path scratch(const std::string& name) {
+  const std::filesystem::path d = std::filesystem::path(LCTRACK_TEST_TMP) / ("eval_report_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("known joint offsets give known rms and max; frame 0 is left out", "[report]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 5);
+  StateFile track = gt;
+  // Frame 0 is wildly wrong: it must not enter any statistic.
+  track.frames[0] = frame_at(m, 0, deg(90.0), 0.5);
+  // Arm errors +1, -2, +2, -1 deg; slide errors 1, 0, 0, -3 mm.
+  const double arm_err[] = {0, 1, -2, 2, -1};
+  const double slide_err_mm[] = {0, 1, 0, 0, -3};
+  for (int i = 1; i < 5; ++i) {
+    track.frames[i] = frame_at(m, i, deg(10.0 * i + arm_err[i]), 0.001 * i + slide_err_mm[i] / 1000.0);
+  }
+  const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt);
+  CHECK(t.frames == 5);
+  CHECK(t.evaluated_frames == 4);
+  REQUIRE(t.joint_angle_error_deg);
+  CHECK(t.joint_angle_error_deg->rms == Approx(std::sqrt((1 + 4 + 4 + 1) / 4.0)));
+  CHECK(t.joint_angle_error_deg->max == Approx(2.0));
+  REQUIRE(t.joint_angle_per_joint_deg.size() == 1);
+  CHECK(t.joint_angle_per_joint_deg[0].first == "arm");
+  CHECK(t.joint_angle_per_joint_deg[0].second.max == Approx(2.0));
+  REQUIRE(t.joint_offset_per_joint_mm.size() == 1);
+  CHECK(t.joint_offset_per_joint_mm[0].first == "slide");
+  REQUIRE(t.joint_offset_error_mm);
+  CHECK(t.joint_offset_error_mm->rms == Approx(std::sqrt((1 + 9) / 4.0)));
+  CHECK(t.joint_offset_error_mm->max == Approx(3.0));
+  REQUIRE(t.base_translation_error_mm);
+  CHECK(t.base_translation_error_mm->max == Approx(0.0).margin(1e-12));
+  CHECK_FALSE(t.ground_plane_deviation_mm);
+}
+
+TEST_CASE("angle errors wrap to (-180, 180]: a whole turn is no error, 181 deg is 179", "[report]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 3);
+  StateFile track = gt;
+  track.frames[1] = frame_at(m, 1, deg(10.0 + 360.0 * 3), 0.001);  // three turns ahead
+  track.frames[2] = frame_at(m, 2, deg(20.0 + 181.0), 0.002);       // -179 after wrapping
+  const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt);
+  REQUIRE(t.joint_angle_error_deg);
+  CHECK(t.joint_angle_error_deg->max == Approx(179.0));
+  CHECK(t.series.joint_error[1][0] == Approx(0.0).margin(1e-9));
+  CHECK(t.series.joint_error[2][0] == Approx(-179.0));
+}
+
+TEST_CASE("lost frames stay in the statistics and are counted (frame 0 not)", "[report]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 4);
+  StateFile track = gt;
+  track.frames[0].extras.set("lost", true);
+  track.frames[2] = frame_at(m, 2, deg(20.0 + 4.0), 0.002);
+  track.frames[2].extras.set("lost", true);
+  track.frames[3].extras.set("lost", false);
+  const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt);
+  CHECK(t.lost_frames == 1);
+  CHECK(t.joint_angle_error_deg->max == Approx(4.0));  // the lost frame's error is in
+}
+
+TEST_CASE("constraint deviation is recomputed from the state, not read from the file", "[report]") {
+  const Mechanism m = test_mechanism();
+  StateFile track = make_state_file(m);
+  // Arm at 0, 30, 90 deg: the point (0.1, 0, 0) is 0, 50, 100 mm off the x axis.
+  track.frames.push_back(frame_at(m, 0, deg(45.0), 0.0));
+  track.frames.push_back(frame_at(m, 1, deg(30.0), 0.0));
+  track.frames.push_back(frame_at(m, 2, deg(90.0), 0.0));
+  track.frames.push_back(frame_at(m, 3, 0.0, 0.0));
+  for (StateFrame& f : track.frames) f.constraint_deviation_m = 123.0;  // lies
+  const TrackFigures t = evaluate_track(m, track, nullptr, std::nullopt);
+  CHECK(t.constraint_deviation_mm.max == Approx(100.0));
+  CHECK(t.constraint_deviation_mm.mean == Approx((50.0 + 100.0 + 0.0) / 3.0));
+}
+
+TEST_CASE("ground-plane deviation is the base error along the normal", "[report]") {
+  const Mechanism m = test_mechanism();
+  StateFile gt = make_state_file(m);
+  StateFile track = make_state_file(m);
+  for (int i = 0; i < 4; ++i) gt.frames.push_back(frame_at(m, i, 0.0, 0.0, Vec3(0.01 * i, 0, 0.15)));
+  // Errors: x +5 mm (in the plane), z -2, +4, -6 mm.
+  const double dz_mm[] = {0, -2, 4, -6};
+  for (int i = 0; i < 4; ++i) track.frames.push_back(frame_at(m, i, 0.0, 0.0, Vec3(0.01 * i + 0.005, 0, 0.15 + dz_mm[i] / 1000.0)));
+  GroundPlane plane;
+  plane.normal_world = Vec3::UnitZ();
+  plane.point_world = Vec3(0, 0, 0.15);
+  const TrackFigures t = evaluate_track(m, track, &gt, plane);
+  REQUIRE(t.ground_plane_deviation_mm);
+  CHECK(t.ground_plane_deviation_mm->mean == Approx(4.0));
+  CHECK(t.ground_plane_deviation_mm->max == Approx(6.0));
+  CHECK(t.ground_plane_deviation_mm->rms == Approx(std::sqrt((4 + 16 + 36) / 3.0)));
+  CHECK(t.base_translation_axis_rms_mm[0] == Approx(5.0));
+  CHECK(t.base_translation_axis_rms_mm[1] == Approx(0.0).margin(1e-12));
+  CHECK(t.base_translation_axis_rms_mm[2] == Approx(std::sqrt((4 + 16 + 36) / 3.0)));
+}
+
+TEST_CASE("without ground truth only what needs no truth is reported", "[report]") {
+  const Mechanism m = test_mechanism();
+  StateFile track = make_gt(m, 4);
+  for (int i = 0; i < 4; ++i) {
+    track.frames[i].extras.set("time_ms", 10.0 * (i + 1));
+    track.frames[i].extras.set("silhouette_iou", std::vector<double>{0.9, 0.8});
+    track.frames[i].extras.set("residual_px", 0.5 * i);
+    track.frames[i].extras.set("correspondences", std::vector<double>{100, 50});
+    track.frames[i].extras.set("soft_hard_deg", 0.001 * i);
+  }
+  const TrackFigures t = evaluate_track(m, track, nullptr, std::nullopt);
+  CHECK_FALSE(t.has_ground_truth);
+  CHECK_FALSE(t.joint_angle_error_deg);
+  CHECK_FALSE(t.joint_offset_error_mm);
+  CHECK_FALSE(t.base_rotation_error_deg);
+  CHECK_FALSE(t.base_translation_error_mm);
+  REQUIRE(t.timing_ms);
+  CHECK(t.timing_ms->median == Approx(30.0));  // frames 1..3: 20, 30, 40
+  REQUIRE(t.silhouette_iou);
+  CHECK(t.silhouette_iou->min == Approx(0.8));
+  REQUIRE(t.correspondences);
+  CHECK(t.correspondences->mean == Approx(150.0));
+  REQUIRE(t.soft_hard_max_deg);
+  CHECK(*t.soft_hard_max_deg == Approx(0.003));
+  Report r;
+  r.track = t;
+  const auto j = report_to_json(r);
+  CHECK(j["format"] == "lctrack-report/1");
+  CHECK_FALSE(j.contains("joint_angle_error_deg"));
+  CHECK(j.contains("constraint_deviation_mm"));
+  CHECK(j.contains("timing_ms"));
+  CHECK(j["soft_hard_deg"]["max"].get<double>() == Approx(0.003));
+}
+
+TEST_CASE("mismatched names or frame counts are input errors naming the file and field", "[report]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 4);
+  StateFile shorter = gt;
+  shorter.frames.pop_back();
+  try {
+    check_same_frames(shorter, "track.json", gt, "gt.json");
+    FAIL("expected InputError");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("track.json") && Catch::Contains("'frames'") && Catch::Contains("gt.json"));
+  }
+  StateFile renamed = gt;
+  renamed.joints[0] = "crank";
+  CHECK_THROWS_WITH(check_state_matches(m, renamed, "t.json"), Catch::Contains("t.json") && Catch::Contains("'joints'"));
+  CHECK_THROWS_AS(check_same_frames(renamed, "t.json", gt, "gt.json"), InputError);
+  StateFile other = gt;
+  other.mechanism = "piston";
+  CHECK_THROWS_WITH(check_same_frames(other, "t.json", gt, "gt.json"), Catch::Contains("'mechanism'"));
+  StateFile reindexed = gt;
+  reindexed.frames[2].index = 7;
+  CHECK_THROWS_WITH(check_same_frames(reindexed, "t.json", gt, "gt.json"), Catch::Contains("frames[2].index"));
+}
+
+TEST_CASE("gates: each threshold is one check; a wrong track misses, unmeasured figures miss", "[report][gate]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 6);
+  StateFile wrong = gt;
+  for (int i = 1; i < 6; ++i) wrong.frames[i] = frame_at(m, i, deg(10.0 * i + 10.0), 0.001 * i);  // 10° off
+  GateThresholds g;
+  g.joint_angle_rms_deg = 1.0;
+  g.joint_angle_max_deg = 3.0;
+  g.soft_hard_max_deg = 0.01;
+  g.off_soft_ratio_min = 10.0;
+  g.max_lost_frames = 0;
+  Report r;
+  r.track = evaluate_track(m, wrong, &gt, std::nullopt);
+  const std::vector<GateCheck> checks = check_gates(r, g);
+  REQUIRE(checks.size() == 5);
+  CHECK_FALSE(checks[0].pass);
+  CHECK(*checks[0].value == Approx(10.0));
+  CHECK_FALSE(checks[1].pass);
+  CHECK_FALSE(checks[2].pass);  // no soft_hard_deg in the track
+  CHECK_FALSE(checks[2].value);
+  CHECK_FALSE(checks[3].pass);  // no --compare
+  CHECK_THAT(checks[3].missing_why, Catch::Contains("--compare"));
+  CHECK(checks[4].pass);
+
+  Report good;
+  good.track = evaluate_track(m, gt, &gt, std::nullopt);
+  StateFile off = gt;
+  for (int i = 1; i < 6; ++i) off.frames[i] = frame_at(m, i, deg(10.0 * i), 0.001 * i);
+  good.compare = evaluate_track(m, off, &gt, std::nullopt);
+  good.off_soft_ratio = deviation_ratio(good.track, *good.compare);
+  GateThresholds angles;
+  angles.joint_angle_rms_deg = 1.0;
+  angles.joint_angle_max_deg = 3.0;
+  for (const GateCheck& c : check_gates(good, angles)) CHECK(c.pass);
+  good.gated = true;
+  good.gates = check_gates(good, angles);
+  const auto j = report_to_json(good);
+  CHECK(j["gate"]["pass"] == true);
+  CHECK(j.contains("compare"));
+  CHECK(report_summary(good).find("PASS joint_angle_error_deg.rms") != std::string::npos);
+}
+
+TEST_CASE("off / soft ratio of the mean constraint deviations", "[report]") {
+  TrackFigures soft, off;
+  soft.evaluated_frames = off.evaluated_frames = 3;
+  soft.constraint_deviation_mm.mean = 0.002;
+  off.constraint_deviation_mm.mean = 0.5;
+  CHECK(*deviation_ratio(soft, off) == Approx(250.0));
+  soft.constraint_deviation_mm.mean = 0.0;
+  CHECK(std::isinf(*deviation_ratio(soft, off)));
+  soft.evaluated_frames = 0;
+  CHECK_FALSE(deviation_ratio(soft, off));
+}
+
+TEST_CASE("load_eval_inputs reads a sequence directory and rejects a track of another length", "[report]") {
+  const std::filesystem::path dir = scratch("inputs");
+  const Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json");
+  save_scenario(sc, dir / "scenario.json");
+  StateFile gt = make_state_file(sc.mechanism);
+  for (int i = 0; i < 4; ++i) {
+    State s;
+    s.T_world_base = SE3::Identity();
+    s.theta = VecX::Zero(sc.mechanism.num_joints());
+    s.theta[0] = deg(5.0 * i);
+    gt.frames.push_back(make_state_frame(sc.mechanism, s, i));
+  }
+  write_state_file(gt, dir / "gt.json");
+  write_state_file(gt, dir / "track.json");
+  EvalOptions o;
+  o.sequence = dir;
+  o.track = dir / "track.json";
+  const EvalInputs in = load_eval_inputs(o);
+  CHECK(in.has_scenario);
+  REQUIRE(in.gt);
+  const Report r = make_report(in);
+  CHECK(r.track.joint_angle_error_deg->max == Approx(0.0).margin(1e-12));
+  write_report(r, dir / "report.json");
+  CHECK(std::filesystem::exists(dir / "report.json"));
+
+  StateFile shorter = gt;
+  shorter.frames.pop_back();
+  write_state_file(shorter, dir / "short.json");
+  o.track = dir / "short.json";
+  CHECK_THROWS_WITH(load_eval_inputs(o), Catch::Contains("short.json") && Catch::Contains("'frames'"));
+  o.track = dir / "track.json";
+  o.compare = dir / "short.json";
+  CHECK_THROWS_AS(load_eval_inputs(o), InputError);
+  std::filesystem::remove_all(dir);
+}

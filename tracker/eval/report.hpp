@@ -1,0 +1,153 @@
+#pragma once
+/// The figures of a track against ground truth (report.json, "lctrack-report/1"
+/// of DESIGN.md's contract), the CI gates over them, and the per-frame series
+/// the plots draw. Everything is computed from the state files and the model:
+/// the constraint deviation is recomputed from each frame's state (eq. 11),
+/// never taken from the file.
+///
+/// Statistics rules (DESIGN.md): frame 0 is given (init.json), so it is left
+/// out of every statistic; lost frames stay in and are also counted. Joint
+/// errors are wrapped to (-180°, 180°]; absolute values enter rms and max.
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/mechanism.hpp"
+#include "scenarios/scenario.hpp"
+#include "scenarios/state_io.hpp"
+#include "tracker/eval/stats.hpp"
+
+namespace lct::eval {
+
+inline constexpr const char* kReportFormat = "lctrack-report/1";
+
+struct RmsMax {
+  double rms = 0.0;
+  double max = 0.0;
+};
+
+/// Per-frame values of one track, frame 0 included (the plots show it; the
+/// statistics skip it). Angles in degrees, lengths in mm.
+struct FrameSeries {
+  std::vector<int> index;                       ///< frame index of the file
+  std::vector<std::vector<double>> joints;      ///< [frame][joint] estimate, deg (revolute) or mm (prismatic)
+  std::vector<std::vector<double>> gt_joints;   ///< [frame][joint] ground truth (empty without gt)
+  std::vector<std::vector<double>> joint_error; ///< [frame][joint] wrapped error, deg or mm (empty without gt)
+  std::vector<std::array<double, 3>> base_mm;   ///< base position in the world, mm
+  std::vector<std::array<double, 3>> gt_base_mm;
+  std::vector<double> constraint_deviation_mm;  ///< recomputed from the state
+  std::vector<bool> lost;
+};
+
+/// The figures of one track (report.json's top level, or its "compare").
+struct TrackFigures {
+  int frames = 0;            ///< frames in the track
+  int evaluated_frames = 0;  ///< frames entering the statistics (all but frame 0)
+  int lost_frames = 0;       ///< lost among the evaluated frames
+  bool has_ground_truth = false;
+
+  /// Over revolute joints (absent without gt or without revolute joints).
+  std::optional<RmsMax> joint_angle_error_deg;
+  std::vector<std::pair<std::string, RmsMax>> joint_angle_per_joint_deg;  ///< in the model's joint order
+  /// Over prismatic joints (absent without gt or without prismatic joints).
+  std::optional<RmsMax> joint_offset_error_mm;
+  std::vector<std::pair<std::string, RmsMax>> joint_offset_per_joint_mm;  ///< in the model's joint order
+  std::optional<RmsMax> base_rotation_error_deg;
+  std::optional<RmsMax> base_translation_error_mm;
+  std::array<double, 3> base_translation_axis_rms_mm{0, 0, 0};  ///< world x, y, z
+  /// |n · (t_est − t_gt)| with gt, |n · (t_est − p_plane)| without.
+  std::optional<Stats> ground_plane_deviation_mm;
+  Stats constraint_deviation_mm;  ///< over the per-frame maxima
+  std::optional<double> soft_hard_max_deg;
+  std::optional<Stats> timing_ms;
+  std::optional<Stats> silhouette_iou;  ///< over frames and cameras
+  std::optional<Stats> residual_px;
+  std::optional<Stats> correspondences;  ///< per frame, summed over cameras
+
+  FrameSeries series;
+};
+
+/// Checks that a state file belongs to `mechanism` (joint and link names, in
+/// order). Throws InputError naming `path` and the field.
+void check_state_matches(const Mechanism& mechanism, const StateFile& file, const std::filesystem::path& path);
+
+/// Checks that `track` and `reference` describe the same mechanism and frames
+/// (mechanism, joints, links, frame count and indices). Throws InputError
+/// naming `track_path`, the field and what `reference_path` has.
+void check_same_frames(const StateFile& track, const std::filesystem::path& track_path, const StateFile& reference,
+                       const std::filesystem::path& reference_path);
+
+/// Computes the figures of `track` against `gt` (nullptr: no ground truth).
+/// The files must already match (check_state_matches / check_same_frames).
+TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, const StateFile* gt,
+                            const std::optional<GroundPlane>& ground_plane);
+
+/// One gate: a figure against its threshold from the scenario.
+struct GateCheck {
+  std::string figure;     ///< the report.json figure, e.g. "joint_angle_error_deg.rms"
+  std::string threshold;  ///< the scenario's gate key, e.g. "joint_angle_rms_deg"
+  bool at_least = false;  ///< true: value ≥ limit passes; false: value ≤ limit
+  double limit = 0.0;
+  std::optional<double> value;  ///< absent when not measured (a miss)
+  std::string missing_why;      ///< why it was not measured
+  bool pass = false;
+};
+
+struct Report {
+  TrackFigures track;
+  std::optional<TrackFigures> compare;
+  /// compare's mean constraint deviation over the track's (fig. 4: off / soft);
+  /// +inf when the track's is exactly 0 and compare's is not.
+  std::optional<double> off_soft_ratio;
+  std::vector<GateCheck> gates;  ///< filled by check_gates
+  bool gated = false;
+};
+
+/// The off / soft ratio of the mean constraint deviations (see Report).
+std::optional<double> deviation_ratio(const TrackFigures& soft, const TrackFigures& off);
+
+/// Compares the report's figures with the thresholds; every threshold that is
+/// set yields one check, a figure that is not measured misses.
+std::vector<GateCheck> check_gates(const Report& report, const GateThresholds& gates);
+
+/// report.json (format lctrack-report/1).
+nlohmann::ordered_json report_to_json(const Report& report);
+
+/// The one-screen summary printed by `lctrack eval` (with the gate table when gated).
+std::string report_summary(const Report& report);
+
+/// What `lctrack eval` runs.
+struct EvalOptions {
+  std::filesystem::path sequence;  ///< sequence directory (scenario.json, optional gt.json)
+  std::filesystem::path track;     ///< track.json
+  std::filesystem::path compare;   ///< second track (e.g. --constraints off); empty: none
+  std::filesystem::path model;     ///< mechanism or scenario file; empty: SEQUENCE/scenario.json
+};
+
+/// Inputs read and validated for an evaluation.
+struct EvalInputs {
+  bool has_scenario = false;  ///< SEQUENCE/scenario.json exists
+  Scenario scenario;          ///< SEQUENCE/scenario.json (gates, ground plane)
+  Mechanism mechanism;
+  StateFile track;
+  std::optional<StateFile> gt;
+  std::optional<StateFile> compare;
+};
+
+/// Reads the sequence's scenario, the model, gt.json when present, the track
+/// and the compare track, and checks that they agree. Throws InputError
+/// naming the file and field on any mismatch.
+EvalInputs load_eval_inputs(const EvalOptions& options);
+
+/// The report of loaded inputs (gates not yet checked).
+Report make_report(const EvalInputs& inputs);
+
+/// Writes report.json atomically.
+void write_report(const Report& report, const std::filesystem::path& path);
+
+}  // namespace lct::eval
