@@ -8,7 +8,7 @@ target_link_libraries(lctrack_catch_main PUBLIC Catch2::Catch2)
 set(LCTRACK_TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
 file(MAKE_DIRECTORY ${LCTRACK_TEST_TMP})
 
-foreach(dir core scenarios render synth tracker tracking eval apps)
+foreach(dir core scenarios render synth tracker tracking eval apps gates)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
