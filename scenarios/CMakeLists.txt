@@ -7,6 +7,5 @@ target_link_libraries(lctrack_scenarios PUBLIC lctrack_core nlohmann_json::nlohm
 
 # lctrack-meshgen: regenerates the seed mechanisms' meshes (and the engine /
 # lazy-tongs mechanism files) from the dimension files beside them.
-add_executable(lctrack-meshgen tools/meshgen.cpp tools/primitives.cpp)
-target_include_directories(lctrack-meshgen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_executable(lctrack-meshgen tools/meshgen.cpp)
 target_link_libraries(lctrack-meshgen PRIVATE lctrack_scenarios)

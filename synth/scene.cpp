@@ -9,7 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/se3.hpp"
-#include "synth/primitives.hpp"
+#include "scenarios/mesh_primitives.hpp"
 
 namespace lct::synth {
 namespace {
@@ -38,6 +38,18 @@ Mat3 frame_with_z(const Vec3& z, const Vec3& x_hint) {
   R.col(1) = z.cross(x);
   R.col(2) = z;
   return R;
+}
+
+/// A rectangle in the z = 0 plane centred at the origin, facing +z, with
+/// texture coordinates (0,0) at (-w/2, -h/2) and (1,1) at (w/2, h/2).
+TriMesh make_textured_plane(float width, float height, std::vector<Eigen::Vector2f>* uv) {
+  TriMesh m;
+  const float w = width * 0.5f, h = height * 0.5f;
+  m.positions = {{-w, -h, 0}, {w, -h, 0}, {w, h, 0}, {-w, h, 0}};
+  m.normals.assign(4, Eigen::Vector3f::UnitZ());
+  m.indices = {0, 1, 2, 0, 2, 3};
+  *uv = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  return m;
 }
 
 std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
@@ -112,7 +124,7 @@ void SceneRenderer::build_background() {
   }
   const float w = static_cast<float>(2.4 * half_w), h = static_cast<float>(2.4 * half_h);
   std::vector<Eigen::Vector2f> uv;
-  TriMesh plane = make_plane(w, h, scene.background_color, &uv);
+  TriMesh plane = make_textured_plane(w, h, &uv);
   // Plane frame: x right, y down (so texture rows run down the image), z towards camera 0.
   Mat3 R;
   R.col(0) = right_world_;
@@ -186,12 +198,12 @@ void SceneRenderer::build_distractors() {
     const bool skin = rng.uniform(0, 2) == 0;
     const Eigen::Vector3f color = skin ? Eigen::Vector3f(0.8f, 0.55f, 0.4f)
                                        : Eigen::Vector3f(rng.uniform(0.1f, 0.9f), rng.uniform(0.1f, 0.9f), rng.uniform(0.1f, 0.9f));
-    const float thick = static_cast<float>(scale * 0.18);
+    const double thick = scale * 0.18;
     // Boxes along +x from the origin (the joint end).
-    TriMesh upper = make_box({static_cast<float>(arm.upper_len), thick, thick}, color);
-    TriMesh lower = make_box({static_cast<float>(arm.lower_len), thick * 0.85f, thick * 0.85f}, color);
-    for (auto& p : upper.positions) p.x() += static_cast<float>(arm.upper_len * 0.5);
-    for (auto& p : lower.positions) p.x() += static_cast<float>(arm.lower_len * 0.5);
+    TriMesh upper, lower;
+    upper.base_color = lower.base_color = color;
+    meshgen::add_box(upper, Vec3(arm.upper_len * 0.5, 0, 0), Vec3(arm.upper_len, thick, thick));
+    meshgen::add_box(lower, Vec3(arm.lower_len * 0.5, 0, 0), Vec3(arm.lower_len, thick * 0.85, thick * 0.85));
     arm.upper = renderer_->add_static_mesh(upper, SE3::Identity(), kDistractorLabel + 2 * i);
     arm.lower = renderer_->add_static_mesh(lower, SE3::Identity(), kDistractorLabel + 2 * i + 1);
     arms_.push_back(arm);
@@ -201,27 +213,26 @@ void SceneRenderer::build_distractors() {
 void SceneRenderer::build_occluder() {
   const OccluderSpec& occ = scenario_.scene.occluder;
   if (!occ.enabled) return;
-  const float s = static_cast<float>(object_distance_ * 0.06);  // palm width, at 0.55 object distances
-  const Eigen::Vector3f skin(0.78f, 0.52f, 0.38f);
+  const double s = object_distance_ * 0.06;  // palm width, at 0.55 object distances
   TriMesh hand;
+  constexpr int kSegments = 16;
   if (occ.kind == "box") {
-    append_mesh(hand, make_box({s * 1.2f, s * 1.6f, s * 0.3f}, skin), Eigen::Matrix3f::Identity(), Eigen::Vector3f::Zero());
+    meshgen::add_box(hand, Vec3::Zero(), Vec3(1.2 * s, 1.6 * s, 0.3 * s));
   } else {
-    // Palm, four fingers and a thumb, fingers pointing up (−y, image up).
-    append_mesh(hand, make_box({s, s * 1.1f, s * 0.3f}, skin), Eigen::Matrix3f::Identity(), Eigen::Vector3f::Zero());
-    const Eigen::Matrix3f up = Eigen::AngleAxisf(std::numbers::pi_v<float> / 2, Eigen::Vector3f::UnitX()).toRotationMatrix();
+    // Palm, four fingers and a thumb, fingers pointing up (−y, image up), and
+    // a forearm reaching down out of the image.
+    meshgen::add_box(hand, Vec3::Zero(), Vec3(s, 1.1 * s, 0.3 * s));
     for (int f = 0; f < 4; ++f) {
-      const float x = (-0.375f + 0.25f * f) * s;
-      const float len = s * (f == 0 || f == 3 ? 0.75f : 0.95f);
-      append_mesh(hand, make_cylinder(s * 0.1f, len, 16, skin), up, Eigen::Vector3f(x, -s * 0.5f, 0));
+      const Vec3 base((-0.375 + 0.25 * f) * s, -0.5 * s, 0.0);
+      const double len = s * (f == 0 || f == 3 ? 0.75 : 0.95);
+      meshgen::add_cylinder(hand, base, base - Vec3(0, len, 0), 0.1 * s, kSegments);
     }
-    const Eigen::Matrix3f thumb = Eigen::AngleAxisf(std::numbers::pi_v<float> * 0.75f, Eigen::Vector3f::UnitZ()).toRotationMatrix() *
-                                  Eigen::AngleAxisf(std::numbers::pi_v<float> / 2, Eigen::Vector3f::UnitY()).toRotationMatrix();
-    append_mesh(hand, make_cylinder(s * 0.12f, s * 0.7f, 16, skin), thumb, Eigen::Vector3f(-0.5f * s, 0.1f * s, 0));
-    // Forearm reaching down out of the image.
-    append_mesh(hand, make_box({s * 0.8f, s * 3.0f, s * 0.35f}, skin), Eigen::Matrix3f::Identity(), Eigen::Vector3f(0, s * 2.0f, 0));
+    const Vec3 thumb_base(-0.5 * s, 0.1 * s, 0.0);
+    const Vec3 thumb_dir(-std::sqrt(0.5), std::sqrt(0.5), 0.0);
+    meshgen::add_cylinder(hand, thumb_base, thumb_base + 0.7 * s * thumb_dir, 0.12 * s, kSegments);
+    meshgen::add_box(hand, Vec3(0, 2.0 * s, 0), Vec3(0.8 * s, 3.0 * s, 0.35 * s));
   }
-  hand.base_color = skin;
+  hand.base_color = Eigen::Vector3f(0.78f, 0.52f, 0.38f);  // skin
   occluder_ = renderer_->add_static_mesh(hand, SE3::Identity(), kOccluderLabel);
   renderer_->set_static_mesh_visible(occluder_, false);
 }

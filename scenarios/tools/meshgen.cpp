@@ -18,7 +18,7 @@
 #include "scenarios/gltf_io.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/json_read.hpp"
-#include "tools/primitives.hpp"
+#include "scenarios/mesh_primitives.hpp"
 
 namespace {
 

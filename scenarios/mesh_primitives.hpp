@@ -1,6 +1,7 @@
 #pragma once
-/// Solid primitives appended to a TriMesh by lctrack-meshgen (metres; outward
-/// counter-clockwise triangles with per-face-group normals).
+/// Solid primitives appended to a TriMesh (metres; outward
+/// counter-clockwise triangles with per-face-group normals): the seed meshes of
+/// lctrack-meshgen and the dressing of synth (arms, the occluding hand).
 #include <vector>
 
 #include "core/types.hpp"

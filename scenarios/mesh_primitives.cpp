@@ -1,4 +1,4 @@
-#include "tools/primitives.hpp"
+#include "scenarios/mesh_primitives.hpp"
 
 #include <algorithm>
 #include <cmath>
