@@ -91,6 +91,8 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
   for (std::size_t c = 0; c < cameras_.size(); ++c) stages_.emplace_back(options_.stage, roles);
   renders_.resize(cameras_.size());
   tracked_renders_.resize(cameras_.size());
+  tracked_cache_.resize(cameras_.size());
+  tracked_cache_frame_.assign(cameras_.size(), -1);
   view_corrs_.resize(cameras_.size());
   last_segmented_.assign(cameras_.size(), false);
 }
@@ -128,20 +130,31 @@ cv::Rect Tracker::projected_roi(int camera, const State& state, bool* visible) {
   return roi;
 }
 
-void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi, bool with_tracked) {
+void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi, bool with_points,
+                            bool with_tracked) {
+  constexpr int kTrackedCacheMarginPx = 16;
   forward_kinematics(mechanism_, state, chain_);
   render::RenderRequest req;
   req.color = false;
   req.ids = true;
   req.depth = false;
-  req.points = with_tracked && !has_occluders_;
+  req.points = with_points;
   req.tracked_ids_only = false;  // the stage tells the static occluders from the background
   req.roi = roi;
   renderer_.render(cameras_[camera], chain_.T_world_link, req, renders_[camera]);
-  tracked_renders_[camera].ids.release();
+  render::RenderOutput& tracked = tracked_renders_[camera];
+  tracked.ids.release();
   if (!with_tracked || !has_occluders_) return;
-  req.points = true;
-  tracked_renderer_.render(cameras_[camera], chain_.T_world_link, req, tracked_renders_[camera]);
+  render::RenderOutput& cache = tracked_cache_[camera];
+  // Frame 0 starts from a rough init.json and moves far: fresh every round there.
+  if (frame_ == 0 || tracked_cache_frame_[camera] != frame_ || (cache.roi & roi) != roi) {
+    req.points = false;
+    req.roi = expand_roi(roi, kTrackedCacheMarginPx, cv::Size(cameras_[camera].width, cameras_[camera].height));
+    tracked_renderer_.render(cameras_[camera], chain_.T_world_link, req, cache);
+    tracked_cache_frame_[camera] = frame_;
+  }
+  tracked.roi = roi;
+  tracked.ids = cache.ids(roi - cache.roi.tl());
 }
 
 double Tracker::residual_px(const State& state) const {
@@ -199,7 +212,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
       const cv::Rect roi = projected_roi(c, state, &visible);
       if (!visible) continue;
       auto t = Clock::now();
-      render_camera(c, state, roi, true);
+      render_camera(c, state, roi, true, true);
       result.timing.render_ms += ms_since(t);
       if (!stages_[c].set_projection(renders_[c], tracked_renders_[c])) continue;
       t = Clock::now();
@@ -264,7 +277,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
       continue;
     }
     const auto t = Clock::now();
-    render_camera(c, state, stages_[c].roi(), false);
+    render_camera(c, state, stages_[c].roi(), false, false);
     result.timing.render_ms += ms_since(t);
     result.silhouette_iou[c] = stages_[c].iou_with(renders_[c]);
     if (result.silhouette_iou[c] < options_.lost_iou) low_iou = true;

@@ -90,10 +90,15 @@ class Tracker {
 
  private:
   cv::Rect projected_roi(int camera, const State& state, bool* visible);
-  /// Renders camera `camera` at `state` in `roi`: every link's ids into
-  /// renders_ (with points when there is no static occluder) and, when there
-  /// is one, the tracked links alone with points into tracked_renders_.
-  void render_camera(int camera, const State& state, const cv::Rect& roi, bool with_tracked);
+  /// Renders camera `camera` at `state` in `roi`: every link's ids (and, with
+  /// `with_points`, the surface points) into renders_. When there is a static
+  /// occluder and `with_tracked`, tracked_renders_ gets the tracked links'
+  /// ids alone in `roi`: cropped from this frame's cached render of them
+  /// (made once per frame over the first ROI plus a margin — every round on
+  /// frame 0, which refines a rough start — so the occluded
+  /// mask lags the outer iterations by at most their motion) or re-rendered
+  /// when roi leaves the cached region.
+  void render_camera(int camera, const State& state, const cv::Rect& roi, bool with_points, bool with_tracked);
   double residual_px(const State& state) const;
   State predict() const;
 
@@ -108,7 +113,8 @@ class Tracker {
   ChainData chain_;
   std::vector<CameraStage> stages_;
   std::vector<std::vector<Vec3>> roi_points_;  ///< per link: mesh vertices (subsampled) for the ROI, link frame
-  std::vector<render::RenderOutput> renders_, tracked_renders_;
+  std::vector<render::RenderOutput> renders_, tracked_renders_, tracked_cache_;
+  std::vector<int> tracked_cache_frame_;  ///< frame of each camera's tracked_cache_ (-1: none)
   std::vector<std::vector<ViewCorrespondence>> view_corrs_;
   std::vector<Correspondence> rows_;
   std::vector<bool> last_segmented_;

@@ -85,7 +85,7 @@ bool CameraStage::set_projection(const render::RenderOutput& full, const render:
     throw std::logic_error("CameraStage::set_projection: the two renders cover different ROIs");
   s.projection.roi = full.roi;
   s.split_ids(full.ids, tracked.ids, s.projection.link_id, s.projection.occluded, s.silhouette);
-  s.projection.points = tracked.ids.empty() ? full.points : tracked.points;
+  s.projection.points = full.points;
   s.segmented = false;
   return cv::countNonZero(s.silhouette) > 0;
 }

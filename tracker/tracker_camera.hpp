@@ -51,10 +51,10 @@ class CameraStage {
   CameraStage(CameraStage&&) noexcept;
   CameraStage& operator=(CameraStage&&) noexcept;
 
-  /// Takes two renders of the model in the same ROI: `full` with every link
-  /// and every label (tracked_ids_only = false), `tracked` with the tracked
-  /// links alone and their surface points (empty when the mechanism has no
-  /// static occluder: `full` then needs the points). Derives the visible
+  /// Takes two renders of the model in the same ROI: `full` with every link,
+  /// every label (tracked_ids_only = false) and the surface points, `tracked`
+  /// with the ids of the tracked links alone (empty when the mechanism has no
+  /// static occluder). Derives the visible
   /// tracked-link ids, the silhouette, and the occluded mask: pixels where a
   /// static occluder is in FRONT of a tracked link (there the silhouette edge
   /// is an occlusion edge; where the occluder is behind, it is background).
