@@ -2,7 +2,8 @@
 # gate_wrong_track.sh LCTRACK OFFSET_JOINT WORK SCENARIO
 # Shows that a gate can fail: the ground truth itself passes the angle gates,
 # the ground truth with the crank 10 degrees off makes `eval --gate` exit 3
-# naming the angle figures, and a track of the wrong length exits 2.
+# naming the angle figures; bad input (a track of the wrong length, a missing
+# or malformed file, --gate without the scenario's thresholds) exits 2.
 set -uo pipefail
 lctrack=$1 offset_joint=$2 work=$3 scenario=$4
 fail() { echo "gate_wrong_track: $*" >&2; exit 1; }
@@ -40,4 +41,20 @@ cat "$work/bad.out"
 grep -q "seq5/gt.json" "$work/bad.out" || fail "the error does not name the file"
 grep -q "'frames'" "$work/bad.out" || fail "the error does not name the field"
 [[ ! -e $work/bad_report.json ]] || fail "a report was written for bad input"
+# Bad input: a missing track and malformed JSON -> exit 2 naming the file.
+"$lctrack" eval --sequence "$seq" --track "$work/missing.json" >"$work/missing.out" 2>&1
+code=$?
+[[ $code -eq 2 ]] || fail "missing track: expected exit 2, got $code"
+grep -q "missing.json" "$work/missing.out" || fail "the error does not name the missing file"
+printf '{"format": "lctrack-state/1", ' >"$work/malformed.json"
+"$lctrack" eval --sequence "$seq" --track "$work/malformed.json" >"$work/malformed.out" 2>&1
+code=$?
+[[ $code -eq 2 ]] || fail "malformed track: expected exit 2, got $code"
+grep -q "malformed.json" "$work/malformed.out" || fail "the error does not name the malformed file"
+# --gate on a folder without scenario.json (no thresholds) -> exit 2.
+mkdir -p "$work/empty"
+"$lctrack" eval --sequence "$work/empty" --track "$seq/gt.json" --model "$seq/scenario.json" --out "$work/empty/report.json" \
+  --gate >"$work/empty.out" 2>&1
+code=$?
+[[ $code -eq 2 ]] || fail "--gate without scenario.json: expected exit 2, got $code"
 echo "gate_wrong_track: ok"
