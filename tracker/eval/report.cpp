@@ -117,6 +117,73 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+/// The figures that need the truth (joint and base errors, ground plane) or,
+/// without it, the base's distance from the declared plane.
+void add_truth_figures(const Mechanism& mechanism, const StateFile& track, const StateFile* gt,
+                       const std::optional<GroundPlane>& ground_plane, TrackFigures& t) {
+  const int n_frames = static_cast<int>(track.frames.size());
+  const int n_joints = mechanism.num_joints();
+  const FrameSeries& s = t.series;
+  if (gt && n_frames > 1) {
+    std::vector<double> all_rev, all_pri;
+    std::vector<std::vector<double>> per(n_joints);
+    for (int f = 1; f < n_frames; ++f) {
+      for (int j = 0; j < n_joints; ++j) {
+        const double e = s.joint_error[f][j];
+        per[j].push_back(e);
+        (mechanism.joints[j].type == JointType::kRevolute ? all_rev : all_pri).push_back(e);
+      }
+    }
+    for (int j = 0; j < n_joints; ++j) {
+      auto& target = mechanism.joints[j].type == JointType::kRevolute ? t.joint_angle_per_joint_deg : t.joint_offset_per_joint_mm;
+      target.emplace_back(mechanism.joints[j].name, rms_max_of_abs(per[j]));
+    }
+    if (!all_rev.empty()) t.joint_angle_error_deg = rms_max_of_abs(all_rev);
+    if (!all_pri.empty()) t.joint_offset_error_mm = rms_max_of_abs(all_pri);
+
+    std::vector<double> rot, trans;
+    std::array<double, 3> sum_sq{0, 0, 0};
+    std::vector<double> plane;
+    for (int f = 1; f < n_frames; ++f) {
+      const SE3& Te = track.frames[f].T_world_base;
+      const SE3& Tg = gt->frames[f].T_world_base;
+      rot.push_back(rotation_angle_between(Tg.linear(), Te.linear()) * kRadToDeg);
+      const Vec3 d = (Te.translation() - Tg.translation()) * kMToMm;
+      trans.push_back(d.norm());
+      for (int a = 0; a < 3; ++a) sum_sq[a] += d[a] * d[a];
+      if (ground_plane) plane.push_back(std::abs(ground_plane->normal_world.dot(d)));
+    }
+    t.base_rotation_error_deg = rms_max_of_abs(rot);
+    t.base_translation_error_mm = rms_max_of_abs(trans);
+    for (int a = 0; a < 3; ++a) t.base_translation_axis_rms_mm[a] = std::sqrt(sum_sq[a] / (n_frames - 1));
+    if (ground_plane) t.ground_plane_deviation_mm = compute_stats(plane);
+  } else if (ground_plane && n_frames > 1) {
+    std::vector<double> plane;
+    for (int f = 1; f < n_frames; ++f) {
+      const Vec3 p = track.frames[f].T_world_base.translation();
+      plane.push_back(std::abs(ground_plane->normal_world.dot(p - ground_plane->point_world)) * kMToMm);
+    }
+    t.ground_plane_deviation_mm = compute_stats(plane);
+  }
+
+}
+
+/// The tracker's own per-frame figures (soft_hard_deg, time_ms, IoU,
+/// residuals, correspondences) when the track has them.
+void add_extra_figures(const StateFile& track, TrackFigures& t) {
+  bool present = false;
+  const std::vector<double> soft_hard = finite_extra(track, "soft_hard_deg", false, &present);
+  if (present) t.soft_hard_max_deg = soft_hard.empty() ? 0.0 : compute_stats(soft_hard).max;
+  const std::vector<double> time = finite_extra(track, "time_ms", false, &present);
+  if (present) t.timing_ms = compute_stats(time);
+  const std::vector<double> iou = finite_extra(track, "silhouette_iou", false, &present);
+  if (present) t.silhouette_iou = compute_stats(iou);
+  const std::vector<double> res = finite_extra(track, "residual_px", false, &present);
+  if (present) t.residual_px = compute_stats(res);
+  const std::vector<double> corr = finite_extra(track, "correspondences", true, &present);
+  if (present) t.correspondences = compute_stats(corr);
+}
+
 }  // namespace
 
 void check_state_matches(const Mechanism& mechanism, const StateFile& file, const std::filesystem::path& path) {
@@ -206,59 +273,8 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
   t.constraint_deviation_mm =
       compute_stats(std::vector<double>(s.constraint_deviation_mm.begin() + std::min(1, n_frames), s.constraint_deviation_mm.end()));
 
-  if (gt && n_frames > 1) {
-    std::vector<double> all_rev, all_pri;
-    std::vector<std::vector<double>> per(n_joints);
-    for (int f = 1; f < n_frames; ++f) {
-      for (int j = 0; j < n_joints; ++j) {
-        const double e = s.joint_error[f][j];
-        per[j].push_back(e);
-        (mechanism.joints[j].type == JointType::kRevolute ? all_rev : all_pri).push_back(e);
-      }
-    }
-    for (int j = 0; j < n_joints; ++j) {
-      auto& target = mechanism.joints[j].type == JointType::kRevolute ? t.joint_angle_per_joint_deg : t.joint_offset_per_joint_mm;
-      target.emplace_back(mechanism.joints[j].name, rms_max_of_abs(per[j]));
-    }
-    if (!all_rev.empty()) t.joint_angle_error_deg = rms_max_of_abs(all_rev);
-    if (!all_pri.empty()) t.joint_offset_error_mm = rms_max_of_abs(all_pri);
-
-    std::vector<double> rot, trans;
-    std::array<double, 3> sum_sq{0, 0, 0};
-    std::vector<double> plane;
-    for (int f = 1; f < n_frames; ++f) {
-      const SE3& Te = track.frames[f].T_world_base;
-      const SE3& Tg = gt->frames[f].T_world_base;
-      rot.push_back(rotation_angle_between(Tg.linear(), Te.linear()) * kRadToDeg);
-      const Vec3 d = (Te.translation() - Tg.translation()) * kMToMm;
-      trans.push_back(d.norm());
-      for (int a = 0; a < 3; ++a) sum_sq[a] += d[a] * d[a];
-      if (ground_plane) plane.push_back(std::abs(ground_plane->normal_world.dot(d)));
-    }
-    t.base_rotation_error_deg = rms_max_of_abs(rot);
-    t.base_translation_error_mm = rms_max_of_abs(trans);
-    for (int a = 0; a < 3; ++a) t.base_translation_axis_rms_mm[a] = std::sqrt(sum_sq[a] / (n_frames - 1));
-    if (ground_plane) t.ground_plane_deviation_mm = compute_stats(plane);
-  } else if (ground_plane && n_frames > 1) {
-    std::vector<double> plane;
-    for (int f = 1; f < n_frames; ++f) {
-      const Vec3 p = track.frames[f].T_world_base.translation();
-      plane.push_back(std::abs(ground_plane->normal_world.dot(p - ground_plane->point_world)) * kMToMm);
-    }
-    t.ground_plane_deviation_mm = compute_stats(plane);
-  }
-
-  bool present = false;
-  const std::vector<double> soft_hard = finite_extra(track, "soft_hard_deg", false, &present);
-  if (present) t.soft_hard_max_deg = soft_hard.empty() ? 0.0 : compute_stats(soft_hard).max;
-  const std::vector<double> time = finite_extra(track, "time_ms", false, &present);
-  if (present) t.timing_ms = compute_stats(time);
-  const std::vector<double> iou = finite_extra(track, "silhouette_iou", false, &present);
-  if (present) t.silhouette_iou = compute_stats(iou);
-  const std::vector<double> res = finite_extra(track, "residual_px", false, &present);
-  if (present) t.residual_px = compute_stats(res);
-  const std::vector<double> corr = finite_extra(track, "correspondences", true, &present);
-  if (present) t.correspondences = compute_stats(corr);
+  add_truth_figures(mechanism, track, gt, ground_plane, t);
+  add_extra_figures(track, t);
   return t;
 }
 
