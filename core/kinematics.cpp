@@ -92,7 +92,7 @@ State retract(const State& state, const VecX& delta_chi) {
   }
   if (!delta_chi.allFinite()) throw InputError("retract: delta_chi has non-finite values");
   State out;
-  out.T_world_base = exp_se3(delta_chi.head<6>()) * state.T_world_base;
+  out.T_world_base = nearest_rigid(exp_se3(delta_chi.head<6>()) * state.T_world_base);
   out.theta = state.theta + delta_chi.tail(n);
   return out;
 }

@@ -234,7 +234,7 @@ void PoseSolver::build_normal_equations(const SolverOptions& options,
 void PoseSolver::apply_step(const State& from, const VecX& delta_active, int offset,
                             State& to) const {
   if (offset == 0) {
-    to.T_world_base = exp_se3(delta_active.head<6>()) * from.T_world_base;
+    to.T_world_base = nearest_rigid(exp_se3(delta_active.head<6>()) * from.T_world_base);
     to.theta = from.theta + delta_active.tail(n_);
   } else {
     to.T_world_base = from.T_world_base;

@@ -164,4 +164,11 @@ Twist prismatic_twist(const Vec3& direction) {
   return xi;
 }
 
+SE3 nearest_rigid(const SE3& T) {
+  SE3 out = SE3::Identity();
+  out.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
+  out.translation() = T.translation();
+  return out;
+}
+
 }  // namespace lct

@@ -39,6 +39,12 @@ Vec3 log_so3(const Mat3& R);
 /// V⁻¹ = I − ½ ω^ + (1/θ²)(1 − (θ sin θ)/(2(1 − cos θ))) ω^².
 Twist log_se3(const SE3& T);
 
+/// The rigid motion nearest to a nearly rigid T: R projected back onto SO(3)
+/// through its normalised quaternion, t kept. Products of many small motions
+/// (a tracker's base pose updated every iteration for hundreds of frames)
+/// drift off SO(3) by rounding; this removes the drift (|RᵀR − I| ~ 1e-16).
+SE3 nearest_rigid(const SE3& T);
+
 /// The 6×6 adjoint for ξ = (ω, v): Ad_T = [R 0; t^R R], so that
 /// (Ad_T ξ)^ = T ξ^ T⁻¹ and exp(Ad_T ξ) = T exp(ξ) T⁻¹.
 Mat6 adjoint(const SE3& T);

@@ -118,9 +118,11 @@ TEST_CASE("retract applies the base twist on the left and adds joint values", "[
   VecX delta(9);
   delta << 0.1, -0.2, 0.3, 0.01, 0.02, 0.03, 0.5, -0.5, 1.0;
   const State r = retract(s, delta);
+  // Left multiplication, then the projection onto SE(3) (nearest_rigid),
+  // which changes a rigid product only by rounding.
   CHECK((r.T_world_base.matrix() - (exp_se3(delta.head<6>()) * s.T_world_base).matrix())
             .cwiseAbs()
-            .maxCoeff() == 0.0);
+            .maxCoeff() < 1e-15);
   CHECK((r.theta - s.theta - delta.tail(3)).norm() < 1e-15);
 }
 

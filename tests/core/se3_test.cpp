@@ -6,6 +6,8 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "core/error.hpp"
+#include "core/kinematics.hpp"
+#include "core/mechanism.hpp"
 #include "tests/core/test_mechanisms.hpp"
 
 using namespace lct;
@@ -135,4 +137,39 @@ TEST_CASE("joint twists reject zero and non-finite axes", "[se3][bad_input]") {
                     Contains("revolute_twist: point"));
   CHECK_THROWS_WITH(prismatic_twist(Vec3::Zero()), Contains("prismatic_twist: direction"));
   CHECK_THROWS_AS(prismatic_twist(Vec3(0, NAN, 0)), InputError);
+}
+
+TEST_CASE("retract keeps the base pose rigid over many updates", "[se3][kinematics]") {
+  // A tracker applies a small base update every solver iteration for
+  // hundreds of frames; the product must stay on SE(3) to rounding.
+  lct::Mechanism model;
+  model.name = "single";
+  model.links.resize(1);
+  lct::State state;
+  state.theta.resize(0);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 0.02);
+  lct::SE3 unnormalised = state.T_world_base;
+  for (int i = 0; i < 20000; ++i) {
+    lct::VecX delta(6);
+    for (int k = 0; k < 6; ++k) delta[k] = n(rng);
+    unnormalised = lct::exp_se3(delta) * unnormalised;
+    state = lct::retract(state, delta);
+  }
+  const lct::Mat3 R = state.T_world_base.linear();
+  CHECK((R.transpose() * R - lct::Mat3::Identity()).norm() < 1e-13);
+  CHECK(R.determinant() == Approx(1.0).epsilon(1e-13));
+  // The projection only removes rounding: the pose is the plain product's.
+  CHECK((state.T_world_base.matrix() - unnormalised.matrix()).norm() < 1e-9);
+}
+
+TEST_CASE("nearest_rigid projects a drifted rotation back onto SO(3)", "[se3]") {
+  lct::SE3 T = lct::exp_se3((lct::Twist() << 0.3, -0.2, 0.5, 0.1, 0.2, 0.3).finished());
+  lct::SE3 drifted = T;
+  drifted.linear() *= 1.0 + 1e-6;
+  drifted.linear()(0, 1) += 2e-6;
+  const lct::SE3 fixed = lct::nearest_rigid(drifted);
+  CHECK((fixed.linear().transpose() * fixed.linear() - lct::Mat3::Identity()).norm() < 1e-14);
+  CHECK((fixed.linear() - T.linear()).norm() < 1e-5);
+  CHECK((fixed.translation() - T.translation()).norm() == 0.0);
 }
