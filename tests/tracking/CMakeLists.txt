@@ -4,8 +4,9 @@
 if(NOT TARGET lctrack_tracker)
   return()
 endif()
-add_executable(tracking_tests track_sequence_test.cpp sequence_test.cpp cli_end_to_end_test.cpp)
-target_link_libraries(tracking_tests PRIVATE lctrack_tracker lctrack_catch_main)
+add_executable(tracking_tests track_sequence_test.cpp sequence_test.cpp cli_end_to_end_test.cpp
+               segmentation_frame_test.cpp)
+target_link_libraries(tracking_tests PRIVATE lctrack_tracker lctrack_synth lctrack_catch_main)
 target_compile_definitions(tracking_tests PRIVATE
   LCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LCTRACK_TRACKING_TMP="${LCTRACK_TEST_TMP}/tracking"
