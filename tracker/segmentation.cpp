@@ -113,7 +113,8 @@ SegmentationResult Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& p
 }
 
 void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
-                        SegmentationResult* result, const cv::Mat& ignore) {
+                        SegmentationResult* result, const cv::Mat& ignore, int iterations) {
+  const int steps = iterations >= 0 ? iterations : options_.iterations;
   if (result == nullptr) throw InputError("Segmenter::segment: result must not be null");
   if (image_bgr.empty() || image_bgr.type() != CV_8UC3)
     throw InputError("Segmenter::segment: image must be a non-empty CV_8UC3 (BGR) image");
@@ -141,13 +142,13 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
 
   double min_phi = 0.0, max_phi = 0.0;
   cv::minMaxLoc(phi0, &min_phi, &max_phi);
-  if (max_phi > 0.0 && min_phi <= 0.0 && options_.iterations > 0) {
+  if (max_phi > 0.0 && min_phi <= 0.0 && steps > 0) {
     prepare(image_bgr, roi, ignore);
     reinitialise(phi, true);
-    for (int step = 0; step < options_.iterations; ++step) {
+    for (int step = 0; step < steps; ++step) {
       if (step % options_.stats_every == 0) update_densities(phi);
       descend(phi, phi0);
-      if ((step + 1) % options_.reinit_every == 0 || step + 1 == options_.iterations) reinitialise(phi, false);
+      if ((step + 1) % options_.reinit_every == 0 || step + 1 == steps) reinitialise(phi, false);
     }
     // Beyond the band Φ only knows its sign: saturate it at ±ceil(band_px).
     const float far = static_cast<float>(std::ceil(options_.band_px));
@@ -157,7 +158,7 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
       const float a = cells_[i].tag >= band_tag ? std::min(std::abs(p[i]), far) : far;
       p[i] = p[i] > 0.0f ? a : -a;
     }
-    result->steps = options_.iterations;
+    result->steps = steps;
     result->evolved = true;
   }
   cv::compare(phi, 0.0, result->mask, cv::CMP_GT);

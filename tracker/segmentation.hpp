@@ -106,8 +106,10 @@ class Segmenter {
   /// object: they carry no data term and do not enter the densities.
   /// Writes into *result, reusing its buffers. Throws lct::InputError on bad
   /// types, sizes, a ROI outside the image or a non-finite Φ0.
+  /// `iterations` ≥ 0 overrides options().iterations for this call (the
+  /// tracker's later rounds of a frame start near the answer: fewer steps).
   void segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
-               SegmentationResult* result, const cv::Mat& ignore = cv::Mat());
+               SegmentationResult* result, const cv::Mat& ignore = cv::Mat(), int iterations = -1);
 
   /// Convenience overload returning a fresh result.
   SegmentationResult segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,

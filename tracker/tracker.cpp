@@ -1,9 +1,14 @@
 #include "tracker/tracker.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <time.h>
 
@@ -25,7 +30,94 @@ bool finite_state(const State& s) {
 
 constexpr std::size_t kRoiPointsPerLink = 600;
 
+/// CPU time of the calling thread, ms (excludes time the thread waits for a
+/// core: on a loaded machine this is the work, the wall clock is not).
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
 }  // namespace
+
+/// A fixed set of worker threads running per-camera jobs (camera indices,
+/// so submitting allocates nothing once the queue has grown to the camera
+/// count). finish() lets the calling thread take queued jobs too, then waits
+/// for the running ones; the first exception of a job is rethrown there.
+class Tracker::Workers {
+ public:
+  Workers(Tracker* owner, int threads, int max_jobs) : owner_(owner) {
+    queue_.reserve(static_cast<std::size_t>(max_jobs));
+    for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { loop(); });
+  }
+  ~Workers() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+  void submit(int job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      queue_.push_back(job);
+      ++pending_;
+    }
+    wake_.notify_one();
+  }
+  void finish() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (next_ < queue_.size()) {
+      const int job = queue_[next_++];
+      lock.unlock();
+      run(job, false);
+      lock.lock();
+    }
+    done_.wait(lock, [this] { return pending_ == 0; });
+    queue_.clear();
+    next_ = 0;
+    if (error_) {
+      std::exception_ptr e = error_;
+      error_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+
+ private:
+  void loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [this] { return stop_ || next_ < queue_.size(); });
+      if (stop_) return;
+      const int job = queue_[next_++];
+      lock.unlock();
+      run(job, true);
+      lock.lock();
+    }
+  }
+  void run(int job, bool on_worker) {
+    std::exception_ptr error;
+    try {
+      owner_->image_side(job, on_worker);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (error && !error_) error_ = error;
+    if (--pending_ == 0) done_.notify_all();
+  }
+
+  Tracker* owner_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  std::vector<int> queue_;
+  std::size_t next_ = 0;
+  int pending_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+  std::vector<std::thread> threads_;
+};
 
 bool TrackerOptions::is_valid(std::string* why) const {
   std::ostringstream err;
@@ -38,6 +130,9 @@ bool TrackerOptions::is_valid(std::string* why) const {
   else if (solver_iterations < 1) err << "solver_iterations: expected ≥ 1, got " << solver_iterations;
   else if (!(lost_iou >= 0.0 && lost_iou <= 1.0)) err << "lost_iou: expected in [0, 1], got " << lost_iou;
   else if (roi_margin_px < 0) err << "roi_margin_px: expected ≥ 0 px, got " << roi_margin_px;
+  else if (!(convergence_px >= 0.0) || !std::isfinite(convergence_px))
+    err << "convergence_px: expected a finite value ≥ 0 px, got " << convergence_px;
+  else if (threads < 1) err << "threads: expected ≥ 1, got " << threads;
   else if (!stage.is_valid(&stage_why)) err << stage_why;
   if (why) *why = err.str();
   return err.str().empty();
@@ -53,7 +148,9 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
       solver_(mechanism),
       hard_solver_(mechanism),
       chain_(make_chain_data(mechanism)),
-      current_(init) {
+      current_(init),
+      motion_a_(make_chain_data(mechanism)),
+      motion_b_(make_chain_data(mechanism)) {
   std::string why;
   if (!options_.is_valid(&why)) throw InputError("tracker options: " + why);
   if (cameras_.empty()) throw InputError("tracker: expected at least one camera");
@@ -95,6 +192,43 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
   tracked_cache_frame_.assign(cameras_.size(), -1);
   view_corrs_.resize(cameras_.size());
   last_segmented_.assign(cameras_.size(), false);
+  job_segment_ms_.assign(cameras_.size(), 0.0);
+  job_correspond_ms_.assign(cameras_.size(), 0.0);
+  job_worker_cpu_ms_.assign(cameras_.size(), 0.0);
+  const int workers = std::min(options_.threads, static_cast<int>(cameras_.size())) - 1;
+  workers_ = std::make_unique<Workers>(this, std::max(workers, 0), static_cast<int>(cameras_.size()));
+}
+
+Tracker::~Tracker() = default;
+
+void Tracker::image_side(int c, bool on_worker) {
+  const double cpu0 = on_worker ? thread_cpu_ms() : 0.0;
+  auto t = Clock::now();
+  stages_[c].segment((*images_)[c], refine_round_);
+  job_segment_ms_[c] = ms_since(t);
+  t = Clock::now();
+  stages_[c].correspond(cameras_[c], &view_corrs_[c]);
+  job_correspond_ms_[c] = ms_since(t);
+  job_worker_cpu_ms_[c] = on_worker ? thread_cpu_ms() - cpu0 : 0.0;
+}
+
+double Tracker::max_motion_px(const State& a, const State& b) {
+  forward_kinematics(mechanism_, a, motion_a_);
+  forward_kinematics(mechanism_, b, motion_b_);
+  double worst = 0.0;
+  for (const PinholeCamera& cam : cameras_) {
+    for (int k = 0; k < mechanism_.num_links(); ++k) {
+      for (const Vec3& p : roi_points_[k]) {
+        const Vec3 pa = cam.to_camera(motion_a_.T_world_link[k] * p);
+        const Vec3 pb = cam.to_camera(motion_b_.T_world_link[k] * p);
+        if (!(pa.z() > 1e-6) || !(pb.z() > 1e-6)) continue;
+        const Vec3 ua = cam.K * pa, ub = cam.K * pb;
+        const double du = ua.x() / ua.z() - ub.x() / ub.z(), dv = ua.y() / ua.z() - ub.y() / ub.z();
+        worst = std::max(worst, std::sqrt(du * du + dv * dv));
+      }
+    }
+  }
+  return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
 }
 
 cv::Rect Tracker::projected_roi(int camera, const State& state, bool* visible) {
@@ -202,26 +336,33 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
 
   bool solved = false;
   bool usable = true;
+  bool converged = false;  // the last solve moved the model by at most convergence_px
   std::vector<bool> segmented(num_cams, false);  // in the last round
-  for (int it = 0; it < rounds && usable; ++it) {
+  images_ = &images;
+  for (int it = 0; it < rounds && usable && !converged; ++it) {
     rows_.clear();
+    refine_round_ = it > 0;
+    // Render every camera on this (the GL) thread; each camera's
+    // segmentation and correspondences start as soon as its render is done.
     for (int c = 0; c < num_cams; ++c) {
       view_corrs_[c].clear();
       segmented[c] = false;
       bool visible = false;
       const cv::Rect roi = projected_roi(c, state, &visible);
       if (!visible) continue;
-      auto t = Clock::now();
+      const auto t = Clock::now();
       render_camera(c, state, roi, true, true);
       result.timing.render_ms += ms_since(t);
       if (!stages_[c].set_projection(renders_[c], tracked_renders_[c])) continue;
-      t = Clock::now();
-      stages_[c].segment(images[c]);
       segmented[c] = true;
-      result.timing.segment_ms += ms_since(t);
-      t = Clock::now();
-      stages_[c].correspond(cameras_[c], &view_corrs_[c]);
-      result.timing.correspond_ms += ms_since(t);
+      workers_->submit(c);
+    }
+    workers_->finish();
+    for (int c = 0; c < num_cams; ++c) {
+      if (!segmented[c]) continue;
+      result.timing.segment_ms += job_segment_ms_[c];
+      result.timing.correspond_ms += job_correspond_ms_[c];
+      result.timing.worker_cpu_ms += job_worker_cpu_ms_[c];
       for (const ViewCorrespondence& v : view_corrs_[c])
         rows_.push_back(Correspondence{v.link, v.p_link, v.ray_world, v.weight});
     }
@@ -234,15 +375,19 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
     } catch (const InputError&) {
       usable = false;
     }
+    if (usable && finite_state(state) && options_.convergence_px > 0.0)
+      converged = max_motion_px(last_start, state) <= options_.convergence_px;
     result.timing.solve_ms += ms_since(t);
     if (!usable || !finite_state(state)) {
       state = last_start;
       usable = false;
+      converged = false;
       break;
     }
     solved = true;
     ++result.iterations;
   }
+  images_ = nullptr;
   for (int c = 0; c < num_cams; ++c) result.correspondences[c] = static_cast<int>(view_corrs_[c].size());
   if (!solved) state = current_;  // an unusable frame keeps the previous state
 
@@ -269,11 +414,18 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
     }
   }
 
-  // Final silhouettes: the solved model rendered in each segmentation's ROI.
+  // Final silhouettes: the solved model rendered in each segmentation's ROI
+  // (after a converged round: the round's own render, at most
+  // convergence_px from the solved state).
   bool low_iou = false;
   for (int c = 0; c < num_cams; ++c) {
     if (!segmented[c]) {
       low_iou = true;
+      continue;
+    }
+    if (converged) {
+      result.silhouette_iou[c] = stages_[c].projection_iou();
+      if (result.silhouette_iou[c] < options_.lost_iou) low_iou = true;
       continue;
     }
     const auto t = Clock::now();
@@ -316,14 +468,6 @@ TrackerOptions tracker_options_from(const TrackerDefaults& d) {
 
 namespace {
 
-/// CPU time of the calling thread, ms (excludes time the thread waits for a
-/// core: on a loaded machine this is the work, the wall clock is not).
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -361,7 +505,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     TrackResult r = tracker.track(undistorted);
     r.timing.undistort_ms = undistort_ms;
     const double time_ms = undistort_ms + r.timing.total_ms;
-    const double cpu_ms = thread_cpu_ms() - cpu0;
+    const double cpu_ms = thread_cpu_ms() - cpu0 + r.timing.worker_cpu_ms;
 
     StateFrame out = make_state_frame(scenario.mechanism, r.state, frame.index);
     FrameExtras& x = out.extras;

@@ -7,6 +7,7 @@
 /// 12), soft by default.
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,7 +30,21 @@ struct TrackerOptions {
   ConstraintMode constraints = ConstraintMode::kSoft;  ///< soft (the paper), hard or off
   double constraint_weight = kDefaultConstraintWeight;  ///< w of the soft constraint rows, dimensionless
   bool fix_base = false;          ///< hold the base pose (e.g. the piston's engine) fixed
-  int outer_iterations = 5;       ///< render → segment → correspond → solve rounds per frame, ≥ 1
+  int outer_iterations = 5;       ///< at most this many render → segment → correspond → solve rounds per frame, ≥ 1
+  /// The outer rounds of a frame stop early once a solve moved no model
+  /// point (the ROI points of the tracked links) by more than this many
+  /// pixels in any camera: another round would render, segment and solve
+  /// the same picture again. The last round's render is then also the final
+  /// silhouette for silhouette_iou (it is at most this far from the solved
+  /// state). 0: always outer_iterations rounds (and a final render). px, ≥ 0.
+  /// Measured (640×480 piston, 60 frames): 0.02 px keeps the crank rms of 5
+  /// fixed rounds (0.114° vs 0.119°) in 2 rounds for most frames; 0.1 px
+  /// stops after one round and doubles it (0.20°).
+  double convergence_px = 0.02;
+  /// Threads of the image side (each camera's segmentation and
+  /// correspondences run as one job; the tracking thread, which also renders,
+  /// takes jobs too), ≥ 1. 2: the two cameras of a stereo rig in parallel.
+  int threads = 2;
   int first_frame_extra_iterations = 10;  ///< added on frame 0 (init.json only roughly right), ≥ 0
   int solver_iterations = 10;     ///< LM iterations per solve, ≥ 1
   bool constant_velocity = true;  ///< predict θ (and a free base) with the last frame-to-frame motion; false: start from the last state
@@ -47,8 +62,11 @@ TrackerOptions tracker_options_from(const TrackerDefaults& defaults);
 
 /// Time split of one frame, ms.
 struct TrackTiming {
+  /// segment_ms and correspond_ms are summed over the cameras, whose jobs
+  /// run in parallel (TrackerOptions::threads): the split may exceed total_ms.
   double undistort_ms = 0.0, render_ms = 0.0, segment_ms = 0.0, correspond_ms = 0.0, solve_ms = 0.0;
   double total_ms = 0.0;  ///< the whole tracking work of the frame (time_ms)
+  double worker_cpu_ms = 0.0;  ///< CPU time of the image-side jobs run on worker threads (not the tracking thread)
 };
 
 /// Result of one frame (the fields of track.json's FrameExtras).
@@ -71,6 +89,9 @@ class Tracker {
   /// options, sizes, or a start state that does not fit the mechanism.
   Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_meshes,
           const std::vector<PinholeCamera>& cameras, const TrackerOptions& options, const State& init);
+  ~Tracker();
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
 
   /// Tracks one frame from the undistorted images (one per camera, CV_8UC3,
   /// the cameras' size). Frame 0 (the first call) starts from init with the
@@ -100,6 +121,11 @@ class Tracker {
   /// when roi leaves the cached region.
   void render_camera(int camera, const State& state, const cv::Rect& roi, bool with_points, bool with_tracked);
   double residual_px(const State& state) const;
+  /// Largest image displacement (px) of the ROI points between states a and
+  /// b over the cameras (points behind a camera skipped).
+  double max_motion_px(const State& a, const State& b);
+  /// Image side of camera c in the current round (a worker job).
+  void image_side(int c, bool on_worker);
   State predict() const;
 
   Mechanism mechanism_;
@@ -122,6 +148,12 @@ class Tracker {
   bool has_previous_ = false;
   bool last_lost_ = false;
   int frame_ = 0;
+  const std::vector<cv::Mat>* images_ = nullptr;  ///< the frame's images while jobs run
+  bool refine_round_ = false;                     ///< the current round is a later round of the frame
+  std::vector<double> job_segment_ms_, job_correspond_ms_, job_worker_cpu_ms_;  ///< per camera, this round
+  ChainData motion_a_, motion_b_;
+  class Workers;
+  std::unique_ptr<Workers> workers_;  ///< threads - 1 worker threads (none for threads = 1); destroyed first
 };
 
 /// What `lctrack track` runs: a sequence, tracker options from its scenario
@@ -145,8 +177,10 @@ struct TrackRunSummary {
   int lost_frames = 0;
   double median_time_ms = 0.0;   ///< of time_ms (fps = 1000 / median)
   TrackTiming median_split;      ///< medians of each part, ms
-  /// Median main-thread CPU time of a frame's tracking work, ms ("cpu_ms" in
-  /// track.json; with LP_NUM_THREADS=0 llvmpipe renders on that thread too).
+  /// Median CPU time of a frame's tracking work, ms ("cpu_ms" in track.json):
+  /// the tracking thread's plus that of the image-side jobs run on worker
+  /// threads; llvmpipe's own render threads are not counted (with
+  /// LP_NUM_THREADS=0 llvmpipe renders on the tracking thread and is).
   double median_cpu_ms = 0.0;
   double decode_ms_per_frame = 0.0;  ///< mean decode time of all cameras of a frame (worker threads)
 };
@@ -155,8 +189,8 @@ struct TrackRunSummary {
 /// and the extras time_ms, iterations, solver_iterations, correspondences,
 /// residual_px, silhouette_iou, lost, soft_hard_deg with compare_hard, and the
 /// time split time_render_ms, time_segment_ms, time_correspond_ms,
-/// time_solve_ms, time_undistort_ms, and cpu_ms: the main thread's CPU time
-/// of the same work). Throws InputError on bad input.
+/// time_solve_ms, time_undistort_ms, and cpu_ms: the CPU time of the same
+/// work, TrackRunSummary::median_cpu_ms). Throws InputError on bad input.
 TrackRunSummary track_sequence(const TrackRunOptions& options);
 
 }  // namespace lct

@@ -12,6 +12,7 @@ bool CameraStageOptions::is_valid(std::string* why) const {
   std::ostringstream err;
   std::string seg_why;
   if (!segmentation.is_valid(&seg_why)) err << "segmentation: " << seg_why;
+  else if (refine_iterations < 0) err << "refine_iterations: expected ≥ 0, got " << refine_iterations;
   else if (!(max_distance_px > 0.0)) err << "max_distance_px: expected > 0 px, got " << max_distance_px;
   else if (sample_stride_px < 1) err << "sample_stride_px: expected ≥ 1 px, got " << sample_stride_px;
   else if (!(robust_scale_px > 0.0)) err << "robust_scale_px: expected > 0 px, got " << robust_scale_px;
@@ -90,10 +91,11 @@ bool CameraStage::set_projection(const render::RenderOutput& full, const render:
   return cv::countNonZero(s.silhouette) > 0;
 }
 
-void CameraStage::segment(const cv::Mat& image_bgr) {
+void CameraStage::segment(const cv::Mat& image_bgr, bool refine) {
   Impl& s = *impl_;
   s.phi0 = signed_distance(s.silhouette);
-  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded);
+  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded,
+                      refine && s.options.refine_iterations > 0 ? s.options.refine_iterations : -1);
   s.segmented = true;
 }
 
@@ -113,6 +115,12 @@ double CameraStage::iou_with(const render::RenderOutput& render) {
   if (!s.segmented) return 0.0;
   if (render.roi != s.seg.roi) throw std::logic_error("CameraStage::iou_with: the render's ROI differs from the segmentation's");
   return silhouette_iou(s.iou_fg, s.seg.mask);
+}
+
+double CameraStage::projection_iou() const {
+  const Impl& s = *impl_;
+  if (!s.segmented) return 0.0;
+  return silhouette_iou(s.silhouette, s.seg.mask);
 }
 
 const cv::Rect& CameraStage::roi() const { return impl_->projection.roi; }

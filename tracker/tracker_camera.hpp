@@ -21,7 +21,13 @@ namespace lct {
 
 /// Options of the image side: the segmentation and the correspondence search.
 struct CameraStageOptions {
-  SegmentationOptions segmentation;
+  SegmentationOptions segmentation;  ///< .iterations: level-set steps of a frame's first outer round
+  /// Level-set steps in the later outer rounds of a frame, ≥ 0; 0: as many
+  /// as the first (segmentation.iterations). Measured: 4 steps keep the
+  /// piston's accuracy but the contour then no longer drifts off a model
+  /// left on empty background, so an object leaving the view is not reported
+  /// lost (tests/tracking "an object leaving the view"): hence 0.
+  int refine_iterations = 0;
   double max_distance_px = 12.0;  ///< correspondences farther apart are dropped, px
   int sample_stride_px = 2;       ///< model contour sampled once per stride×stride cell, px
   bool huber = true;              ///< Huber weights on the image distance (false: all 1)
@@ -63,12 +69,16 @@ class CameraStage {
   /// Segments `image_bgr` (undistorted, full image) in the projection's ROI
   /// from Φ0 = signed distance of the projected silhouette, with the static
   /// occluder as the ignore mask (eq. 9).
-  void segment(const cv::Mat& image_bgr);
+  /// `refine`: a later round of the frame (refine_iterations steps).
+  void segment(const cv::Mat& image_bgr, bool refine = false);
   /// Correspondences of the current projection and segmentation (cleared first).
   void correspond(const PinholeCamera& camera, std::vector<ViewCorrespondence>* out);
   /// IoU of the tracked-link silhouette of `render` (same ROI as the last
   /// segmentation) with that segmentation; 0 when both are empty.
   double iou_with(const render::RenderOutput& render);
+  /// IoU of the current projection's tracked-link silhouette with the last
+  /// segmentation (of that projection); 0 when both are empty or none was made.
+  double projection_iou() const;
 
   const cv::Rect& roi() const;
   bool has_segmentation() const;
