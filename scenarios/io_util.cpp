@@ -29,13 +29,12 @@ void commit_temporary(const std::filesystem::path& tmp, const std::filesystem::p
   }
 }
 
-void write_text_atomic(const std::filesystem::path& path, const std::string& text) {
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+void write_bytes_atomic(const std::filesystem::path& path, const void* data, std::size_t size) {
   const std::filesystem::path tmp = temporary_path_for(path);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot open " + tmp.string() + " for writing");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
     out.flush();
     if (!out) {
       out.close();
@@ -45,6 +44,11 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& tex
     }
   }
   commit_temporary(tmp, path);
+}
+
+void write_text_atomic(const std::filesystem::path& path, const std::string& text) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  write_bytes_atomic(path, text.data(), text.size());
 }
 
 std::string read_text_file(const std::filesystem::path& path) {

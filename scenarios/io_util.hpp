@@ -2,6 +2,7 @@
 /// Small file helpers shared by the writers of scenarios/: every writer puts
 /// its bytes under a temporary name in the destination folder and renames it
 /// over the final name, so no reader ever sees a half-written file.
+#include <cstddef>
 #include <filesystem>
 #include <string>
 
@@ -13,6 +14,11 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& path);
 /// Renames `tmp` over `path`; removes `tmp` and throws std::runtime_error
 /// naming both on failure.
 void commit_temporary(const std::filesystem::path& tmp, const std::filesystem::path& path);
+
+/// Writes `size` bytes to `path` through a temporary file beside it and a
+/// rename; the folder must exist. Throws std::runtime_error naming the file
+/// on failure (the temporary file is removed).
+void write_bytes_atomic(const std::filesystem::path& path, const void* data, std::size_t size);
 
 /// Writes `text` to `path` through a temporary file and a rename. Creates the
 /// parent folder. Throws std::runtime_error naming the file on failure.

@@ -1,31 +1,13 @@
 #include "synth/png_writer.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
 
-namespace lct::synth {
+#include "scenarios/io_util.hpp"
 
-void write_file_atomic(const std::filesystem::path& path, const std::vector<unsigned char>& bytes) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error("cannot open " + tmp.string() + " for writing");
-  const bool wrote = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!wrote || !closed) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error("cannot write " + tmp.string() + " (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string());
-  }
-}
+namespace lct::synth {
 
 PngWriterPool::PngWriterPool(int threads, int max_queued) : max_queued_(std::max(1, max_queued)) {
   const int n = std::max(1, threads);
@@ -87,7 +69,7 @@ void PngWriterPool::worker() {
     std::exception_ptr failure;
     try {
       if (!cv::imencode(".png", job.image, bytes)) throw std::runtime_error("cannot encode " + job.path.string());
-      write_file_atomic(job.path, bytes);
+      write_bytes_atomic(job.path, bytes.data(), bytes.size());
     } catch (...) {
       failure = std::current_exception();
     }

@@ -15,10 +15,6 @@
 
 namespace lct::synth {
 
-/// Writes bytes to `path` through `path.tmp` + rename; throws
-/// std::runtime_error naming the file on failure (nothing is left behind).
-void write_file_atomic(const std::filesystem::path& path, const std::vector<unsigned char>& bytes);
-
 class PngWriterPool {
  public:
   /// threads >= 1 encoder threads; at most max_queued images wait at once

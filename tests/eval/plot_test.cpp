@@ -90,6 +90,8 @@ TEST_CASE("write_png writes a readable PNG atomically", "[plot]") {
   const cv::Mat back = cv::imread(path);
   REQUIRE_FALSE(back.empty());
   CHECK(back.cols == fig.width_px);
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    CHECK(entry.path().filename().string().find(".tmp") == std::string::npos);  // no temporary left
+  }
   CHECK_THROWS(write_png(fig, (dir / "no_such_dir" / "p.png").string()));
 }

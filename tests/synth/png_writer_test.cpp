@@ -30,7 +30,7 @@ TEST_CASE("the writer pool writes every image exactly and leaves no temporary fi
     CHECK(cv::norm(back, images[static_cast<std::size_t>(i)], cv::NORM_INF) == 0.0);
   }
   int tmp_files = 0;
-  for (const auto& e : fs::directory_iterator(dir)) tmp_files += e.path().extension() == ".tmp";
+  for (const auto& e : fs::directory_iterator(dir)) tmp_files += e.path().filename().string().find(".tmp") != std::string::npos;
   CHECK(tmp_files == 0);
 }
 

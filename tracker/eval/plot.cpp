@@ -10,6 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "scenarios/io_util.hpp"
+
 namespace lct::plot {
 namespace {
 
@@ -236,19 +238,7 @@ void write_png(const Figure& figure, const std::string& path) {
   const cv::Mat img = render(figure);
   std::vector<unsigned char> bytes;
   if (!cv::imencode(".png", img, bytes)) throw std::runtime_error("cannot encode plot " + path);
-  const std::filesystem::path final_path(path);
-  const std::filesystem::path tmp = final_path.string() + ".tmp";
-  {
-    FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw std::runtime_error("cannot write plot " + tmp.string());
-    const std::size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
-    const bool ok = written == bytes.size() && std::fclose(f) == 0;
-    if (!ok) {
-      std::filesystem::remove(tmp);
-      throw std::runtime_error("cannot write plot " + tmp.string());
-    }
-  }
-  std::filesystem::rename(tmp, final_path);
+  write_bytes_atomic(path, bytes.data(), bytes.size());
 }
 
 }  // namespace lct::plot
