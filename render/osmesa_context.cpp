@@ -56,7 +56,7 @@ class OsmesaContext final : public GlContext {
 
   void make_current() override {
     if (OSMesaGetCurrentContext() == context_) return;
-    // The window buffer is a 1×1 placeholder that is never drawn to or read.
+    // OSMesaMakeCurrent needs a window buffer: 1×1, never drawn to or read.
     if (!OSMesaMakeCurrent(context_, window_buffer_.data(), GL_UNSIGNED_BYTE, 1, 1)) {
       throw std::runtime_error("OSMesa: OSMesaMakeCurrent failed");
     }

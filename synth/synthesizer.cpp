@@ -196,8 +196,8 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   SceneRenderer scene(scenario);
   const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   PngWriterPool pool(threads, 4 * threads);
-  int todo = 0;
-  for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) ++todo;
+  int frames_in_shard = 0;
+  for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) ++frames_in_shard;
   int done = 0;
   for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) {
     const std::vector<CameraImages> images = scene.render(f, gt.frames[static_cast<std::size_t>(f)].T_world_link);
@@ -206,7 +206,7 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
       pool.submit(out / ("mask" + std::to_string(c)) / frame_name(f), images[c].mask);
     }
     ++done;
-    if (progress) progress({done, todo, seconds_since(t_start)});
+    if (progress) progress({done, frames_in_shard, seconds_since(t_start)});
   }
   pool.finish();
   summary.frames_written = done;
