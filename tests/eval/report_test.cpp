@@ -104,7 +104,7 @@ TEST_CASE("known joint offsets give known rms and max; frame 0 is left out", "[r
   CHECK_FALSE(t.ground_plane_deviation_mm);
 }
 
-TEST_CASE("angle errors wrap to (-180, 180]: a whole turn is no error, 181 deg is 179", "[report]") {
+TEST_CASE("angle errors wrap to -180..180 deg: a whole turn is no error, 181 deg is 179", "[report]") {
   const Mechanism m = test_mechanism();
   const StateFile gt = make_gt(m, 3);
   StateFile track = gt;
