@@ -5,6 +5,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/core/eigen.hpp>
 
 namespace lct::synth {
 namespace {
@@ -90,9 +91,8 @@ DistortionMaps make_distortion_maps(const Mat3& K, const std::vector<double>& D,
   bool ok = false;
   for (int n : kValid) ok = ok || static_cast<int>(D.size()) == n;
   if (!ok) throw std::invalid_argument("distortion: expected 4, 5, 8, 12 or 14 coefficients, got " + std::to_string(D.size()));
-  cv::Mat Kcv(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) Kcv.at<double>(r, c) = K(r, c);
+  cv::Mat Kcv;
+  cv::eigen2cv(K, Kcv);
   const cv::Mat Dcv(D, true);
   std::vector<cv::Point2f> distorted;
   distorted.reserve(static_cast<std::size_t>(size.area()));

@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/core/eigen.hpp>
 
 #include "core/error.hpp"
 #include "scenarios/json_read.hpp"
@@ -134,10 +135,9 @@ void Sequence::load_calibration() {
     cv::Mat m1, m2;
     if (has_distortion(cc.D)) {
       needs_undistortion_ = true;
-      cv::Mat K(3, 3, CV_64F), D(1, static_cast<int>(cc.D.size()), CV_64F);
-      for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) K.at<double>(r, k) = cc.K(r, k);
-      for (std::size_t i = 0; i < cc.D.size(); ++i) D.at<double>(0, static_cast<int>(i)) = cc.D[i];
+      cv::Mat K;
+      cv::eigen2cv(cc.K, K);
+      const cv::Mat D = cv::Mat(cc.D, true).reshape(1, 1);
       cv::initUndistortRectifyMap(K, D, cv::Mat(), K, image_size(), CV_16SC2, m1, m2);
     }
     map1_.push_back(m1);

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/core/eigen.hpp>
 
 using namespace lct;
 using namespace lct::synth;
@@ -49,9 +50,8 @@ TEST_CASE("distortion maps invert OpenCV's distortion model", "[dressing]") {
   const std::vector<double> D = {-0.12, 0.03, 0.001, -0.0005, 0.0};
   const cv::Size size(640, 480);
   const DistortionMaps maps = make_distortion_maps(K, D, size);
-  cv::Mat Kcv(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) Kcv.at<double>(r, c) = K(r, c);
+  cv::Mat Kcv;
+  cv::eigen2cv(K, Kcv);
   // For distorted pixels u_d, the map gives ideal pixels u; distorting u with
   // cv::projectPoints must land back on u_d.
   std::vector<cv::Point3d> rays;

@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/core/eigen.hpp>
 
 #include "core/constraints.hpp"
 #include "core/error.hpp"
@@ -254,9 +255,8 @@ TEST_CASE("lens distortion is applied to colour and masks alike and recorded in 
   const cv::Mat mask_lens = cv::imread((b.out / "mask0/000000.png").string(), cv::IMREAD_UNCHANGED);
   CHECK(cv::countNonZero(mask_ideal != mask_lens) > 50);  // the lens moved the silhouette
   // Undistorting the recorded mask with the recorded model gives back the ideal one.
-  cv::Mat K(3, 3, CV_64F), map1, map2, undistorted;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = calib.cameras[0].K(r, c);
+  cv::Mat K, map1, map2, undistorted;
+  cv::eigen2cv(calib.cameras[0].K, K);
   cv::initUndistortRectifyMap(K, cv::Mat(calib.cameras[0].D), cv::noArray(), K, mask_lens.size(), CV_32FC1, map1, map2);
   cv::remap(mask_lens, undistorted, map1, map2, cv::INTER_NEAREST);
   const double inter = cv::countNonZero((undistorted > 0) & (mask_ideal > 0));

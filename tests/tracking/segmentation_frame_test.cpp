@@ -36,12 +36,6 @@ cv::Mat tracked_mask(const cv::Mat& labels, const Mechanism& mechanism) {
   return out;
 }
 
-double iou(const cv::Mat& a, const cv::Mat& b) {
-  const double inter = cv::countNonZero(a & b);
-  const double uni = cv::countNonZero(a | b);
-  return uni > 0 ? inter / uni : 0.0;
-}
-
 }  // namespace
 
 TEST_CASE("segmentation of a synth frame from a prior 5 deg off in the crank reaches IoU >= 0.9 and beats the prior",
@@ -102,8 +96,8 @@ TEST_CASE("segmentation of a synth frame from a prior 5 deg off in the crank rea
       REQUIRE(result.evolved);
       cv::Mat segmented(image.size(), CV_8UC1, cv::Scalar(0));
       result.mask.copyTo(segmented(roi));
-      const double iou_prior = iou(prior_mask > 0, truth_mask > 0);
-      const double iou_result = iou(segmented > 0, truth_mask > 0);
+      const double iou_prior = silhouette_iou(prior_mask > 0, truth_mask > 0);
+      const double iou_result = silhouette_iou(segmented > 0, truth_mask > 0);
       INFO("camera " << c << ", crank offset " << offset_deg << " deg: IoU prior " << iou_prior << ", segmented "
                      << iou_result);
       CHECK(iou_result >= 0.9);
