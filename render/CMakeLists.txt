@@ -3,4 +3,4 @@
 file(GLOB LCTRACK_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(lctrack_render STATIC ${LCTRACK_RENDER_SOURCES})
 target_include_directories(lctrack_render PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(lctrack_render PUBLIC lctrack_core opencv_core PRIVATE PkgConfig::OSMESA)
+target_link_libraries(lctrack_render PUBLIC lctrack_core opencv_core PRIVATE opencv_imgproc PkgConfig::OSMESA)

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/error.hpp"
 #include "render/gl_functions.hpp"
 #include "render/osmesa_context.hpp"
@@ -51,8 +53,10 @@ uniform float u_intensity;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out uint o_id;
 layout(location = 2) out float o_depth;
-layout(location = 3) out vec4 o_point;
-layout(location = 4) out vec4 o_normal;
+layout(location = 3) out float o_point_x;
+layout(location = 4) out float o_point_y;
+layout(location = 5) out float o_point_z;
+layout(location = 6) out vec4 o_normal;
 vec3 srgb_encode(vec3 c) {
   c = clamp(c, 0.0, 1.0);
   return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
@@ -67,14 +71,23 @@ void main() {
   o_color = vec4(srgb_encode(albedo * (u_ambient + u_intensity * diffuse)), 1.0);
   o_id = u_id;
   o_depth = v_cam.z;
-  // xyz: the mesh-frame point where an id is written; w: camera-frame Z, so
-  // that points and depth come back in one read when both are wanted.
-  o_point = vec4(u_id != 0u ? v_mesh : vec3(0.0), v_cam.z);
+  // The mesh-frame point where an id is written, one plane per coordinate.
+  vec3 p = u_id != 0u ? v_mesh : vec3(0.0);
+  o_point_x = p.x;
+  o_point_y = p.y;
+  o_point_z = p.z;
   o_normal = vec4(n, 0.0);
 }
 )";
 
-constexpr int kNumColorAttachments = 5;  // colour, id, depth, point, normal
+// Colour, id, depth, point x, y, z, normal. The point is three single-float
+// planes rather than one RGBA32F attachment because llvmpipe (Mesa 22)
+// clears 4- and 8-byte texels with `rep stos` but 16-byte ones with a
+// memcpy call per pixel: the RGBA32F clear alone cost ~1.5 ms of CPU per
+// 640x480 frame (perf, BENCHMARKS.md).
+constexpr int kNumColorAttachments = 7;
+constexpr int kPointAttachment = 3;  // x; y and z follow
+constexpr int kNormalAttachment = 6;
 
 /// A mesh on the GPU plus what the CPU needs to draw it.
 struct GpuMesh {
@@ -168,8 +181,9 @@ struct Renderer::Impl {
   std::vector<GpuLink> links;
   std::vector<GpuStatic> statics;
   std::vector<DrawItem> items;
-  cv::Mat scratch_u8;   ///< RGBA8 read-back, reused across calls
-  cv::Mat scratch_f32;  ///< RGBA32F read-back, reused across calls
+  cv::Mat scratch_u8;                   ///< RGBA8 read-back, reused across calls
+  cv::Mat scratch_f32;                  ///< RGBA32F read-back, reused across calls
+  std::array<cv::Mat, 3> scratch_point;  ///< point x, y, z planes, reused across calls
 
   explicit Impl(std::unique_ptr<GlContext> ctx) : context(std::move(ctx)) {
     if (!context) throw InputError("render: Renderer needs a GL context, got none");
@@ -349,8 +363,8 @@ struct Renderer::Impl {
     if (width <= fbo_width && height <= fbo_height) return;
     fbo_width = std::max(width, fbo_width);
     fbo_height = std::max(height, fbo_height);
-    constexpr std::array<GLenum, kNumColorAttachments> kFormats{GL_RGBA8, GL_R16UI, GL_R32F,
-                                                                 GL_RGBA32F, GL_RGBA32F};
+    constexpr std::array<GLenum, kNumColorAttachments> kFormats{
+        GL_RGBA8, GL_R16UI, GL_R32F, GL_R32F, GL_R32F, GL_R32F, GL_RGBA32F};
     gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     for (int i = 0; i < kNumColorAttachments; ++i) {
       gl.glBindRenderbuffer(GL_RENDERBUFFER, color_rbo[i]);
@@ -398,15 +412,14 @@ struct Renderer::Impl {
     gl.glReadPixels(0, 0, width, height, format, type, dst.data);
   }
 
-  /// Reads an RGBA attachment into the reused scratch image, then keeps the
-  /// channels `from_to` (cv::mixChannels pairs) in `out`.
+  /// Reads an RGBA attachment into the reused scratch image and converts it
+  /// with cv::cvtColor `code` (SIMD; cv::mixChannels is a strided scalar copy).
   void read_rgba(int attachment, int width, int height, GLenum type, int scratch_type,
-                 cv::Mat& out, int out_type, const std::array<int, 6>& from_to) {
+                 cv::Mat& out, int code) {
     cv::Mat& scratch = scratch_type == CV_8UC4 ? scratch_u8 : scratch_f32;
     scratch.create(height, width, scratch_type);
     read_native(attachment, width, height, GL_RGBA, type, scratch);
-    out.create(height, width, out_type);
-    cv::mixChannels(&scratch, 1, &out, 1, from_to.data(), 3);
+    cv::cvtColor(scratch, out, code);
   }
 
   void render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
@@ -467,11 +480,9 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
   context->make_current();
   ensure_fbo(roi.width, roi.height);
   gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  // With points, depth travels in the point attachment's w (one read-back).
-  const bool depth_in_points = request.points && request.depth;
   const std::array<bool, kNumColorAttachments> wanted{
-      request.color, request.ids, request.depth && !depth_in_points, request.points,
-      request.normals};
+      request.color,  request.ids,    request.depth,  request.points,
+      request.points, request.points, request.normals};
   std::array<GLenum, kNumColorAttachments> draw_buffers{};
   for (int i = 0; i < kNumColorAttachments; ++i) {
     draw_buffers[i] = wanted[i] ? GL_COLOR_ATTACHMENT0 + i : GL_NONE;
@@ -536,26 +547,21 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
   prepare(out.depth, request.depth, CV_32FC1);
   prepare(out.points, request.points, CV_32FC3);
   if (request.color) {
-    read_rgba(0, w, h, GL_UNSIGNED_BYTE, CV_8UC4, out.color, CV_8UC3, {0, 2, 1, 1, 2, 0});
+    read_rgba(0, w, h, GL_UNSIGNED_BYTE, CV_8UC4, out.color, cv::COLOR_RGBA2BGR);
   } else {
     out.color.release();
   }
   if (request.ids) read_native(1, w, h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, out.ids);
-  if (request.depth && !depth_in_points) read_native(2, w, h, GL_RED, GL_FLOAT, out.depth);
+  if (request.depth) read_native(2, w, h, GL_RED, GL_FLOAT, out.depth);
   if (request.points) {
-    scratch_f32.create(h, w, CV_32FC4);
-    read_native(3, w, h, GL_RGBA, GL_FLOAT, scratch_f32);
-    if (depth_in_points) {
-      const std::array<int, 8> from_to{0, 0, 1, 1, 2, 2, 3, 3};
-      cv::Mat dst[] = {out.points, out.depth};
-      cv::mixChannels(&scratch_f32, 1, dst, 2, from_to.data(), 4);
-    } else {
-      const std::array<int, 6> from_to{0, 0, 1, 1, 2, 2};
-      cv::mixChannels(&scratch_f32, 1, &out.points, 1, from_to.data(), 3);
+    for (int c = 0; c < 3; ++c) {
+      scratch_point[c].create(h, w, CV_32FC1);
+      read_native(kPointAttachment + c, w, h, GL_RED, GL_FLOAT, scratch_point[c]);
     }
+    cv::merge(scratch_point.data(), 3, out.points);
   }
   if (request.normals) {
-    read_rgba(4, w, h, GL_FLOAT, CV_32FC4, out.normals, CV_32FC3, {0, 0, 1, 1, 2, 2});
+    read_rgba(kNormalAttachment, w, h, GL_FLOAT, CV_32FC4, out.normals, cv::COLOR_RGBA2RGB);
   } else {
     out.normals.release();
   }

@@ -1,4 +1,6 @@
-/// Renderer benchmarks on a generated piston-like mesh set: an engine block
+/// Renderer benchmarks on the seed piston scenario (scenarios/piston: its
+/// meshes, cameras and ground-truth motion) and on a generated piston-like
+/// mesh set: an engine block
 /// (static occluder: an open box and a cylinder liner), crankshaft, crank
 /// web, crank pin, connecting rod (shank, big and small end), piston and
 /// wrist pin; 3,068 triangles in all, about 17 cm across, seen from 0.5 m by
@@ -12,7 +14,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/kinematics.hpp"
 #include "render/renderer.hpp"
+#include "scenarios/ground_truth.hpp"
+#include "scenarios/scenario.hpp"
 #include "test_scenes.hpp"
 
 using namespace lct;
@@ -238,5 +243,60 @@ void BM_TrackerFullIdsDepthPoints(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TrackerFullIdsDepthPoints)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The seed piston scenario as the synthesizer renders it: its committed
+/// meshes and stereo cameras, the link poses of its ground-truth frames
+/// (precomputed, so that assembly is not timed), all four buffers.
+struct SeedPiston {
+  Scenario scenario = load_scenario(LCTRACK_SOURCE_DIR "/scenarios/piston/scenario.json");
+  Renderer renderer;
+  std::vector<std::vector<SE3>> link_poses;
+  std::size_t triangles = 0;
+  SeedPiston() : renderer(scenario.cameras[0].camera.width, scenario.cameras[0].camera.height) {
+    std::vector<LinkModel> links(static_cast<std::size_t>(scenario.mechanism.num_links()));
+    for (std::size_t k = 0; k < links.size(); ++k) {
+      links[k].role = scenario.mechanism.links[k].role;
+      if (k < scenario.link_meshes.size() && !scenario.link_meshes[k].empty()) {
+        links[k].meshes.push_back(scenario.link_meshes[k]);
+        triangles += scenario.link_meshes[k].num_triangles();
+      }
+    }
+    renderer.set_links(links);
+    ChainData data = make_chain_data(scenario.mechanism);
+    for (int f = 0; f < scenario.motion.frames; ++f) {
+      forward_kinematics(scenario.mechanism, ground_truth_state(scenario, f), data);
+      link_poses.push_back(data.T_world_link);
+    }
+  }
+};
+
+SeedPiston& seed_piston() {
+  static SeedPiston p;
+  return p;
+}
+
+void BM_SeedPistonAllBuffers(benchmark::State& state) {
+  SeedPiston& p = seed_piston();
+  const int num_cameras = static_cast<int>(state.range(0));
+  if (num_cameras > static_cast<int>(p.scenario.cameras.size())) {
+    state.SkipWithError("the piston scenario has fewer cameras");
+    return;
+  }
+  const RenderRequest request = all_buffers();
+  std::vector<RenderOutput> out(static_cast<std::size_t>(num_cameras));
+  check(p.renderer.render(p.scenario.cameras[0].camera, p.link_poses[0], request));
+  std::size_t frame = 0;
+  for (auto _ : state) {
+    for (int c = 0; c < num_cameras; ++c) {
+      p.renderer.render(p.scenario.cameras[c].camera, p.link_poses[frame], request, out[c]);
+      benchmark::DoNotOptimize(out[c].ids.data);
+    }
+    frame = (frame + 1) % p.link_poses.size();
+  }
+  state.counters["triangles"] = static_cast<double>(p.triangles);
+  state.counters["width"] = p.scenario.cameras[0].camera.width;
+  state.counters["height"] = p.scenario.cameras[0].camera.height;
+}
+BENCHMARK(BM_SeedPistonAllBuffers)->Arg(1)->Arg(2)->ArgName("cameras")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
