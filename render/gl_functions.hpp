@@ -14,6 +14,8 @@ namespace lct::render {
   X(glGetError, PFNGLGETERRORPROC)                                    \
   X(glEnable, PFNGLENABLEPROC)                                        \
   X(glDisable, PFNGLDISABLEPROC)                                      \
+  X(glCullFace, PFNGLCULLFACEPROC)                                    \
+  X(glFrontFace, PFNGLFRONTFACEPROC)                                  \
   X(glDepthFunc, PFNGLDEPTHFUNCPROC)                                  \
   X(glDepthMask, PFNGLDEPTHMASKPROC)                                  \
   X(glViewport, PFNGLVIEWPORTPROC)                                    \

@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "render/gl_functions.hpp"
+#include "render/mesh_topology.hpp"
 #include "render/osmesa_context.hpp"
 #include "render/projection.hpp"
 
@@ -98,6 +99,7 @@ struct GpuMesh {
   GLsizei index_count = 0;
   Eigen::Vector3f albedo{0.8f, 0.8f, 0.8f};
   bool has_normals = false;
+  bool closed = false;              ///< is_closed_outward: back faces may be culled
   Vec3 center_mesh = Vec3::Zero();  ///< bounding sphere, mesh frame, m
   double radius = 0.0;              ///< m
 };
@@ -112,6 +114,7 @@ struct DrawItem {
   const GpuMesh* mesh;
   SE3 T_cam_mesh;
   unsigned int id;
+  double z_front;  ///< camera-frame Z of the bounding sphere's nearest point, m
 };
 
 struct GpuStatic {
@@ -282,6 +285,7 @@ struct Renderer::Impl {
     GpuMesh gpu;
     gpu.albedo = mesh.base_color;
     gpu.has_normals = !mesh.normals.empty();
+    gpu.closed = is_closed_outward(mesh);
     gpu.index_count = static_cast<GLsizei>(mesh.indices.size());
     // Bounding sphere around the box centre of the vertices that are used.
     if (!mesh.positions.empty()) {
@@ -451,7 +455,7 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
     const double z = (T_cam_mesh * mesh.center_mesh).z();
     zmin = std::min(zmin, z - mesh.radius);
     zmax = std::max(zmax, z + mesh.radius);
-    items.push_back({&mesh, T_cam_mesh, id});
+    items.push_back({&mesh, T_cam_mesh, id, z - mesh.radius});
   };
   for (std::size_t k = 0; k < links.size(); ++k) {
     const GpuLink& link = links[k];
@@ -493,7 +497,14 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
   gl.glViewport(-roi.x, -roi.y, camera.width, camera.height);
   gl.glEnable(GL_SCISSOR_TEST);
   gl.glScissor(0, 0, roi.width, roi.height);
+  // A face counter-clockwise seen from outside (TriMesh) is clockwise in
+  // window coordinates, whose y axis points down the image (projection.hpp).
+  gl.glFrontFace(GL_CW);
+  gl.glCullFace(GL_BACK);
   gl.glDisable(GL_CULL_FACE);
+  bool culling = false;
+  out.draws = static_cast<int>(items.size());
+  out.culled_draws = 0;
   gl.glDisable(GL_BLEND);
   gl.glDisable(GL_MULTISAMPLE);
   gl.glEnable(GL_DEPTH_TEST);
@@ -525,7 +536,19 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
                  static_cast<float>(to_light_cam.y()), static_cast<float>(to_light_cam.z()));
   gl.glUniform1f(u.ambient, static_cast<float>(request.lighting.ambient));
   gl.glUniform1f(u.intensity, static_cast<float>(request.lighting.intensity));
-  for (const DrawItem& item : items) draw(*item.mesh, clip_from_cam, item.T_cam_mesh, item.id);
+  for (const DrawItem& item : items) {
+    // Exact only for closed outward meshes wholly in front of the near plane
+    // (mesh_topology.hpp); anything else is drawn two-sided.
+    const bool cull =
+        request.cull_back_faces && item.mesh->closed && item.z_front > range.znear;
+    out.culled_draws += cull ? 1 : 0;
+    if (cull != culling) {
+      cull ? gl.glEnable(GL_CULL_FACE) : gl.glDisable(GL_CULL_FACE);
+      culling = cull;
+    }
+    draw(*item.mesh, clip_from_cam, item.T_cam_mesh, item.id);
+  }
+  gl.glDisable(GL_CULL_FACE);
   gl.glBindVertexArray(0);
 
   out.roi = roi;

@@ -66,6 +66,11 @@ struct RenderRequest {
   /// tracked links only. Synthesizer mode (false): every label is written.
   bool tracked_ids_only = false;
   bool draw_static_meshes = true;
+  /// Skip the back faces of closed, outward-oriented meshes (TriMesh winding)
+  /// that lie wholly in front of the near plane. The buffers are the same as
+  /// with two-sided drawing; fewer fragments are shaded. Open or inverted
+  /// meshes are always drawn two-sided.
+  bool cull_back_faces = true;
   /// Sub-rectangle of the image to render, pixels; empty = the whole image.
   /// Buffers then have the rect's size and equal the crop of a full render.
   cv::Rect roi;
@@ -82,6 +87,8 @@ struct RenderOutput {
   cv::Rect roi;            ///< image rectangle the buffers cover
   double znear = 0.0;      ///< depth range used, metres
   double zfar = 0.0;
+  int draws = 0;           ///< meshes drawn
+  int culled_draws = 0;    ///< of which with back faces culled (RenderRequest::cull_back_faces)
 };
 
 class Renderer {

@@ -112,7 +112,7 @@ void SceneRenderer::build_background() {
   double half_w = 0.0, half_h = 0.0;
   for (const CameraSpec& c : scenario_.cameras) {
     const Vec3 o = c.camera.center_world();
-    for (const Eigen::Vector2d px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(c.camera.width, 0),
+    for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(c.camera.width, 0),
                                      Eigen::Vector2d(0, c.camera.height),
                                      Eigen::Vector2d(c.camera.width, c.camera.height)}) {
       const Vec3 d = c.camera.direction_world(px);

@@ -1,5 +1,5 @@
 # render/ tests: real OSMesa contexts, real images, a CPU reference rasteriser.
-set(LCTRACK_RENDER_TEST_SOURCES renderer_test.cpp context_test.cpp test_scenes.cpp)
+set(LCTRACK_RENDER_TEST_SOURCES renderer_test.cpp context_test.cpp culling_test.cpp test_scenes.cpp)
 # The seed mechanisms' meshes come through scenarios/ when it is built.
 if(TARGET lctrack_scenarios)
   list(APPEND LCTRACK_RENDER_TEST_SOURCES seed_mechanisms_test.cpp)
@@ -9,6 +9,7 @@ target_link_libraries(test_render PRIVATE lctrack_render lctrack_catch_main open
                                           opencv_calib3d opencv_imgcodecs)
 if(TARGET lctrack_scenarios)
   target_link_libraries(test_render PRIVATE lctrack_scenarios)
+  target_compile_definitions(test_render PRIVATE LCTRACK_HAVE_SCENARIOS)
 endif()
 target_compile_definitions(test_render PRIVATE LCTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 catch_discover_tests(test_render PROPERTIES LABELS render)
