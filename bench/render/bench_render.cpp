@@ -17,7 +17,7 @@
 #include "core/kinematics.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/ground_truth.hpp"
-#include "scenarios/scenario.hpp"
+#include "seed_scenes.hpp"
 #include "test_scenes.hpp"
 
 using namespace lct;
@@ -25,13 +25,6 @@ using namespace lct::render;
 using namespace lct::render::test;
 
 namespace {
-
-SE3 pose(const Mat3& R, const Vec3& t) {
-  SE3 T = SE3::Identity();
-  T.linear() = R;
-  T.translation() = t;
-  return T;
-}
 
 TriMesh placed(TriMesh mesh, const SE3& T, const Eigen::Vector3f& color) {
   const Eigen::Matrix3f R = T.linear().cast<float>();
@@ -248,20 +241,16 @@ BENCHMARK(BM_TrackerFullIdsDepthPoints)->Unit(benchmark::kMillisecond)->UseRealT
 /// meshes and stereo cameras, the link poses of its ground-truth frames
 /// (precomputed, so that assembly is not timed), all four buffers.
 struct SeedPiston {
-  Scenario scenario = load_scenario(LCTRACK_SOURCE_DIR "/scenarios/piston/scenario.json");
-  Renderer renderer;
+  SeedScene seed = load_seed_scene("piston");
+  const Scenario& scenario = seed.scenario;
+  Renderer renderer{seed.max_width, seed.max_height};
   std::vector<std::vector<SE3>> link_poses;
   std::size_t triangles = 0;
-  SeedPiston() : renderer(scenario.cameras[0].camera.width, scenario.cameras[0].camera.height) {
-    std::vector<LinkModel> links(static_cast<std::size_t>(scenario.mechanism.num_links()));
-    for (std::size_t k = 0; k < links.size(); ++k) {
-      links[k].role = scenario.mechanism.links[k].role;
-      if (k < scenario.link_meshes.size() && !scenario.link_meshes[k].empty()) {
-        links[k].meshes.push_back(scenario.link_meshes[k]);
-        triangles += scenario.link_meshes[k].num_triangles();
-      }
+  SeedPiston() {
+    renderer.set_links(seed.links);
+    for (const LinkModel& link : seed.links) {
+      for (const TriMesh& mesh : link.meshes) triangles += mesh.num_triangles();
     }
-    renderer.set_links(links);
     ChainData data = make_chain_data(scenario.mechanism);
     for (int f = 0; f < scenario.motion.frames; ++f) {
       forward_kinematics(scenario.mechanism, ground_truth_state(scenario, f), data);

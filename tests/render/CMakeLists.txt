@@ -2,7 +2,7 @@
 set(LCTRACK_RENDER_TEST_SOURCES renderer_test.cpp context_test.cpp culling_test.cpp test_scenes.cpp)
 # The seed mechanisms' meshes come through scenarios/ when it is built.
 if(TARGET lctrack_scenarios)
-  list(APPEND LCTRACK_RENDER_TEST_SOURCES seed_mechanisms_test.cpp)
+  list(APPEND LCTRACK_RENDER_TEST_SOURCES seed_mechanisms_test.cpp seed_scenes.cpp)
 endif()
 add_executable(test_render ${LCTRACK_RENDER_TEST_SOURCES})
 target_link_libraries(test_render PRIVATE lctrack_render lctrack_catch_main opencv_core

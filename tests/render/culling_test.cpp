@@ -4,7 +4,6 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <filesystem>
 #include <random>
 #include <string>
 
@@ -17,7 +16,7 @@
 #ifdef LCTRACK_HAVE_SCENARIOS
 #include "core/kinematics.hpp"
 #include "scenarios/ground_truth.hpp"
-#include "scenarios/scenario.hpp"
+#include "seed_scenes.hpp"
 #endif
 
 using namespace lct;
@@ -25,13 +24,6 @@ using namespace lct::render;
 using namespace lct::render::test;
 
 namespace {
-
-SE3 pose(const Mat3& R, const Vec3& t) {
-  SE3 T = SE3::Identity();
-  T.linear() = R;
-  T.translation() = t;
-  return T;
-}
 
 TriMesh flipped(TriMesh mesh) {
   for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
@@ -202,27 +194,15 @@ TEST_CASE("meshes that cannot be culled exactly are drawn two-sided", "[render]"
 #ifdef LCTRACK_HAVE_SCENARIOS
 TEST_CASE("culling back faces changes no buffer of the seed mechanisms", "[render]") {
   for (const std::string name : {"piston", "crank3", "pantograph", "fourbar"}) {
-    const Scenario scenario = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) /
-                                            "scenarios" / name / "scenario.json");
-    int max_w = 1, max_h = 1;
-    for (const CameraSpec& c : scenario.cameras) {
-      max_w = std::max(max_w, c.camera.width);
-      max_h = std::max(max_h, c.camera.height);
+    const SeedScene seed = load_seed_scene(name);
+    const Scenario& scenario = seed.scenario;
+    Renderer renderer(seed.max_width, seed.max_height);
+    for (std::size_t k = 0; k < seed.links.size(); ++k) {
+      // Every seed mesh is built from closed parts, so all of them are culled.
+      INFO(name << " link " << k);
+      for (const TriMesh& mesh : seed.links[k].meshes) CHECK(is_closed_outward(mesh));
     }
-    Renderer renderer(max_w, max_h);
-    std::vector<LinkModel> links;
-    for (int k = 0; k < scenario.mechanism.num_links(); ++k) {
-      LinkModel link;
-      link.role = scenario.mechanism.links[k].role;
-      if (!scenario.link_meshes[k].empty()) {
-        // Every seed mesh is built from closed parts, so all of them are culled.
-        INFO(name << " link " << k);
-        CHECK(is_closed_outward(scenario.link_meshes[k]));
-        link.meshes.push_back(scenario.link_meshes[k]);
-      }
-      links.push_back(link);
-    }
-    renderer.set_links(links);
+    renderer.set_links(seed.links);
     ChainData data = make_chain_data(scenario.mechanism);
     std::mt19937 rng(5);
     std::uniform_int_distribution<int> pick(0, std::max(1, scenario.motion.frames) - 1);

@@ -19,13 +19,6 @@ constexpr int kWidth = 640;
 constexpr int kHeight = 480;
 constexpr int kSubpixelBits = 8;  // GL_SUBPIXEL_BITS of llvmpipe, checked in context_test.cpp
 
-SE3 pose(const Mat3& R, const Vec3& t) {
-  SE3 T = SE3::Identity();
-  T.linear() = R;
-  T.translation() = t;
-  return T;
-}
-
 /// A camera looking at the world origin region from a tilted pose.
 SE3 camera_pose(std::mt19937& rng) {
   std::uniform_real_distribution<double> angle(-0.3, 0.3);

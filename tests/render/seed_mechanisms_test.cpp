@@ -1,6 +1,5 @@
 #include <catch2/catch.hpp>
 
-#include <filesystem>
 #include <random>
 #include <string>
 
@@ -8,6 +7,7 @@
 #include "render/renderer.hpp"
 #include "scenarios/ground_truth.hpp"
 #include "scenarios/scenario.hpp"
+#include "seed_scenes.hpp"
 #include "test_scenes.hpp"
 
 using namespace lct;
@@ -21,23 +21,11 @@ constexpr int kSubpixelBits = 8;  // llvmpipe, checked in context_test.cpp
 /// Renders random ground-truth frames of a seed scenario with its own cameras
 /// and compares every link's id with the cv::projectPoints reference.
 void check_seed_scenario(const std::string& name) {
-  const std::filesystem::path path =
-      std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios" / name / "scenario.json";
-  const Scenario scenario = load_scenario(path);
+  const SeedScene seed = load_seed_scene(name);
+  const Scenario& scenario = seed.scenario;
+  const std::vector<LinkModel>& links = seed.links;
   REQUIRE(!scenario.cameras.empty());
-  int max_w = 1, max_h = 1;
-  for (const CameraSpec& c : scenario.cameras) {
-    max_w = std::max(max_w, c.camera.width);
-    max_h = std::max(max_h, c.camera.height);
-  }
-  Renderer renderer(max_w, max_h);
-  std::vector<LinkModel> links;
-  for (int k = 0; k < scenario.mechanism.num_links(); ++k) {
-    LinkModel link;
-    link.role = scenario.mechanism.links[k].role;
-    if (!scenario.link_meshes[k].empty()) link.meshes.push_back(scenario.link_meshes[k]);
-    links.push_back(link);
-  }
+  Renderer renderer(seed.max_width, seed.max_height);
   renderer.set_links(links);
   ChainData data = make_chain_data(scenario.mechanism);
   std::mt19937 rng(17);

@@ -310,6 +310,13 @@ RefImage reference_ids(const std::vector<RefItem>& items, const Mat3& K, int wid
   return ref;
 }
 
+SE3 pose(const Mat3& R, const Vec3& t) {
+  SE3 T = SE3::Identity();
+  T.linear() = R;
+  T.translation() = t;
+  return T;
+}
+
 PinholeCamera make_camera(int width, int height, double f, double cx, double cy,
                           const SE3& T_cam_world) {
   PinholeCamera camera;

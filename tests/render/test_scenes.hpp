@@ -26,6 +26,9 @@ TriMesh make_cylinder(float radius, float length, int segments, bool with_normal
 /// Vertices: (-s,-s), (s,-s), (s,s), (-s,s) with s = size/2.
 TriMesh make_square(float size);
 
+/// The rigid motion with rotation R and translation t.
+SE3 pose(const Mat3& R, const Vec3& t);
+
 /// Rotation of a uniformly random unit quaternion.
 Mat3 random_rotation(std::mt19937& rng);
 
