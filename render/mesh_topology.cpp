@@ -1,10 +1,11 @@
 #include "render/mesh_topology.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <numeric>
-#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -12,132 +13,160 @@
 namespace lct::render {
 namespace {
 
-struct PositionKey {
-  std::array<std::uint32_t, 3> bits;
-  bool operator==(const PositionKey& o) const { return bits == o.bits; }
-};
-
-struct PositionHash {
-  std::size_t operator()(const PositionKey& k) const {
-    std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the three words
-    for (std::uint32_t b : k.bits) h = (h ^ b) * 1099511628211ull;
-    return static_cast<std::size_t>(h);
-  }
-};
-
-PositionKey key_of(const Eigen::Vector3f& p) {
-  PositionKey k{};
+/// Bit pattern of a position, -0 folded onto +0.
+std::array<std::uint32_t, 3> bits_of(const Eigen::Vector3f& p) {
+  std::array<std::uint32_t, 3> k{};
   for (int i = 0; i < 3; ++i) {
-    const float v = p[i] == 0.0f ? 0.0f : p[i];  // -0 and +0 are one position
-    std::memcpy(&k.bits[static_cast<std::size_t>(i)], &v, sizeof(float));
+    const float v = p[i] == 0.0f ? 0.0f : p[i];
+    std::memcpy(&k[static_cast<std::size_t>(i)], &v, sizeof(float));
   }
   return k;
 }
 
-std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
-  return (static_cast<std::uint64_t>(a) << 32) | b;
-}
-
 /// Union-find over triangles.
 struct Parts {
-  std::vector<std::size_t> parent;
-  explicit Parts(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  std::size_t find(std::size_t i) {
+  std::vector<std::uint32_t> parent;
+  explicit Parts(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  std::uint32_t find(std::uint32_t i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   }
-  void join(std::size_t a, std::size_t b) { parent[find(a)] = find(b); }
+  void join(std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); }
+};
+
+/// One triangle's use of an edge: the edge as (smaller, larger) welded
+/// index, and whether the triangle runs along it from smaller to larger.
+struct HalfEdge {
+  std::uint64_t edge;
+  std::uint32_t triangle;
+  bool forwards;
 };
 
 }  // namespace
 
 bool is_closed_outward(const TriMesh& mesh) {
   if (mesh.indices.empty() || mesh.indices.size() % 3 != 0) return false;
+  const std::size_t num_triangles = mesh.indices.size() / 3;
+  if (mesh.positions.size() > std::numeric_limits<std::uint32_t>::max() ||
+      num_triangles > std::numeric_limits<std::uint32_t>::max()) {
+    return false;
+  }
   for (std::uint32_t i : mesh.indices) {
     if (i >= mesh.positions.size()) return false;
   }
-  // Weld bit-identical positions: generated meshes split vertices at creases
-  // (own normals per face), which leaves the surface closed.
-  std::unordered_map<PositionKey, std::uint32_t, PositionHash> welded_of;
-  welded_of.reserve(mesh.positions.size());
+
+  // Weld bit-identical positions (sorting, no hashing): generated meshes
+  // split vertices at creases (own normals per face), which leaves the
+  // surface closed.
+  std::vector<std::uint32_t> order(mesh.positions.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::vector<std::array<std::uint32_t, 3>> bits(mesh.positions.size());
+  for (std::size_t i = 0; i < bits.size(); ++i) bits[i] = bits_of(mesh.positions[i]);
+  std::sort(order.begin(), order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return bits[a] < bits[b]; });
   std::vector<std::uint32_t> welded(mesh.positions.size());
   std::vector<Eigen::Vector3d> points;
-  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-    const auto [it, added] =
-        welded_of.try_emplace(key_of(mesh.positions[i]), static_cast<std::uint32_t>(points.size()));
-    if (added) points.push_back(mesh.positions[i].cast<double>());
-    welded[i] = it->second;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (k == 0 || bits[order[k]] != bits[order[k - 1]]) {
+      points.push_back(mesh.positions[order[k]].cast<double>());
+    }
+    welded[order[k]] = static_cast<std::uint32_t>(points.size() - 1);
   }
-
-  // Directed edges: how often each occurs and the first triangle using it.
-  struct EdgeUse {
-    int count = 0;
-    std::size_t triangle = 0;
-  };
-  const std::size_t num_triangles = mesh.indices.size() / 3;
-  std::unordered_map<std::uint64_t, EdgeUse> uses;
-  uses.reserve(mesh.indices.size());
-  std::vector<std::size_t> kept;  // triangles with three distinct corners and non-zero area
-  kept.reserve(num_triangles);
   auto corners = [&](std::size_t t) {
     return std::array<std::uint32_t, 3>{welded[mesh.indices[3 * t]], welded[mesh.indices[3 * t + 1]],
                                         welded[mesh.indices[3 * t + 2]]};
   };
-  for (std::size_t t = 0; t < num_triangles; ++t) {
-    const auto [a, b, c] = corners(t);
-    if (a == b || b == c || c == a) continue;
-    if ((points[b] - points[a]).cross(points[c] - points[a]).squaredNorm() == 0.0) continue;
-    for (const std::uint64_t e : {edge_key(a, b), edge_key(b, c), edge_key(c, a)}) {
-      EdgeUse& use = uses[e];
-      if (use.count++ == 0) use.triangle = t;
-    }
-    kept.push_back(t);
-  }
-  if (kept.empty()) return false;
 
-  // Closed and consistently wound: each edge as often forwards as backwards.
-  // Triangles form one part across an edge used exactly once each way; parts
-  // that only touch along an edge (boxes meeting at a corner line) stay apart.
-  Parts parts(num_triangles);
-  for (const auto& [e, use] : uses) {
-    const auto reverse = uses.find((e << 32) | (e >> 32));
-    if (reverse == uses.end() || reverse->second.count != use.count) return false;
-    if (use.count == 1) parts.join(use.triangle, reverse->second.triangle);
-  }
-  // Every part must be closed by itself: its own uses of each edge balance.
-  std::unordered_map<std::uint64_t, int> balance;  // (part, undirected edge) -> forwards - backwards
-  for (std::size_t t : kept) {
+  // Every edge use of the triangles with three distinct corners and
+  // non-zero area, grouped by edge.
+  std::vector<HalfEdge> uses;
+  uses.reserve(mesh.indices.size());
+  std::vector<std::uint32_t> kept;
+  kept.reserve(num_triangles);
+  for (std::size_t t = 0; t < num_triangles; ++t) {
     const auto v = corners(t);
-    const std::uint64_t part = parts.find(t);
+    if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0]) continue;
+    if ((points[v[1]] - points[v[0]]).cross(points[v[2]] - points[v[0]]).squaredNorm() == 0.0) {
+      continue;
+    }
     for (int i = 0; i < 3; ++i) {
       const std::uint32_t a = v[static_cast<std::size_t>(i)];
       const std::uint32_t b = v[static_cast<std::size_t>((i + 1) % 3)];
-      // Welded indices < 2^21 keep the combined key unique; larger meshes
-      // fall back to two-sided drawing.
-      if (a >= (1u << 21) || b >= (1u << 21) || part >= (1ull << 22)) return false;
-      const std::uint64_t key = (part << 42) | (static_cast<std::uint64_t>(std::min(a, b)) << 21) | std::max(a, b);
-      balance[key] += a < b ? 1 : -1;
+      uses.push_back({(static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b),
+                      static_cast<std::uint32_t>(t), a < b});
     }
+    kept.push_back(static_cast<std::uint32_t>(t));
   }
-  for (const auto& [key, sum] : balance) {
-    if (sum != 0) return false;
+  if (kept.empty()) return false;
+  std::sort(uses.begin(), uses.end(), [](const HalfEdge& x, const HalfEdge& y) {
+    return x.edge != y.edge ? x.edge < y.edge : x.forwards < y.forwards;
+  });
+
+  // Closed and consistently wound: each edge used as often forwards as
+  // backwards. Triangles form one part across an edge used exactly once each
+  // way; parts that only touch along an edge (boxes meeting at a corner
+  // line) stay apart, and such shared edges are checked per part below.
+  Parts parts(num_triangles);
+  std::vector<std::pair<std::size_t, std::size_t>> shared;  // runs [begin, end) of uses
+  for (std::size_t begin = 0; begin < uses.size();) {
+    std::size_t end = begin;
+    int balance = 0;
+    while (end < uses.size() && uses[end].edge == uses[begin].edge) {
+      balance += uses[end].forwards ? 1 : -1;
+      ++end;
+    }
+    if (balance != 0) return false;
+    if (end - begin == 2) {
+      parts.join(uses[begin].triangle, uses[begin + 1].triangle);
+    } else {
+      shared.emplace_back(begin, end);
+    }
+    begin = end;
+  }
+
+  // Parts numbered densely.
+  std::vector<std::uint32_t> part_of(num_triangles, 0);
+  std::vector<std::uint32_t> number_of_root(num_triangles, std::numeric_limits<std::uint32_t>::max());
+  std::uint32_t num_parts = 0;
+  for (std::uint32_t t : kept) {
+    std::uint32_t& number = number_of_root[parts.find(t)];
+    if (number == std::numeric_limits<std::uint32_t>::max()) number = num_parts++;
+    part_of[t] = number;
+  }
+
+  // Each part must be closed by itself: along a shared edge, its own uses
+  // balance too (else two parts would each be open, glued together).
+  std::vector<std::pair<std::uint32_t, int>> per_part;
+  for (const auto& [begin, end] : shared) {
+    per_part.clear();
+    for (std::size_t k = begin; k < end; ++k) {
+      per_part.emplace_back(part_of[uses[k].triangle], uses[k].forwards ? 1 : -1);
+    }
+    std::sort(per_part.begin(), per_part.end());
+    for (std::size_t k = 0; k < per_part.size();) {
+      int balance = 0;
+      const std::uint32_t part = per_part[k].first;
+      for (; k < per_part.size() && per_part[k].first == part; ++k) balance += per_part[k].second;
+      if (balance != 0) return false;
+    }
   }
 
   // Signed volume of each part (divergence theorem), relative to the part's
   // first vertex so that the sum does not cancel far from the origin.
-  std::unordered_map<std::size_t, std::pair<Eigen::Vector3d, double>> volume;
-  for (std::size_t t : kept) {
-    const Eigen::Vector3d& p0 = points[welded[mesh.indices[3 * t]]];
-    const Eigen::Vector3d& p1 = points[welded[mesh.indices[3 * t + 1]]];
-    const Eigen::Vector3d& p2 = points[welded[mesh.indices[3 * t + 2]]];
-    auto [it, added] = volume.try_emplace(parts.find(t), p0, 0.0);
-    const Eigen::Vector3d& o = it->second.first;
-    it->second.second += (p0 - o).dot((p1 - o).cross(p2 - o)) / 6.0;
+  std::vector<double> volume(num_parts, 0.0);
+  std::vector<Eigen::Vector3d> origin(num_parts);
+  std::vector<bool> has_origin(num_parts, false);
+  for (std::uint32_t t : kept) {
+    const auto v = corners(t);
+    const std::uint32_t part = part_of[t];
+    if (!has_origin[part]) {
+      origin[part] = points[v[0]];
+      has_origin[part] = true;
+    }
+    const Eigen::Vector3d& o = origin[part];
+    volume[part] += (points[v[0]] - o).dot((points[v[1]] - o).cross(points[v[2]] - o)) / 6.0;
   }
-  for (const auto& [part, v] : volume) {
-    if (!(v.second > 0.0)) return false;
-  }
-  return true;
+  return std::all_of(volume.begin(), volume.end(), [](double v) { return v > 0.0; });
 }
 
 }  // namespace lct::render

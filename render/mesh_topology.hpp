@@ -19,8 +19,13 @@ namespace lct::render {
 /// clockwise seen from outside, as TriMesh says). Triangles belong to one
 /// part across an edge used exactly once in each direction; parts may touch
 /// along shared edges (used twice each way) and may overlap. Each part must
-/// use every edge as often forwards as backwards. Meshes of more than 2^21
-/// distinct positions are reported open (drawn two-sided).
+/// use every edge as often forwards as backwards.
+///
+/// The parts are assumed embedded (not passing through themselves), as
+/// generated and CAD meshes are: a part folded through itself can pass this
+/// test and still have regions that culling gets wrong. The check runs once
+/// per upload; it sorts positions and edge uses (BENCHMARKS.md: time and
+/// memory per triangle).
 bool is_closed_outward(const TriMesh& mesh);
 
 }  // namespace lct::render

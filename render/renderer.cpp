@@ -114,7 +114,12 @@ struct DrawItem {
   const GpuMesh* mesh;
   SE3 T_cam_mesh;
   unsigned int id;
-  double z_front;  ///< camera-frame Z of the bounding sphere's nearest point, m
+  /// Back faces may be culled: a closed outward mesh (is_closed_outward)
+  /// under a proper rotation (a mirroring pose would flip its winding).
+  bool cullable;
+  /// Camera-frame Z of the bounding sphere's nearest point, less a margin
+  /// for the float vertex transform, m: culling needs all of it beyond znear.
+  double z_front;
 };
 
 struct GpuStatic {
@@ -192,6 +197,15 @@ struct Renderer::Impl {
     if (!context) throw InputError("render: Renderer needs a GL context, got none");
     context->make_current();
     gl.load(*context);
+    GLint max_draw_buffers = 0, max_color_attachments = 0;
+    gl.glGetIntegerv(GL_MAX_DRAW_BUFFERS, &max_draw_buffers);
+    gl.glGetIntegerv(GL_MAX_COLOR_ATTACHMENTS, &max_color_attachments);
+    if (std::min(max_draw_buffers, max_color_attachments) < kNumColorAttachments) {
+      throw std::runtime_error(
+          "render: the GL context offers " + std::to_string(max_draw_buffers) + " draw buffers and " +
+          std::to_string(max_color_attachments) + " colour attachments, the renderer needs " +
+          std::to_string(kNumColorAttachments));
+    }
     build_program();
     gl.glGenFramebuffers(1, &fbo);
     gl.glGenRenderbuffers(kNumColorAttachments, color_rbo.data());
@@ -287,7 +301,7 @@ struct Renderer::Impl {
     gpu.has_normals = !mesh.normals.empty();
     gpu.closed = is_closed_outward(mesh);
     gpu.index_count = static_cast<GLsizei>(mesh.indices.size());
-    // Bounding sphere around the box centre of the vertices that are used.
+    // Bounding sphere of all positions around their bounding box's centre.
     if (!mesh.positions.empty()) {
       Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
       Eigen::Vector3d hi = -lo;
@@ -446,16 +460,27 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
                      std::to_string(camera.height) + " image");
   }
 
+  Vec3 to_light_cam = request.lighting.direction_world
+                          ? Vec3(-(camera.T_cam_world.linear() * *request.lighting.direction_world))
+                          : Vec3(-request.lighting.direction_cam);
+  if (!(to_light_cam.norm() > 0.0) || !to_light_cam.allFinite()) {
+    throw InputError("render: lighting direction must be a finite non-zero vector");
+  }
+  to_light_cam.normalize();
+
   items.clear();  // reused: no per-call allocation once grown
   double zmin = std::numeric_limits<double>::infinity();
   double zmax = -std::numeric_limits<double>::infinity();
   auto add = [&](const GpuMesh& mesh, const SE3& T_world_mesh, unsigned int id) {
     if (mesh.index_count == 0) return;
     const SE3 T_cam_mesh = camera.T_cam_world * T_world_mesh;
-    const double z = (T_cam_mesh * mesh.center_mesh).z();
+    const Vec3 center_cam = T_cam_mesh * mesh.center_mesh;
+    const double z = center_cam.z();
     zmin = std::min(zmin, z - mesh.radius);
     zmax = std::max(zmax, z + mesh.radius);
-    items.push_back({&mesh, T_cam_mesh, id, z - mesh.radius});
+    const bool cullable = mesh.closed && T_cam_mesh.linear().determinant() > 0.0;
+    const double float_margin = 1e-5 * (center_cam.norm() + mesh.radius);
+    items.push_back({&mesh, T_cam_mesh, id, cullable, z - mesh.radius - float_margin});
   };
   for (std::size_t k = 0; k < links.size(); ++k) {
     const GpuLink& link = links[k];
@@ -525,22 +550,14 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
 
   // The colour background is sRGB-encoded already; shading works in linear RGB.
   gl.glUseProgram(program);
-  Vec3 to_light_cam = request.lighting.direction_world
-                          ? Vec3(-(camera.T_cam_world.linear() * *request.lighting.direction_world))
-                          : Vec3(-request.lighting.direction_cam);
-  if (!(to_light_cam.norm() > 0.0) || !to_light_cam.allFinite()) {
-    throw InputError("render: lighting direction must be a finite non-zero vector");
-  }
-  to_light_cam.normalize();
   gl.glUniform3f(u.to_light_cam, static_cast<float>(to_light_cam.x()),
                  static_cast<float>(to_light_cam.y()), static_cast<float>(to_light_cam.z()));
   gl.glUniform1f(u.ambient, static_cast<float>(request.lighting.ambient));
   gl.glUniform1f(u.intensity, static_cast<float>(request.lighting.intensity));
   for (const DrawItem& item : items) {
-    // Exact only for closed outward meshes wholly in front of the near plane
-    // (mesh_topology.hpp); anything else is drawn two-sided.
-    const bool cull =
-        request.cull_back_faces && item.mesh->closed && item.z_front > range.znear;
+    // Exact only for closed outward meshes, properly rotated, wholly beyond
+    // the near plane (mesh_topology.hpp); anything else is drawn two-sided.
+    const bool cull = request.cull_back_faces && item.cullable && item.z_front > range.znear;
     out.culled_draws += cull ? 1 : 0;
     if (cull != culling) {
       cull ? gl.glEnable(GL_CULL_FACE) : gl.glDisable(GL_CULL_FACE);
@@ -568,7 +585,9 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
   };
   prepare(out.ids, request.ids, CV_16UC1);
   prepare(out.depth, request.depth, CV_32FC1);
-  prepare(out.points, request.points, CV_32FC3);
+  // cv::merge and cv::cvtColor below write into the caller's buffers when
+  // they fit, views included; glReadPixels needs rows back to back.
+  if (!request.points) out.points.release();
   if (request.color) {
     read_rgba(0, w, h, GL_UNSIGNED_BYTE, CV_8UC4, out.color, cv::COLOR_RGBA2BGR);
   } else {

@@ -10,7 +10,9 @@
 /// vertex lands on the pixel cv::projectPoints gives; a pixel is covered when
 /// its centre is inside the projected triangle (GL rule, vertices snapped to
 /// the 1/2^GL_SUBPIXEL_BITS pixel grid by the rasteriser; llvmpipe: 1/256 px).
-/// No multisampling, no face culling (meshes with holes show their inside).
+/// No multisampling. Back faces are culled only where that is exact (closed
+/// outward meshes, RenderRequest::cull_back_faces); meshes with holes are
+/// drawn two-sided and show their inside.
 /// Buffers come back with row 0 at the top; nothing is left to flip.
 ///
 /// Not thread-safe: one Renderer (and its context) per thread.
@@ -66,10 +68,13 @@ struct RenderRequest {
   /// tracked links only. Synthesizer mode (false): every label is written.
   bool tracked_ids_only = false;
   bool draw_static_meshes = true;
-  /// Skip the back faces of closed, outward-oriented meshes (TriMesh winding)
-  /// that lie wholly in front of the near plane. The buffers are the same as
-  /// with two-sided drawing; fewer fragments are shaded. Open or inverted
-  /// meshes are always drawn two-sided.
+  /// Skip the back faces of closed, outward-oriented meshes (TriMesh winding,
+  /// render/mesh_topology.hpp) under a proper rotation that lie wholly beyond
+  /// the near plane; open, inverted, mirrored or near-clipped meshes are drawn
+  /// two-sided. Fewer fragments are shaded. The ids are the same as with
+  /// two-sided drawing; at a few edge pixels (0-3 per frame of the seed
+  /// mechanisms), where two-sided drawing lets a back face win a depth tie by
+  /// micrometres, colour, depth and points show the front face instead.
   bool cull_back_faces = true;
   /// Sub-rectangle of the image to render, pixels; empty = the whole image.
   /// Buffers then have the rect's size and equal the crop of a full render.

@@ -12,9 +12,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <string>
 #include <stdexcept>
 
 #include "core/kinematics.hpp"
+#include "render/mesh_topology.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/ground_truth.hpp"
 #include "seed_scenes.hpp"
@@ -242,7 +246,6 @@ BENCHMARK(BM_TrackerFullIdsDepthPoints)->Unit(benchmark::kMillisecond)->UseRealT
 /// (precomputed, so that assembly is not timed), all four buffers.
 struct SeedPiston {
   SeedScene seed = load_seed_scene("piston");
-  const Scenario& scenario = seed.scenario;
   Renderer renderer{seed.max_width, seed.max_height};
   std::vector<std::vector<SE3>> link_poses;
   std::size_t triangles = 0;
@@ -251,10 +254,14 @@ struct SeedPiston {
     for (const LinkModel& link : seed.links) {
       for (const TriMesh& mesh : link.meshes) triangles += mesh.num_triangles();
     }
+    const Scenario& scenario = seed.scenario;
     ChainData data = make_chain_data(scenario.mechanism);
     for (int f = 0; f < scenario.motion.frames; ++f) {
       forward_kinematics(scenario.mechanism, ground_truth_state(scenario, f), data);
       link_poses.push_back(data.T_world_link);
+    }
+    if (link_poses.empty() || scenario.cameras.empty()) {
+      throw std::runtime_error("bench_render: the piston scenario has no frames or cameras");
     }
   }
 };
@@ -267,25 +274,60 @@ SeedPiston& seed_piston() {
 void BM_SeedPistonAllBuffers(benchmark::State& state) {
   SeedPiston& p = seed_piston();
   const int num_cameras = static_cast<int>(state.range(0));
-  if (num_cameras > static_cast<int>(p.scenario.cameras.size())) {
+  if (num_cameras > static_cast<int>(p.seed.scenario.cameras.size())) {
     state.SkipWithError("the piston scenario has fewer cameras");
     return;
   }
   const RenderRequest request = all_buffers();
   std::vector<RenderOutput> out(static_cast<std::size_t>(num_cameras));
-  check(p.renderer.render(p.scenario.cameras[0].camera, p.link_poses[0], request));
+  check(p.renderer.render(p.seed.scenario.cameras[0].camera, p.link_poses[0], request));
   std::size_t frame = 0;
   for (auto _ : state) {
     for (int c = 0; c < num_cameras; ++c) {
-      p.renderer.render(p.scenario.cameras[c].camera, p.link_poses[frame], request, out[c]);
+      p.renderer.render(p.seed.scenario.cameras[c].camera, p.link_poses[frame], request, out[c]);
       benchmark::DoNotOptimize(out[c].ids.data);
     }
     frame = (frame + 1) % p.link_poses.size();
   }
   state.counters["triangles"] = static_cast<double>(p.triangles);
-  state.counters["width"] = p.scenario.cameras[0].camera.width;
-  state.counters["height"] = p.scenario.cameras[0].camera.height;
+  state.counters["width"] = p.seed.scenario.cameras[0].camera.width;
+  state.counters["height"] = p.seed.scenario.cameras[0].camera.height;
 }
 BENCHMARK(BM_SeedPistonAllBuffers)->Arg(1)->Arg(2)->ArgName("cameras")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Peak resident set size of this process, bytes (VmHWM).
+double peak_rss_bytes() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::stod(line.substr(6));
+  }
+  return 0.0;
+}
+
+/// The upload-time check of whether a mesh may be back-face culled, on a
+/// closed cylinder of 4·segments triangles (flat caps, split crease
+/// vertices). peak_rss_per_triangle: growth of the process's peak RSS during
+/// the first call, bytes per triangle (the mesh itself takes 36); measured
+/// once per size, as later repetitions no longer raise the peak, and
+/// meaningful for the largest size (the smaller ones fit under the peak the
+/// process had already reached).
+void BM_IsClosedOutward(benchmark::State& state) {
+  const TriMesh mesh = make_cylinder(0.1f, 0.3f, static_cast<int>(state.range(0)));
+  static std::map<std::int64_t, double> growth_of_size;
+  if (growth_of_size.count(state.range(0)) == 0) {
+    const double before = peak_rss_bytes();
+    const bool closed = is_closed_outward(mesh);
+    growth_of_size[state.range(0)] = peak_rss_bytes() - before;
+    if (!closed) {
+      state.SkipWithError("the cylinder should be closed");
+      return;
+    }
+  }
+  const double growth = growth_of_size[state.range(0)];
+  for (auto _ : state) benchmark::DoNotOptimize(is_closed_outward(mesh));
+  state.counters["triangles"] = static_cast<double>(mesh.num_triangles());
+  state.counters["peak_rss_per_triangle"] = growth / static_cast<double>(mesh.num_triangles());
+}
+BENCHMARK(BM_IsClosedOutward)->Arg(2500)->Arg(25000)->Arg(250000)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -64,9 +64,10 @@ double max_abs_diff(const cv::Mat& a, const cv::Mat& b) {
 /// foreground pixels, at most 47 um (9.4e-5 z) nearer. A face culled wrongly
 /// would instead expose what lies behind it: the far side of a part, at
 /// least one part thickness (>= 2 mm in every seed mesh) further away.
-void require_same_with_and_without_culling(Renderer& renderer, const PinholeCamera& camera,
-                                           const std::vector<SE3>& T_world_link,
-                                           const std::string& what) {
+/// Returns the number of differing pixels.
+int require_same_with_and_without_culling(Renderer& renderer, const PinholeCamera& camera,
+                                          const std::vector<SE3>& T_world_link,
+                                          const std::string& what) {
   const RenderOutput culled = renderer.render(camera, T_world_link, everything(true));
   const RenderOutput two_sided = renderer.render(camera, T_world_link, everything(false));
   INFO(what);
@@ -96,6 +97,7 @@ void require_same_with_and_without_culling(Renderer& renderer, const PinholeCame
   CHECK(differing * 1000 <= foreground);
   CHECK(min_gap_m >= 0.0);     // culling only removes faces: never nearer
   CHECK(max_gap_m < 0.5e-3);   // a depth tie, not a lost face
+  return differing;
 }
 
 }  // namespace
@@ -123,6 +125,21 @@ TEST_CASE("closed outward meshes qualify for culling; open, inverted or torn one
   // An inverted part next to an outward one, touching along an edge: the
   // total volume is positive, but the inverted part is checked on its own.
   CHECK_FALSE(is_closed_outward(merged(box, flipped(make_box({0.1f, 0.2f, 0.1f})), {0.1f, 0.0f, 0.2f})));
+  // Zero-area triangles are ignored, and -0 and +0 are one position.
+  TriMesh sliver = box;
+  const auto n = static_cast<std::uint32_t>(sliver.positions.size());
+  sliver.positions.push_back(sliver.positions[0]);
+  sliver.positions.push_back(0.5f * (sliver.positions[0] + sliver.positions[1]));
+  sliver.indices.insert(sliver.indices.end(), {0, n + 1, n});  // collinear, zero area
+  CHECK(is_closed_outward(sliver));
+  TriMesh on_plane = make_box({0.2f, 0.2f, 0.2f}, true);
+  for (auto& p : on_plane.positions) p.x() += 0.1f;  // the -x face on x = 0 exactly
+  int negated = 0;
+  for (auto& p : on_plane.positions) {
+    if (p.x() == 0.0f && negated++ % 2 == 0) p.x() = -0.0f;  // some of its copies as -0
+  }
+  REQUIRE(negated > 1);
+  CHECK(is_closed_outward(on_plane));
   // Far from the origin the volume is still measured correctly.
   TriMesh far = box;
   for (auto& p : far.positions) p += Eigen::Vector3f(1000.0f, -2000.0f, 500.0f);
@@ -171,6 +188,13 @@ TEST_CASE("meshes that cannot be culled exactly are drawn two-sided", "[render]"
     // The far wall, 0.4 m ahead, is what the centre pixel sees.
     CHECK(out.depth.at<float>(120, 160) == Approx(0.6).epsilon(1e-5));
   }
+  SECTION("a mirroring pose flips the winding, so the box is drawn two-sided") {
+    renderer.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked}});
+    const Mat3 mirror = Vec3(1.0, 1.0, -1.0).asDiagonal();
+    const RenderOutput out = renderer.render(camera, {pose(mirror, Vec3(0.0, 0.0, 0.5))}, request);
+    CHECK(out.culled_draws == 0);
+    CHECK(out.depth.at<float>(120, 160) == Approx(0.45).epsilon(1e-5));
+  }
   SECTION("a closed box cut by an explicit near plane shows its inside") {
     renderer.set_links({{{make_box({0.2f, 0.2f, 0.2f})}, LinkRole::kTracked}});
     request.znear = 0.5;  // the box spans z = 0.4 .. 0.6
@@ -191,8 +215,64 @@ TEST_CASE("meshes that cannot be culled exactly are drawn two-sided", "[render]"
   }
 }
 
+TEST_CASE("culling applies to static meshes and to regions of interest", "[render]") {
+  Renderer renderer(320, 240);
+  const PinholeCamera camera = make_camera(320, 240, 300.0, 159.5, 119.5, SE3::Identity());
+  renderer.set_links({{{make_cylinder(0.03f, 0.1f, 32)}, LinkRole::kTracked}});
+  renderer.add_static_mesh(make_box({0.3f, 0.3f, 0.05f}), pose(Mat3::Identity(), Vec3(0, 0, 0.7)), 9);
+  std::mt19937 rng(3);
+  const std::vector<SE3> T{pose(random_rotation(rng), Vec3(0.0, 0.0, 0.5))};
+  const RenderOutput full = renderer.render(camera, T, everything(true));
+  CHECK(full.draws == 2);
+  CHECK(full.culled_draws == 2);
+  CHECK(full.ids.at<std::uint16_t>(60, 160) == 9);  // the static box, above the cylinder
+  RenderRequest request = everything(true);
+  request.roi = cv::Rect(101, 57, 97, 131);
+  const RenderOutput part = renderer.render(camera, T, request);
+  CHECK(part.culled_draws == 2);
+  // The tolerances of renderer_test's region-of-interest case: the shifted
+  // viewport changes float rounding, not coverage.
+  CHECK(max_abs_diff(part.ids, full.ids(request.roi)) == 0.0);
+  CHECK(max_abs_diff(part.color, full.color(request.roi)) <= 1.0);
+  const cv::Mat depth_error = cv::abs(part.depth - full.depth(request.roi));
+  CHECK(cv::countNonZero(depth_error > 1e-5 * full.depth(request.roi)) == 0);
+  CHECK(max_abs_diff(part.points, full.points(request.roi)) < 1e-5);
+}
+
+TEST_CASE("render writes into the caller's buffers, views included", "[render]") {
+  Renderer renderer(320, 240);
+  const PinholeCamera camera = make_camera(320, 240, 300.0, 159.5, 119.5, SE3::Identity());
+  renderer.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked}});
+  const std::vector<SE3> T{pose(Mat3::Identity(), Vec3(0.0, 0.0, 0.5))};
+  RenderOutput out;
+  renderer.render(camera, T, everything(true), out);
+  const uchar* color = out.color.data;
+  const uchar* ids = out.ids.data;
+  const uchar* depth = out.depth.data;
+  const uchar* points = out.points.data;
+  renderer.render(camera, T, everything(true), out);
+  CHECK(out.color.data == color);
+  CHECK(out.ids.data == ids);
+  CHECK(out.depth.data == depth);
+  CHECK(out.points.data == points);
+  // Colour and points go through OpenCV conversions, which fill views of a
+  // larger image in place.
+  cv::Mat3b canvas(300, 400, cv::Vec3b(7, 7, 7));
+  cv::Mat3f point_canvas(300, 400, cv::Vec3f(-1.0f, -1.0f, -1.0f));
+  RenderOutput into;
+  into.color = canvas(cv::Rect(40, 30, 320, 240));
+  into.points = point_canvas(cv::Rect(40, 30, 320, 240));
+  renderer.render(camera, T, everything(true), into);
+  CHECK(into.color.data == canvas(cv::Rect(40, 30, 320, 240)).data);
+  CHECK(into.points.data == point_canvas(cv::Rect(40, 30, 320, 240)).data);
+  CHECK(max_abs_diff(canvas(cv::Rect(40, 30, 320, 240)), out.color) == 0.0);
+  CHECK(max_abs_diff(point_canvas(cv::Rect(40, 30, 320, 240)), out.points) == 0.0);
+  CHECK(canvas(0, 0) == cv::Vec3b(7, 7, 7));  // outside the view: untouched
+}
+
 #ifdef LCTRACK_HAVE_SCENARIOS
 TEST_CASE("culling back faces changes no buffer of the seed mechanisms", "[render]") {
+  int differing_in_all = 0;
   for (const std::string name : {"piston", "crank3", "pantograph", "fourbar"}) {
     const SeedScene seed = load_seed_scene(name);
     const Scenario& scenario = seed.scenario;
@@ -210,11 +290,16 @@ TEST_CASE("culling back faces changes no buffer of the seed mechanisms", "[rende
       const int frame = pick(rng);
       forward_kinematics(scenario.mechanism, ground_truth_state(scenario, frame), data);
       for (const CameraSpec& spec : scenario.cameras) {
-        require_same_with_and_without_culling(
+        differing_in_all += require_same_with_and_without_culling(
             renderer, spec.camera, data.T_world_link,
             name + " frame " + std::to_string(frame) + " camera " + spec.name);
       }
     }
   }
+  // Proof that culling took effect at all: the depth ties that two-sided
+  // drawing resolves to a back face show up at a few pixels (16 over these
+  // frames with Mesa 22.3); with the GL culling state lost, there would be
+  // none, and the comparisons above could not tell.
+  CHECK(differing_in_all > 0);
 }
 #endif
