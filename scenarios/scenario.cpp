@@ -378,24 +378,6 @@ SE3 look_at_T_cam_world(const Vec3& eye, const Vec3& target, const Vec3& up) {
   return T_world_cam.inverse();
 }
 
-MechanismModel Scenario::mechanism_model() const {
-  MechanismModel m;
-  m.mechanism = mechanism;
-  m.link_meshes = link_meshes;
-  m.link_mesh_files = link_mesh_files;
-  m.link_color_given = link_color_given;
-  m.assembly = assembly;
-  return m;
-}
-
-void Scenario::set_mechanism_model(MechanismModel m) {
-  mechanism = std::move(m.mechanism);
-  link_meshes = std::move(m.link_meshes);
-  link_mesh_files = std::move(m.link_mesh_files);
-  link_color_given = std::move(m.link_color_given);
-  assembly = std::move(m.assembly);
-}
-
 Scenario load_scenario(const std::filesystem::path& path, const std::string& preset) {
   json root = json_read::parse_file(path);
   Scenario sc;

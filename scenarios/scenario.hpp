@@ -134,17 +134,12 @@ struct GroundPlane {
   Vec3 point_world = Vec3::Zero();    ///< m
 };
 
-struct Scenario {
+/// A scenario is its mechanism (the MechanismModel part: mechanism, link
+/// meshes and their files and colours, assembly) plus the scene around it.
+struct Scenario : MechanismModel {
   std::string name;
   std::string preset;  ///< the preset applied ("" for none)
   std::string description;
-
-  // The mechanism (see MechanismModel).
-  Mechanism mechanism;
-  std::vector<TriMesh> link_meshes;
-  std::vector<std::filesystem::path> link_mesh_files;
-  std::vector<bool> link_color_given;
-  AssemblySpec assembly;
 
   std::optional<GroundPlane> ground_plane;
   MotionLaw motion;
@@ -157,10 +152,12 @@ struct Scenario {
   std::filesystem::path source;           ///< the file it was loaded from
   std::vector<std::string> warnings;      ///< unknown keys, with their JSON paths
 
-  /// The mechanism part as a MechanismModel (a copy).
-  MechanismModel mechanism_model() const;
+  /// The mechanism part.
+  const MechanismModel& mechanism_model() const { return *this; }
   /// Replaces the mechanism part (e.g. with a `--model` file).
-  void set_mechanism_model(MechanismModel model);
+  void set_mechanism_model(MechanismModel model) {
+    static_cast<MechanismModel&>(*this) = std::move(model);
+  }
 };
 
 /// Loads a scenario file, applying the named preset first (a JSON merge patch,
