@@ -238,60 +238,48 @@ void save_mesh_glb(const TriMesh& mesh, const std::filesystem::path& path) {
     while (buffer.data.size() % 4) buffer.data.push_back(0);
     return offset;
   };
-  auto add_view = [&model](std::size_t offset, std::size_t bytes, int target) {
+  // One buffer view and one accessor over `bytes` of `data`; the accessor's index.
+  auto add_accessor = [&](const void* data, std::size_t bytes, int target, int component_type,
+                          int type, std::size_t count) {
     tinygltf::BufferView view;
     view.buffer = 0;
-    view.byteOffset = offset;
+    view.byteOffset = append(data, bytes);
     view.byteLength = bytes;
     view.target = target;
     model.bufferViews.push_back(view);
-    return static_cast<int>(model.bufferViews.size()) - 1;
+    tinygltf::Accessor acc;
+    acc.bufferView = static_cast<int>(model.bufferViews.size()) - 1;
+    acc.componentType = component_type;
+    acc.type = type;
+    acc.count = count;
+    model.accessors.push_back(acc);
+    return static_cast<int>(model.accessors.size()) - 1;
   };
   const std::size_t nv = mesh.positions.size();
-  std::vector<float> flat(nv * 3);
-  Eigen::Vector3f lo = mesh.positions[0], hi = mesh.positions[0];
-  for (std::size_t i = 0; i < nv; ++i) {
-    for (int k = 0; k < 3; ++k) flat[3 * i + static_cast<std::size_t>(k)] = mesh.positions[i][k];
-    lo = lo.cwiseMin(mesh.positions[i]);
-    hi = hi.cwiseMax(mesh.positions[i]);
-  }
+  auto add_vec3 = [&](const std::vector<Eigen::Vector3f>& values) {
+    std::vector<float> flat(nv * 3);
+    for (std::size_t i = 0; i < nv; ++i) {
+      for (int k = 0; k < 3; ++k) flat[3 * i + static_cast<std::size_t>(k)] = values[i][k];
+    }
+    return add_accessor(flat.data(), flat.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER,
+                        TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+  };
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
-  {
-    const int view = add_view(append(flat.data(), flat.size() * 4), flat.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
-    tinygltf::Accessor acc;
-    acc.bufferView = view;
-    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    acc.type = TINYGLTF_TYPE_VEC3;
-    acc.count = nv;
-    acc.minValues = {lo.x(), lo.y(), lo.z()};
-    acc.maxValues = {hi.x(), hi.y(), hi.z()};
-    model.accessors.push_back(acc);
-    prim.attributes["POSITION"] = static_cast<int>(model.accessors.size()) - 1;
+  Eigen::Vector3f lo = mesh.positions[0], hi = mesh.positions[0];
+  for (const Eigen::Vector3f& p : mesh.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
   }
-  if (!mesh.normals.empty()) {
-    for (std::size_t i = 0; i < nv; ++i)
-      for (int k = 0; k < 3; ++k) flat[3 * i + static_cast<std::size_t>(k)] = mesh.normals[i][k];
-    const int view = add_view(append(flat.data(), flat.size() * 4), flat.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
-    tinygltf::Accessor acc;
-    acc.bufferView = view;
-    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    acc.type = TINYGLTF_TYPE_VEC3;
-    acc.count = nv;
-    model.accessors.push_back(acc);
-    prim.attributes["NORMAL"] = static_cast<int>(model.accessors.size()) - 1;
-  }
-  {
-    const std::size_t bytes = mesh.indices.size() * 4;
-    const int view = add_view(append(mesh.indices.data(), bytes), bytes, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-    tinygltf::Accessor acc;
-    acc.bufferView = view;
-    acc.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    acc.type = TINYGLTF_TYPE_SCALAR;
-    acc.count = mesh.indices.size();
-    model.accessors.push_back(acc);
-    prim.indices = static_cast<int>(model.accessors.size()) - 1;
-  }
+  const int position = add_vec3(mesh.positions);
+  model.accessors[static_cast<std::size_t>(position)].minValues = {lo.x(), lo.y(), lo.z()};
+  model.accessors[static_cast<std::size_t>(position)].maxValues = {hi.x(), hi.y(), hi.z()};
+  prim.attributes["POSITION"] = position;
+  if (!mesh.normals.empty()) prim.attributes["NORMAL"] = add_vec3(mesh.normals);
+  prim.indices = add_accessor(mesh.indices.data(), mesh.indices.size() * 4,
+                              TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER,
+                              TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
+                              mesh.indices.size());
   model.buffers.push_back(buffer);
   tinygltf::Material material;
   material.pbrMetallicRoughness.baseColorFactor = {mesh.base_color.x(), mesh.base_color.y(), mesh.base_color.z(), 1.0};
