@@ -84,8 +84,8 @@ void main() {
 // Colour, id, depth, point x, y, z, normal. The point is three single-float
 // planes rather than one RGBA32F attachment because llvmpipe (Mesa 22)
 // clears 4- and 8-byte texels with `rep stos` but 16-byte ones with a
-// memcpy call per pixel: the RGBA32F clear alone cost ~1.5 ms of CPU per
-// 640x480 frame (perf, BENCHMARKS.md).
+// memcpy call per pixel: that clear alone took ~15 % of a 640x480 frame's
+// perf samples (BENCHMARKS.md, render).
 constexpr int kNumColorAttachments = 7;
 constexpr int kPointAttachment = 3;  // x; y and z follow
 constexpr int kNormalAttachment = 6;
