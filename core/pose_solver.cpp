@@ -31,22 +31,6 @@ double robust_rho(RobustLoss loss, double s, double k) {
   return s;
 }
 
-/// ρ'(s), the IRLS weight.
-double robust_weight(RobustLoss loss, double s, double k) {
-  const double k2 = k * k;
-  switch (loss) {
-    case RobustLoss::kNone:
-      return 1.0;
-    case RobustLoss::kHuber:
-      return s <= k2 ? 1.0 : k / std::sqrt(s);
-    case RobustLoss::kTukey: {
-      if (s >= k2) return 0.0;
-      const double u = 1.0 - s / k2;
-      return u * u;
-    }
-  }
-  return 1.0;
-}
 
 const char* termination_text(TerminationType t) {
   switch (t) {
@@ -67,6 +51,22 @@ void add_damping(Eigen::Ref<MatX> A, double lambda) {
 }
 
 }  // namespace
+
+double robust_weight(RobustLoss loss, double s, double k) {
+  const double k2 = k * k;
+  switch (loss) {
+    case RobustLoss::kNone:
+      return 1.0;
+    case RobustLoss::kHuber:
+      return s <= k2 ? 1.0 : k / std::sqrt(s);
+    case RobustLoss::kTukey: {
+      if (s >= k2) return 0.0;
+      const double u = 1.0 - s / k2;
+      return u * u;
+    }
+  }
+  return 1.0;
+}
 
 bool SolverOptions::is_valid(std::string* why) const {
   auto fail = [why](const std::string& text) {

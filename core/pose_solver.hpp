@@ -36,6 +36,11 @@ enum class ConstraintMode {
 
 enum class RobustLoss { kNone, kHuber, kTukey };
 
+/// ρ'(s), the IRLS weight of a squared residual s under `loss` with scale k
+/// (same unit as the residual): 1 for kNone; Huber 1 up to k, then k/√s;
+/// Tukey (1 − s/k²)² up to k, then 0.
+double robust_weight(RobustLoss loss, double s, double k);
+
 /// Default constraint weight w (dimensionless: both kinds of rows are in m).
 /// The constraint violation falls as 1/w² (tests/core/pose_solver_test.cpp):
 /// on the slider-crank test mechanism with 1 mm of correspondence noise, 120

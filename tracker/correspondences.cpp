@@ -24,19 +24,7 @@ bool CorrespondenceOptions::is_valid(std::string* why) const {
 }
 
 double robust_weight(double distance_px, const CorrespondenceOptions& options) {
-  const double d = std::abs(distance_px), s = options.robust_scale_px;
-  switch (options.robust) {
-    case RobustLoss::kNone:
-      return 1.0;
-    case RobustLoss::kHuber:
-      return d <= s ? 1.0 : s / d;
-    case RobustLoss::kTukey: {
-      if (d >= s) return 0.0;
-      const double u = 1.0 - (d / s) * (d / s);
-      return u * u;
-    }
-  }
-  return 1.0;
+  return robust_weight(options.robust, distance_px * distance_px, options.robust_scale_px);
 }
 
 CorrespondenceFinder::CorrespondenceFinder(const CorrespondenceOptions& options) : options_(options) {
@@ -106,7 +94,7 @@ void CorrespondenceFinder::find(const ModelProjection& model, const cv::Mat& seg
     c.model_px = Eigen::Vector2d(p.x + model.roi.x, p.y + model.roi.y);
     c.image_px = Eigen::Vector2d(q.x + model.roi.x, q.y + model.roi.y);
     c.ray_world = camera.ray_world(c.image_px);
-    c.weight = robust_weight(std::sqrt(d2), options_);
+    c.weight = robust_weight(options_.robust, d2, options_.robust_scale_px);
     if (c.weight <= 0.0) continue;
     out->push_back(c);
   }

@@ -97,7 +97,8 @@ Correspondence to_solver(const ContourCorrespondence& c);
 /// several cameras go into one solve).
 void append_to_solver(const std::vector<ContourCorrespondence>& contour, std::vector<Correspondence>* out);
 
-/// Robust weight of an image distance d (px) under `options`.
+/// Robust weight of an image distance d (px) under `options`
+/// (core's robust_weight of d²).
 double robust_weight(double distance_px, const CorrespondenceOptions& options);
 
 }  // namespace lct
