@@ -55,11 +55,11 @@ std::string numbered(const char* what, int camera, int frame) {
 }  // namespace
 
 cv::Mat debug_overlay(const cv::Mat& image_bgr, const CameraStage& stage, bool segmented,
-                      const std::vector<ViewCorrespondence>& correspondences, const Mechanism& mechanism,
+                      const std::vector<ContourCorrespondence>& correspondences, const Mechanism& mechanism,
                       const State& state, const PinholeCamera& camera, double line_half_length_m) {
   std::vector<ContourCorrespondence> pairs;
   pairs.reserve(correspondences.size());
-  for (const ViewCorrespondence& v : correspondences) {
+  for (const ContourCorrespondence& v : correspondences) {
     ContourCorrespondence c;
     c.link = v.link;
     c.model_px = v.model_px;
@@ -76,7 +76,7 @@ cv::Mat debug_overlay(const cv::Mat& image_bgr, const CameraStage& stage, bool s
 
 void write_debug_images(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& image_bgr,
                         const CameraStage& stage, bool segmented,
-                        const std::vector<ViewCorrespondence>& correspondences, const Mechanism& mechanism,
+                        const std::vector<ContourCorrespondence>& correspondences, const Mechanism& mechanism,
                         const State& state, const PinholeCamera& camera_model) {
   const cv::Mat overlay =
       debug_overlay(image_bgr, stage, segmented, correspondences, mechanism, state, camera_model);

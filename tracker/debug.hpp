@@ -21,7 +21,7 @@ namespace lct {
 /// closest to the constrained point) and in orange the constrained points, at
 /// `state`.
 cv::Mat debug_overlay(const cv::Mat& image_bgr, const CameraStage& stage, bool segmented,
-                      const std::vector<ViewCorrespondence>& correspondences, const Mechanism& mechanism,
+                      const std::vector<ContourCorrespondence>& correspondences, const Mechanism& mechanism,
                       const State& state, const PinholeCamera& camera, double line_half_length_m = 0.08);
 
 /// Writes DIR/overlay_c<cam>_<frame>.png and DIR/phi_c<cam>_<frame>.png (the
@@ -29,7 +29,7 @@ cv::Mat debug_overlay(const cv::Mat& image_bgr, const CameraStage& stage, bool s
 /// std::runtime_error when a file cannot be written.
 void write_debug_images(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& image_bgr,
                         const CameraStage& stage, bool segmented,
-                        const std::vector<ViewCorrespondence>& correspondences, const Mechanism& mechanism,
+                        const std::vector<ContourCorrespondence>& correspondences, const Mechanism& mechanism,
                         const State& state, const PinholeCamera& camera_model);
 
 }  // namespace lct

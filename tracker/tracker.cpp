@@ -297,7 +297,7 @@ double Tracker::residual_px(const State& state) const {
   double sum = 0.0;
   int n = 0;
   for (std::size_t c = 0; c < cameras_.size(); ++c) {
-    for (const ViewCorrespondence& v : view_corrs_[c]) {
+    for (const ContourCorrespondence& v : view_corrs_[c]) {
       const Vec3 pc = cameras_[c].to_camera(data.T_world_link[v.link] * v.p_link);
       if (!(pc.z() > 1e-9)) continue;
       sum += (cameras_[c].project(data.T_world_link[v.link] * v.p_link) - v.image_px).squaredNorm();
@@ -363,8 +363,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
       result.timing.segment_ms += job_segment_ms_[c];
       result.timing.correspond_ms += job_correspond_ms_[c];
       result.timing.worker_cpu_ms += job_worker_cpu_ms_[c];
-      for (const ViewCorrespondence& v : view_corrs_[c])
-        rows_.push_back(Correspondence{v.link, v.p_link, v.ray_world, v.weight});
+      append_to_solver(view_corrs_[c], &rows_);
     }
     if (rows_.empty()) break;
     last_start = state;

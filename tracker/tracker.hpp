@@ -107,7 +107,7 @@ class Tracker {
   /// True when camera c was segmented in the last round of the last track().
   bool segmented(int c) const { return last_segmented_[c]; }
   /// Correspondences of camera c used by the last solve.
-  const std::vector<ViewCorrespondence>& correspondences(int c) const { return view_corrs_[c]; }
+  const std::vector<ContourCorrespondence>& correspondences(int c) const { return view_corrs_[c]; }
 
  private:
   cv::Rect projected_roi(int camera, const State& state, bool* visible);
@@ -141,7 +141,7 @@ class Tracker {
   std::vector<std::vector<Vec3>> roi_points_;  ///< per link: mesh vertices (subsampled) for the ROI, link frame
   std::vector<render::RenderOutput> renders_, tracked_renders_, tracked_cache_;
   std::vector<int> tracked_cache_frame_;  ///< frame of each camera's tracked_cache_ (-1: none)
-  std::vector<std::vector<ViewCorrespondence>> view_corrs_;
+  std::vector<std::vector<ContourCorrespondence>> view_corrs_;
   std::vector<Correspondence> rows_;
   std::vector<bool> last_segmented_;
   State current_, previous_;

@@ -67,7 +67,6 @@ struct CameraStage::Impl {
   cv::Mat phi0;
   SegmentationResult seg;
   bool segmented = false;
-  std::vector<ContourCorrespondence> corrs;
   cv::Mat iou_ids, iou_occluded, iou_fg;  // scratch of iou_with
 };
 
@@ -99,14 +98,11 @@ void CameraStage::segment(const cv::Mat& image_bgr, bool refine) {
   s.segmented = true;
 }
 
-void CameraStage::correspond(const PinholeCamera& camera, std::vector<ViewCorrespondence>* out) {
+void CameraStage::correspond(const PinholeCamera& camera, std::vector<ContourCorrespondence>* out) {
   Impl& s = *impl_;
   out->clear();
   if (!s.segmented) return;
-  s.finder.find(s.projection, s.seg.mask, camera, &s.corrs);
-  out->reserve(s.corrs.size());
-  for (const ContourCorrespondence& c : s.corrs)
-    out->push_back(ViewCorrespondence{c.link, c.p_link, c.ray_world, c.weight, c.model_px, c.image_px});
+  s.finder.find(s.projection, s.seg.mask, camera, out);
 }
 
 double CameraStage::iou_with(const render::RenderOutput& render) {

@@ -15,6 +15,7 @@
 #include "core/plucker.hpp"
 #include "core/types.hpp"
 #include "render/renderer.hpp"
+#include "tracker/correspondences.hpp"
 #include "tracker/segmentation.hpp"
 
 namespace lct {
@@ -34,17 +35,6 @@ struct CameraStageOptions {
   double robust_scale_px = 3.0;   ///< scale of the Huber weight, px
 
   bool is_valid(std::string* why) const;
-};
-
-/// A model point / world ray pair of one camera (the solver's Correspondence
-/// plus the two pixels, for residuals and debug output).
-struct ViewCorrespondence {
-  int link = -1;
-  Vec3 p_link = Vec3::Zero();    ///< m, link frame
-  PluckerLine ray_world;         ///< through the camera centre and image_px
-  double weight = 1.0;           ///< robust weight in [0, 1]
-  Eigen::Vector2d model_px = Eigen::Vector2d::Zero();  ///< full-image px
-  Eigen::Vector2d image_px = Eigen::Vector2d::Zero();  ///< full-image px
 };
 
 /// Per-camera state of the image side; owns the segmenter's and the
@@ -72,7 +62,7 @@ class CameraStage {
   /// `refine`: a later round of the frame (refine_iterations steps).
   void segment(const cv::Mat& image_bgr, bool refine = false);
   /// Correspondences of the current projection and segmentation (cleared first).
-  void correspond(const PinholeCamera& camera, std::vector<ViewCorrespondence>* out);
+  void correspond(const PinholeCamera& camera, std::vector<ContourCorrespondence>* out);
   /// IoU of the tracked-link silhouette of `render` (same ROI as the last
   /// segmentation) with that segmentation; 0 when both are empty.
   double iou_with(const render::RenderOutput& render);
