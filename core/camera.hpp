@@ -2,6 +2,8 @@
 /// Ideal (undistorted) pinhole camera with OpenCV's conventions: x right,
 /// y down, z forward; pixel (0, 0) is the centre of the top-left pixel.
 /// Lens distortion is handled at the image level (OpenCV) outside core/.
+#include <cstddef>
+
 #include "core/plucker.hpp"
 #include "core/types.hpp"
 
@@ -41,5 +43,11 @@ struct PinholeCamera {
     return line;
   }
 };
+
+/// Whether n coefficients form an OpenCV distortion vector (k1 k2 p1 p2
+/// [k3 [k4 k5 k6 [s1 s2 s3 s4 [τx τy]]]]): 4, 5, 8, 12 or 14.
+inline bool is_opencv_distortion_size(std::size_t n) {
+  return n == 4 || n == 5 || n == 8 || n == 12 || n == 14;
+}
 
 }  // namespace lct

@@ -57,8 +57,7 @@ std::vector<double> read_distortion(const cv::FileStorage& fs, const std::filesy
     fail(path, key, std::string("expected an opencv-matrix: ") + e.what());
   }
   m.convertTo(m, CV_64F);
-  const int n = static_cast<int>(m.total());
-  if ((m.rows != 1 && m.cols != 1) || (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)) {
+  if ((m.rows != 1 && m.cols != 1) || !is_opencv_distortion_size(m.total())) {
     fail(path, key, "expected a 1xN or Nx1 vector with N = 4, 5, 8, 12 or 14, got " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
   }
   if (!cv::checkRange(m)) fail(path, key, "expected finite values");

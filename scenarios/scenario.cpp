@@ -181,7 +181,7 @@ CameraSpec parse_camera(const jr::Context& ctx, const json& j, const std::string
   if (const json* d = jr::optional(j, "distortion")) {
     cam.distortion = jr::numbers(ctx, *d, jr::join(path, "distortion"));
     const std::size_t n = cam.distortion.size();
-    if (n != 0 && n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
+    if (n != 0 && !is_opencv_distortion_size(n)) {
       jr::fail(ctx, jr::join(path, "distortion"), "expected 0, 4, 5, 8, 12 or 14 OpenCV coefficients, got " + std::to_string(n));
     }
   }

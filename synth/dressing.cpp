@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "core/camera.hpp"
+
 namespace lct::synth {
 namespace {
 
@@ -87,10 +89,7 @@ void add_gaussian_noise(cv::Mat& bgr, double sigma, std::uint64_t seed) {
 }
 
 DistortionMaps make_distortion_maps(const Mat3& K, const std::vector<double>& D, cv::Size size) {
-  static const int kValid[] = {4, 5, 8, 12, 14};
-  bool ok = false;
-  for (int n : kValid) ok = ok || static_cast<int>(D.size()) == n;
-  if (!ok) throw std::invalid_argument("distortion: expected 4, 5, 8, 12 or 14 coefficients, got " + std::to_string(D.size()));
+  if (!is_opencv_distortion_size(D.size())) throw std::invalid_argument("distortion: expected 4, 5, 8, 12 or 14 coefficients, got " + std::to_string(D.size()));
   cv::Mat Kcv;
   cv::eigen2cv(K, Kcv);
   const cv::Mat Dcv(D, true);

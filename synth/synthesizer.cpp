@@ -119,7 +119,7 @@ void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
   }
   if (o.distortion) {
     const std::size_t n = o.distortion->size();
-    if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
+    if (!is_opencv_distortion_size(n)) {
       throw InputError("--distortion: expected 4, 5, 8, 12 or 14 comma-separated OpenCV coefficients, got " + std::to_string(n));
     }
     for (double d : *o.distortion) {
