@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/se3.hpp"
+
 namespace lct::eval {
 
 double wrap_angle(double radians) {
@@ -43,11 +45,7 @@ Stats compute_stats(const std::vector<double>& values) {
 }
 
 double rotation_angle_between(const Mat3& R_a, const Mat3& R_b) {
-  const Mat3 R = R_a.transpose() * R_b;
-  const double c = std::clamp((R.trace() - 1.0) * 0.5, -1.0, 1.0);
-  // acos loses precision near 0; use atan2 of the skew part's norm.
-  const Vec3 w(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
-  return std::atan2(0.5 * w.norm(), c);
+  return log_so3(R_a.transpose() * R_b).norm();  // accurate near 0 and π
 }
 
 }  // namespace lct::eval
