@@ -87,14 +87,13 @@ int run_demo(const DemoOptions& opt) {
   std::cout << "lctrack demo: " << scenario.name << ", " << opt.frames << " frames at " << opt.width << "x" << opt.height
             << ", cluttered background -> " << out.string() << "\n";
 
-  auto t0 = std::chrono::steady_clock::now();
   synth::SynthOptions so;
   so.out = seq;
   so.force = true;
   const synth::SynthSummary ss = synth::synthesize(scenario, so, {});
   std::cout << "1/4 synth  " << ss.one_line() << "\n";
 
-  t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   const TrackRunSummary soft = run_track(seq, soft_dir, ConstraintMode::kSoft, true, debug, tty, "track soft");
   std::printf("2/4 track  soft constraints + compare-hard: %d frames, %d lost, median %.1f ms/frame (%.1f s)\n", soft.frames,
               soft.lost_frames, soft.median_time_ms, seconds_since(t0));
@@ -109,9 +108,7 @@ int run_demo(const DemoOptions& opt) {
   eo.track = soft_dir / "track.json";
   eo.compare = off_dir / "track.json";
   const eval::EvalInputs inputs = eval::load_eval_inputs(eo);
-  eval::Report report = eval::make_report(inputs);
-  report.gated = true;
-  report.gates = eval::check_gates(report, inputs.scenario.gates);
+  const eval::Report report = eval::make_report(inputs, /*gate=*/true);
   eval::write_report(report, report_path);
   const auto written = eval::write_figures(report, inputs.mechanism, plots, "soft", "off");
   std::printf("4/4 eval   report and %zu plots (%.1f s)\n\n", written.size(), seconds_since(t0));

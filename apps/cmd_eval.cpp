@@ -29,11 +29,7 @@ int run_eval(const EvalCliOptions& opt) {
   if (opt.gate && !inputs.has_scenario) {
     throw InputError("--gate: " + (options.sequence / "scenario.json").string() + " not found (the gates live in the scenario)");
   }
-  eval::Report report = eval::make_report(inputs);
-  if (opt.gate) {
-    report.gated = true;
-    report.gates = eval::check_gates(report, inputs.scenario.gates);
-  }
+  const eval::Report report = eval::make_report(inputs, opt.gate);
   const std::filesystem::path out =
       opt.out.empty() ? std::filesystem::path(opt.track).parent_path() / "report.json" : std::filesystem::path(opt.out);
   eval::write_report(report, out);

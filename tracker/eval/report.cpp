@@ -470,7 +470,7 @@ EvalInputs load_eval_inputs(const EvalOptions& options) {
   return in;
 }
 
-Report make_report(const EvalInputs& in) {
+Report make_report(const EvalInputs& in, bool gate) {
   Report r;
   std::optional<GroundPlane> plane;
   if (in.has_scenario) plane = in.scenario.ground_plane;
@@ -479,6 +479,10 @@ Report make_report(const EvalInputs& in) {
   if (in.compare) {
     r.compare = evaluate_track(in.mechanism, *in.compare, gt, plane);
     r.off_soft_ratio = deviation_ratio(r.track, *r.compare);
+  }
+  if (gate) {
+    r.gated = true;
+    r.gates = check_gates(r, in.scenario.gates);
   }
   return r;
 }

@@ -144,8 +144,9 @@ struct EvalInputs {
 /// naming the file and field on any mismatch.
 EvalInputs load_eval_inputs(const EvalOptions& options);
 
-/// The report of loaded inputs (gates not yet checked).
-Report make_report(const EvalInputs& inputs);
+/// The report of loaded inputs. With `gate`, also checks the scenario's
+/// gate thresholds (Report::gated, Report::gates).
+Report make_report(const EvalInputs& inputs, bool gate = false);
 
 /// Writes report.json atomically.
 void write_report(const Report& report, const std::filesystem::path& path);
