@@ -79,7 +79,6 @@ SceneRenderer::SceneRenderer(const Scenario& scenario) : scenario_(scenario) {
       links[k].meshes.push_back(scenario.link_meshes[k]);
     }
   }
-  renderer_->set_links(links);
 
   for (const CameraSpec& c : scenario.cameras) {
     distortion_.push_back(has_distortion(c.distortion)
@@ -96,7 +95,8 @@ SceneRenderer::SceneRenderer(const Scenario& scenario) : scenario_(scenario) {
   down_world_ = T_world_cam0.linear().col(1);
   object_distance_ = std::max(0.05, (object_center_world_ - cam0.center_world()).dot(view_dir_world_));
 
-  build_background();
+  build_background();  // before the links: it renders the plane alone
+  renderer_->set_links(links);
   build_distractors();
   build_occluder();
 }
@@ -143,29 +143,21 @@ void SceneRenderer::build_background() {
     const float rgb[3] = {c.z(), c.y(), c.x()};  // BGR order
     for (int i = 0; i < 3; ++i) ch[i].convertTo(ch[i], CV_8U, std::pow(std::clamp(rgb[i], 0.0f, 1.0f), 1.0f / 2.2f) / 0.65);
     cv::merge(ch, texture.image);
-    plane.base_color = Eigen::Vector3f::Ones();
-  } else {
-    plane.base_color = Eigen::Vector3f::Ones();
   }
+  plane.base_color = Eigen::Vector3f::Ones();
   texture.uv = uv;
-  // The plane never moves: render it once per camera with a renderer of its
-  // own and composite it where nothing else is drawn, instead of shading
-  // every background pixel again in every frame.
-  int max_w = 0, max_h = 0;
-  for (const CameraSpec& c : scenario_.cameras) {
-    max_w = std::max(max_w, c.camera.width);
-    max_h = std::max(max_h, c.camera.height);
-  }
-  render::Renderer plane_renderer(max_w, max_h);
-  plane_renderer.set_links({});
-  plane_renderer.add_static_mesh(plane, pose_from(R, centre), kBackgroundLabel, texture);
+  // The plane never moves: render it once per camera, alone (the renderer has
+  // no links or other static meshes yet), and composite it where nothing else
+  // is drawn, instead of shading every background pixel again in every frame.
+  renderer_->add_static_mesh(plane, pose_from(R, centre), kBackgroundLabel, texture);
   render::RenderRequest request;
   request.ids = false;
   request.depth = false;
   request.lighting = base_lighting();
   for (const CameraSpec& c : scenario_.cameras) {
-    background_.push_back(plane_renderer.render(c.camera, {}, request).color);
+    background_.push_back(renderer_->render(c.camera, {}, request).color);
   }
+  renderer_->clear_static_meshes();
 }
 
 render::Lighting SceneRenderer::base_lighting() const {
