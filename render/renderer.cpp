@@ -485,6 +485,7 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
   for (std::size_t k = 0; k < links.size(); ++k) {
     const GpuLink& link = links[k];
     if (link.role == LinkRole::kHidden) continue;
+    if (!request.draw_untracked_links && link.role != LinkRole::kTracked) continue;
     const bool write_id = link.role == LinkRole::kTracked || !request.tracked_ids_only;
     const unsigned int id = write_id ? static_cast<unsigned int>(k + 1) : 0u;
     for (const GpuMesh& mesh : link.meshes) add(mesh, T_world_link[k], id);

@@ -68,6 +68,10 @@ struct RenderRequest {
   /// tracked links only. Synthesizer mode (false): every label is written.
   bool tracked_ids_only = false;
   bool draw_static_meshes = true;
+  /// false: only links with role kTracked are drawn, static-occluder links
+  /// are left out altogether (the tracker's silhouette of the tracked links
+  /// alone, e.g. under an occluder).
+  bool draw_untracked_links = true;
   /// Skip the back faces of closed, outward-oriented meshes (TriMesh winding,
   /// render/mesh_topology.hpp) under a proper rotation that lie wholly beyond
   /// the near plane; open, inverted, mirrored or near-clipped meshes are drawn

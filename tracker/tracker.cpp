@@ -144,7 +144,6 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
       cameras_(cameras),
       options_(options),
       renderer_(cameras.empty() ? 1 : cameras[0].width, cameras.empty() ? 1 : cameras[0].height),
-      tracked_renderer_(cameras.empty() ? 1 : cameras[0].width, cameras.empty() ? 1 : cameras[0].height),
       solver_(mechanism),
       hard_solver_(mechanism),
       chain_(make_chain_data(mechanism)),
@@ -177,14 +176,9 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
     for (std::size_t i = 0; i < pos.size(); i += step) roi_points_[k].push_back(pos[i].cast<double>());
   }
   renderer_.set_links(models);
-  std::vector<render::LinkModel> tracked_models = models;
   for (int k = 0; k < mechanism_.num_links(); ++k) {
-    if (roles[k] == LinkRole::kTracked) continue;
     has_occluders_ = has_occluders_ || (roles[k] == LinkRole::kStaticOccluder && !models[k].meshes.empty());
-    tracked_models[k].meshes.clear();
-    tracked_models[k].role = LinkRole::kHidden;
   }
-  tracked_renderer_.set_links(tracked_models);
   for (std::size_t c = 0; c < cameras_.size(); ++c) stages_.emplace_back(options_.stage, roles);
   renders_.resize(cameras_.size());
   tracked_renders_.resize(cameras_.size());
@@ -283,8 +277,9 @@ void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi,
   // Frame 0 starts from a rough init.json and moves far: fresh every round there.
   if (frame_ == 0 || tracked_cache_frame_[camera] != frame_ || (cache.roi & roi) != roi) {
     req.points = false;
+    req.draw_untracked_links = false;
     req.roi = expand_roi(roi, kTrackedCacheMarginPx, cv::Size(cameras_[camera].width, cameras_[camera].height));
-    tracked_renderer_.render(cameras_[camera], chain_.T_world_link, req, cache);
+    renderer_.render(cameras_[camera], chain_.T_world_link, req, cache);
     tracked_cache_frame_[camera] = frame_;
   }
   tracked.roi = roi;

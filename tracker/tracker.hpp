@@ -132,7 +132,6 @@ class Tracker {
   std::vector<PinholeCamera> cameras_;
   TrackerOptions options_;
   render::Renderer renderer_;          ///< every link
-  render::Renderer tracked_renderer_;  ///< the tracked links alone (used when there are static occluders)
   bool has_occluders_ = false;
   PoseSolver solver_;
   PoseSolver hard_solver_;

@@ -299,6 +299,22 @@ TEST_CASE("static occluder links hide what is behind them and can leave the ids"
   CHECK(synth.depth.at<float>(v_hidden, 330) == 0.0f);
   // Colour is the same in both modes: ids only change what is labelled.
   CHECK(cv::norm(synth.color, track.color, cv::NORM_INF) == 0.0);
+
+  // Without the untracked links the cube shows behind the plate too, and
+  // equals a render of a renderer that holds the cube alone.
+  RenderRequest alone = all;
+  alone.draw_untracked_links = false;
+  const RenderOutput cube = renderer.render(camera, T_world_link, alone);
+  CHECK(cube.draws == 1);
+  CHECK(cube.ids.at<std::uint16_t>(240, 300) == 2);
+  CHECK(cube.depth.at<float>(240, 300) == Approx(1.4).epsilon(1e-6));
+  Renderer cube_only(kWidth, kHeight);
+  cube_only.set_links({{{}, LinkRole::kHidden}, links[1], {{}, LinkRole::kHidden}});
+  const RenderOutput reference = cube_only.render(camera, T_world_link, all);
+  CHECK(cv::norm(cube.ids, reference.ids, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(cube.depth, reference.depth, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(cube.points, reference.points, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(cube.color, reference.color, cv::NORM_INF) == 0.0);
 }
 
 TEST_CASE("static meshes: labels, poses, visibility and texture orientation", "[render]") {
