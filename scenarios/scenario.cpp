@@ -451,7 +451,7 @@ Scenario load_scenario(const std::filesystem::path& path, const std::string& pre
   return sc;
 }
 
-void save_scenario(const Scenario& sc, const std::filesystem::path& path) {
+std::string scenario_text(const Scenario& sc, const std::filesystem::path& path) {
   const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
   ojson j;
   j["format"] = "lctrack-scenario/1";
@@ -520,7 +520,11 @@ void save_scenario(const Scenario& sc, const std::filesystem::path& path) {
   put("ground_plane_mean_mm", sc.gates.ground_plane_mean_mm);
   if (sc.gates.max_lost_frames) gates["max_lost_frames"] = *sc.gates.max_lost_frames;
   j["gates"] = gates;
-  write_text_atomic(path, jr::dump_pretty(j));
+  return jr::dump_pretty(j);
+}
+
+void save_scenario(const Scenario& sc, const std::filesystem::path& path) {
+  write_text_atomic(path, scenario_text(sc, path));
 }
 
 }  // namespace lct

@@ -169,6 +169,8 @@ Scenario load_scenario(const std::filesystem::path& path, const std::string& pre
 /// Writes the scenario (mechanism embedded, mesh paths relative to the new
 /// file's folder, no presets) so that load_scenario gives it back. Atomic.
 void save_scenario(const Scenario& scenario, const std::filesystem::path& path);
+/// The text save_scenario would write to `path`.
+std::string scenario_text(const Scenario& scenario, const std::filesystem::path& path);
 
 /// Camera pose looking from `eye` at `target` (world, m) with `up` roughly up
 /// in the image: OpenCV axes (z forward, y down, x right). Throws InputError

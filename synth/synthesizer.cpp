@@ -7,7 +7,6 @@
 #include <sstream>
 #include <thread>
 
-#include <unistd.h>
 
 #include "core/error.hpp"
 #include "scenarios/calib_io.hpp"
@@ -36,30 +35,23 @@ bool is_directory_empty(const fs::path& dir) { return fs::is_directory(dir) && f
 
 /// The sequence's own copy of the scenario: meshes copied into DIR/meshes so
 /// the directory is self-contained.
-Scenario sequence_scenario(const Scenario& scenario, const fs::path& out, bool write_meshes) {
+Scenario sequence_scenario(const Scenario& scenario, const fs::path& out) {
   Scenario copy = scenario;
-  const fs::path mesh_dir = out / "meshes";
-  if (write_meshes) fs::create_directories(mesh_dir);
   for (std::size_t k = 0; k < copy.link_mesh_files.size(); ++k) {
     const fs::path& src = copy.link_mesh_files[k];
     if (src.empty()) continue;
-    const fs::path dst = mesh_dir / (copy.mechanism.links[k].name + "_" + src.filename().string());
-    if (write_meshes) {
-      const std::string bytes = read_text_file(src);
-      write_text_atomic(dst, bytes);
-    }
-    copy.link_mesh_files[k] = dst;
+    copy.link_mesh_files[k] = out / "meshes" / (copy.mechanism.links[k].name + "_" + src.filename().string());
   }
   return copy;
 }
 
-/// What save_scenario writes for this scenario, as text (to compare shards).
-std::string scenario_text(const Scenario& scenario, const fs::path& out) {
-  const fs::path probe = out / (".scenario-probe-" + std::to_string(::getpid()) + ".json");
-  save_scenario(scenario, probe);
-  std::string text = read_text_file(probe);
-  fs::remove(probe);
-  return text;
+/// Copies each link's mesh file to where sequence_scenario placed it.
+void copy_mesh_files(const Scenario& scenario, const Scenario& seq, const fs::path& out) {
+  fs::create_directories(out / "meshes");
+  for (std::size_t k = 0; k < scenario.link_mesh_files.size(); ++k) {
+    if (scenario.link_mesh_files[k].empty()) continue;
+    write_text_atomic(seq.link_mesh_files[k], read_text_file(scenario.link_mesh_files[k]));
+  }
 }
 
 void remove_previous_outputs(const fs::path& out) {
@@ -151,11 +143,11 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   fs::create_directories(out);
 
   // The output directory must be empty, hold shards of this very sequence, or be overwritten with --force.
-  const Scenario seq = sequence_scenario(scenario, out, /*write_meshes=*/false);
+  const Scenario seq = sequence_scenario(scenario, out);
   if (!is_directory_empty(out)) {
     bool same_sequence = false;
     if (options.shard_count > 1 && fs::exists(out / "scenario.json")) {
-      same_sequence = read_text_file(out / "scenario.json") == scenario_text(seq, out);
+      same_sequence = read_text_file(out / "scenario.json") == scenario_text(seq, out / "scenario.json");
     }
     if (!same_sequence) {
       if (!options.force) {
@@ -179,11 +171,11 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   }
   summary.ground_truth_seconds = seconds_since(t0);
 
-  sequence_scenario(scenario, out, /*write_meshes=*/true);
+  copy_mesh_files(scenario, seq, out);
   save_scenario(seq, out / "scenario.json");
   write_calib_yaml(calibration_from_scenario(scenario), out / "calib.yaml");
-  StateFile init = gt;
-  init.frames.resize(1);
+  StateFile init = make_state_file(scenario.mechanism);
+  init.frames = {gt.frames.front()};
   write_state_file(init, out / "init.json");
   write_state_file(gt, out / "gt.json");
 
