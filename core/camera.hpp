@@ -23,8 +23,11 @@ struct PinholeCamera {
 
   /// Pixel of a world point (the same as cv::projectPoints with zero
   /// distortion). Undefined for points with camera-frame z <= 0.
-  Eigen::Vector2d project(const Vec3& p_world) const {
-    const Vec3 p = K * to_camera(p_world);
+  Eigen::Vector2d project(const Vec3& p_world) const { return project_camera(to_camera(p_world)); }
+
+  /// Pixel of a camera-frame point. Undefined for z <= 0.
+  Eigen::Vector2d project_camera(const Vec3& p_cam) const {
+    const Vec3 p = K * p_cam;
     return p.head<2>() / p.z();
   }
 

@@ -15,7 +15,7 @@ namespace {
 bool to_pixel(const PinholeCamera& camera, const Vec3& p_world, cv::Point2d* px) {
   const Vec3 pc = camera.to_camera(p_world);
   if (!(pc.z() > 1e-6)) return false;
-  const Eigen::Vector2d uv = camera.project(p_world);
+  const Eigen::Vector2d uv = camera.project_camera(pc);
   if (!uv.allFinite() || std::abs(uv.x()) > 1e6 || std::abs(uv.y()) > 1e6) return false;
   *px = cv::Point2d(uv.x(), uv.y());
   return true;

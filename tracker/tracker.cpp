@@ -216,9 +216,7 @@ double Tracker::max_motion_px(const State& a, const State& b) {
         const Vec3 pa = cam.to_camera(motion_a_.T_world_link[k] * p);
         const Vec3 pb = cam.to_camera(motion_b_.T_world_link[k] * p);
         if (!(pa.z() > 1e-6) || !(pb.z() > 1e-6)) continue;
-        const Vec3 ua = cam.K * pa, ub = cam.K * pb;
-        const double du = ua.x() / ua.z() - ub.x() / ub.z(), dv = ua.y() / ua.z() - ub.y() / ub.z();
-        worst = std::max(worst, std::sqrt(du * du + dv * dv));
+        worst = std::max(worst, (cam.project_camera(pa) - cam.project_camera(pb)).norm());
       }
     }
   }
@@ -238,9 +236,8 @@ cv::Rect Tracker::projected_roi(int camera, const State& state, bool* visible) {
         *visible = true;
         return cv::Rect(0, 0, cam.width, cam.height);
       }
-      const Vec3 uv = cam.K * pc;
-      const double u = uv.x() / uv.z(), v = uv.y() / uv.z();
-      x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
+      const Eigen::Vector2d uv = cam.project_camera(pc);
+      x0 = std::min(x0, uv.x()), y0 = std::min(y0, uv.y()), x1 = std::max(x1, uv.x()), y1 = std::max(y1, uv.y());
       any = true;
     }
   }
@@ -295,7 +292,7 @@ double Tracker::residual_px(const State& state) const {
     for (const ContourCorrespondence& v : view_corrs_[c]) {
       const Vec3 pc = cameras_[c].to_camera(data.T_world_link[v.link] * v.p_link);
       if (!(pc.z() > 1e-9)) continue;
-      sum += (cameras_[c].project(data.T_world_link[v.link] * v.p_link) - v.image_px).squaredNorm();
+      sum += (cameras_[c].project_camera(pc) - v.image_px).squaredNorm();
       ++n;
     }
   }
