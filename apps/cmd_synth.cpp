@@ -54,13 +54,8 @@ synth::SynthOverrides overrides_from(const SynthArgs& a, CLI::App& sub) {
   }
   if (sub.count("--seed")) o.seed = static_cast<std::uint64_t>(a.seed);
   if (!a.background.empty()) {
-    if (a.background == "plain") {
-      o.background = Background::kPlain;
-    } else if (a.background == "clutter") {
-      o.background = Background::kClutter;
-    } else {
-      throw InputError("--background: expected plain or clutter, got '" + a.background + "'");
-    }
+    o.background = background_from_name(a.background);
+    if (!o.background) throw InputError("--background: expected plain or clutter, got '" + a.background + "'");
   }
   if (sub.count("--distractors")) o.distractors = a.distractors;
   if (!a.occluder.empty()) {

@@ -27,10 +27,9 @@ struct TrackCliOptions {
 };
 
 ConstraintMode parse_mode(const std::string& s) {
-  if (s == "soft") return ConstraintMode::kSoft;
-  if (s == "hard") return ConstraintMode::kHard;
-  if (s == "off") return ConstraintMode::kOff;
-  throw InputError("--constraints: expected soft, hard or off, got '" + s + "'");
+  const std::optional<ConstraintMode> mode = constraint_mode_from_name(s);
+  if (!mode) throw InputError("--constraints: expected soft, hard or off, got '" + s + "'");
+  return *mode;
 }
 
 int run_track(const TrackCliOptions& opt) {

@@ -209,13 +209,9 @@ SceneSpec parse_scene(const jr::Context& ctx, const json& j, const std::string& 
   jr::expect_object(ctx, j, path, {"background", "background_color", "distractors", "occluder", "lights", "ambient", "noise_sigma_8bit", "blur_sigma_px", "seed"});
   SceneSpec scene;
   const std::string bg = jr::string_or(ctx, j, path, "background", "plain");
-  if (bg == "plain") {
-    scene.background = Background::kPlain;
-  } else if (bg == "clutter") {
-    scene.background = Background::kClutter;
-  } else {
-    jr::fail(ctx, jr::join(path, "background"), "expected \"plain\" or \"clutter\", got \"" + bg + "\"");
-  }
+  const std::optional<Background> background = background_from_name(bg);
+  if (!background) jr::fail(ctx, jr::join(path, "background"), "expected \"plain\" or \"clutter\", got \"" + bg + "\"");
+  scene.background = *background;
   if (const json* c = jr::optional(j, "background_color")) {
     const std::vector<double> rgb = jr::numbers(ctx, *c, jr::join(path, "background_color"), 3);
     for (double v : rgb)
@@ -271,10 +267,11 @@ TrackerDefaults parse_tracker(const jr::Context& ctx, const json& j, const std::
   t.constraint_weight = jr::number_or(ctx, j, path, "constraint_weight", t.constraint_weight);
   if (!(t.constraint_weight > 0)) jr::fail(ctx, jr::join(path, "constraint_weight"), "expected a weight > 0");
   const std::string mode = jr::string_or(ctx, j, path, "constraints", "soft");
-  if (mode == "soft") t.constraints = ConstraintMode::kSoft;
-  else if (mode == "hard") t.constraints = ConstraintMode::kHard;
-  else if (mode == "off") t.constraints = ConstraintMode::kOff;
-  else jr::fail(ctx, jr::join(path, "constraints"), "expected \"soft\", \"hard\" or \"off\", got \"" + mode + "\"");
+  const std::optional<ConstraintMode> constraints = constraint_mode_from_name(mode);
+  if (!constraints) {
+    jr::fail(ctx, jr::join(path, "constraints"), "expected \"soft\", \"hard\" or \"off\", got \"" + mode + "\"");
+  }
+  t.constraints = *constraints;
   t.fix_base = jr::boolean_or(ctx, j, path, "fix_base", t.fix_base);
   t.outer_iterations = jr::integer_or(ctx, j, path, "outer_iterations", t.outer_iterations);
   if (t.outer_iterations < 1) jr::fail(ctx, jr::join(path, "outer_iterations"), "expected at least 1");
@@ -521,6 +518,19 @@ std::string scenario_text(const Scenario& sc, const std::filesystem::path& path)
   if (sc.gates.max_lost_frames) gates["max_lost_frames"] = *sc.gates.max_lost_frames;
   j["gates"] = gates;
   return jr::dump_pretty(j);
+}
+
+std::optional<Background> background_from_name(const std::string& name) {
+  if (name == "plain") return Background::kPlain;
+  if (name == "clutter") return Background::kClutter;
+  return std::nullopt;
+}
+
+std::optional<ConstraintMode> constraint_mode_from_name(const std::string& name) {
+  if (name == "soft") return ConstraintMode::kSoft;
+  if (name == "hard") return ConstraintMode::kHard;
+  if (name == "off") return ConstraintMode::kOff;
+  return std::nullopt;
 }
 
 void save_scenario(const Scenario& sc, const std::filesystem::path& path) {

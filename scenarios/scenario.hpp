@@ -71,6 +71,11 @@ struct CameraSpec {
 
 enum class Background { kPlain, kClutter };
 
+/// "plain" / "clutter" (scenario files and `synth --background`); nullopt otherwise.
+std::optional<Background> background_from_name(const std::string& name);
+/// "soft" / "hard" / "off" (scenario files and `track --constraints`); nullopt otherwise.
+std::optional<ConstraintMode> constraint_mode_from_name(const std::string& name);
+
 /// A moving occluder (e.g. a hand) in front of the mechanism.
 struct OccluderSpec {
   bool enabled = false;
