@@ -35,17 +35,21 @@ struct CameraStage::Impl {
 
   /// Splits a full render's ids into visible tracked-link ids (others 0), the
   /// silhouette and the occluded mask (occluder in front of a tracked link
-  /// of `tracked_ids`, when given).
+  /// of `tracked_ids`; left empty, meaning none, when tracked_ids is).
   void split_ids(const cv::Mat& ids, const cv::Mat& tracked_ids, cv::Mat& link_id, cv::Mat& occluded,
                  cv::Mat& fg) const {
     link_id.create(ids.size(), CV_16UC1);
-    occluded.create(ids.size(), CV_8UC1);
+    if (tracked_ids.empty()) {
+      occluded.release();
+    } else {
+      occluded.create(ids.size(), CV_8UC1);
+    }
     fg.create(ids.size(), CV_8UC1);
     for (int y = 0; y < ids.rows; ++y) {
       const uint16_t* in = ids.ptr<uint16_t>(y);
       const uint16_t* behind = tracked_ids.empty() ? nullptr : tracked_ids.ptr<uint16_t>(y);
       uint16_t* out = link_id.ptr<uint16_t>(y);
-      uchar* occ = occluded.ptr<uchar>(y);
+      uchar* occ = behind ? occluded.ptr<uchar>(y) : nullptr;
       uchar* f = fg.ptr<uchar>(y);
       for (int x = 0; x < ids.cols; ++x) {
         const int k = static_cast<int>(in[x]) - 1;
@@ -53,7 +57,7 @@ struct CameraStage::Impl {
         const bool tracked = k >= 0 && role == LinkRole::kTracked;
         out[x] = tracked ? in[x] : 0;
         f[x] = tracked ? 255 : 0;
-        occ[x] = (k >= 0 && !tracked && behind && behind[x] != 0) ? 255 : 0;
+        if (occ) occ[x] = (k >= 0 && !tracked && behind[x] != 0) ? 255 : 0;
       }
     }
   }
