@@ -11,4 +11,16 @@ class InputError : public std::invalid_argument {
   explicit InputError(const std::string& what) : std::invalid_argument(what) {}
 };
 
+/// An option out of range, found by an options struct's check(): `key` is
+/// the option's name in its file format (a JSON path below the struct's
+/// object, e.g. "segmentation.window_px"), `expected` says what it is and
+/// what it must be ("expected an odd integer >= 3, got 30"). Readers add
+/// the file and the path above it.
+struct OptionError {
+  std::string key;
+  std::string expected;
+  /// "key: expected ..." as one line.
+  std::string message() const { return key + ": " + expected; }
+};
+
 }  // namespace lct

@@ -208,6 +208,7 @@ TEST_CASE("zero correspondences: constraints only, or nothing to solve", "[pose_
   const SolverSummary summary = solve_pose(o, model, {}, s);
   CHECK(summary.termination_type == TerminationType::kConstraintsOnly);
   CHECK(summary.converged);
+  CHECK(summary.usable);
   CHECK(summary.constraint_deviation_m <= 1e-12);
   CHECK_THAT(summary.termination, Contains("no correspondences"));
 
@@ -217,8 +218,9 @@ TEST_CASE("zero correspondences: constraints only, or nothing to solve", "[pose_
   const State before = c;
   const SolverSummary none = solve_pose({}, chain, {}, c);
   CHECK(none.termination_type == TerminationType::kNothingToSolve);
+  CHECK_FALSE(none.usable);
   CHECK(c.theta == before.theta);
-  CHECK_THAT(none.brief_report(), Contains("nothing to solve"));
+  CHECK_THAT(none.brief_report(), Contains("nothing_to_solve"));
 }
 
 TEST_CASE("SolverOptions::is_valid names the bad field", "[pose_solver][bad_input]") {
@@ -237,41 +239,205 @@ TEST_CASE("SolverOptions::is_valid names the bad field", "[pose_solver][bad_inpu
   CHECK_FALSE(o.is_valid(nullptr));
 }
 
-TEST_CASE("solve_pose rejects bad input with a message naming it", "[pose_solver][bad_input]") {
+TEST_CASE("solve_pose: a bad correspondence is a programming error, a non-finite one a non-usable solve",
+          "[pose_solver][bad_input]") {
   const Mechanism model = test::slider_crank();
   std::mt19937 rng(55);
   const State truth = slider_crank_truth(0.5);
   auto corrs = stereo_correspondences(model, truth, {1, 2}, 3, 0.0, rng);
   State s = truth;
+  const auto non_finite = [&](const std::vector<Correspondence>& bad, const char* named) {
+    State start = truth;
+    start.theta[0] += 0.01;
+    const State before = start;
+    const SolverSummary summary = solve_pose({}, model, bad, start);
+    INFO(summary.brief_report());
+    CHECK(summary.termination_type == TerminationType::kNonFinite);
+    CHECK_FALSE(summary.usable);
+    CHECK_THAT(summary.termination, Contains(named) && Contains("non-finite"));
+    CHECK(start.theta == before.theta);  // the start state is returned
+  };
 
   auto bad = corrs;
   bad[2].p_link.x() = NAN;
-  CHECK_THROWS_AS(solve_pose({}, model, bad, s), InputError);
-  CHECK_THROWS_WITH(solve_pose({}, model, bad, s), Contains("correspondences[2].p_link is non-finite"));
+  non_finite(bad, "correspondences[2].p_link");
+  bad = corrs;
+  bad[4].ray_world.m.z() = INFINITY;
+  non_finite(bad, "correspondences[4].ray_world");
   bad = corrs;
   bad[1].link = 9;
+  CHECK_THROWS_AS(solve_pose({}, model, bad, s), std::logic_error);
   CHECK_THROWS_WITH(solve_pose({}, model, bad, s), Contains("correspondences[1].link = 9"));
   bad = corrs;
   bad[0].ray_world.n *= 2.0;
   CHECK_THROWS_WITH(solve_pose({}, model, bad, s), Contains("correspondences[0].ray_world.n") &&
                                                        Contains("unit direction"));
   bad = corrs;
-  bad[4].ray_world.m.z() = INFINITY;
-  CHECK_THROWS_WITH(solve_pose({}, model, bad, s), Contains("correspondences[4].ray_world"));
-  bad = corrs;
   bad[3].weight = -1.0;
   CHECK_THROWS_WITH(solve_pose({}, model, bad, s), Contains("correspondences[3].weight"));
 
   State wrong;
   wrong.theta = VecX::Zero(4);
+  CHECK_THROWS_AS(solve_pose({}, model, corrs, wrong), std::logic_error);
   CHECK_THROWS_WITH(solve_pose({}, model, corrs, wrong), Contains("state.theta has 4 values"));
   State nan_state = truth;
   nan_state.theta[0] = NAN;
-  CHECK_THROWS_WITH(solve_pose({}, model, corrs, nan_state), Contains("non-finite"));
+  const SolverSummary nan_summary = solve_pose({}, model, corrs, nan_state);
+  CHECK(nan_summary.termination_type == TerminationType::kNonFinite);
+  CHECK_FALSE(nan_summary.usable);
+  CHECK_THAT(nan_summary.termination, Contains("non-finite"));
   SolverOptions o;
   o.constraint_weight = -3.0;
+  CHECK_THROWS_AS(solve_pose(o, model, corrs, s), InputError);
   CHECK_THROWS_WITH(solve_pose(o, model, corrs, s), Contains("constraint_weight"));
   Mechanism broken = model;
   broken.links[3].parent = 3;
   CHECK_THROWS_WITH(PoseSolver(broken), Contains("links[3] 'piston'.parent"));
+}
+
+namespace {
+
+/// A residual block written only against the public interface: the 3 rows
+/// √weight · (p × n − m) of one known link point on one world ray, with the
+/// Jacobian J = dr/dδξ = −n^ [−p^ I] = [n^ p^, −n^].
+class KnownPointBlock final : public ResidualBlock {
+ public:
+  KnownPointBlock(int link, const Vec3& p_link, const PluckerLine& ray, double weight)
+      : link_(link), p_link_(p_link), ray_(ray), sqrt_w_(std::sqrt(weight)) {}
+  int num_rows() const override { return 3; }
+  double evaluate(const ChainData& data, bool) override {
+    return (sqrt_w_ * residual(ray_, data.T_world_link[link_] * p_link_)).squaredNorm();
+  }
+  void linearize(const ChainData& data, LinkSystem& system) override {
+    const Vec3 p = data.T_world_link[link_] * p_link_;
+    Eigen::Matrix<double, 3, 6> J;
+    J.leftCols<3>() = hat(ray_.n) * hat(p);
+    J.rightCols<3>() = -hat(ray_.n);
+    const Vec3 r = residual(ray_, p);
+    system.add_rows<3>(link_, sqrt_w_ * J, Vec3(sqrt_w_ * r));
+  }
+
+ private:
+  int link_;
+  Vec3 p_link_;
+  PluckerLine ray_;
+  double sqrt_w_;
+};
+
+}  // namespace
+
+TEST_CASE("a residual block's rows enter the solve exactly as point-on-ray rows do", "[pose_solver][modality]") {
+  const Mechanism model = test::slider_crank();
+  std::mt19937 rng(91);
+  const State truth = slider_crank_truth(35.0 * kDeg);
+  const std::vector<Correspondence> corrs = stereo_correspondences(model, truth, {1, 2, 3}, 12, 5e-4, rng);
+  SolverOptions o;
+  o.fix_base = true;
+  State start = truth;
+  start.theta[0] += 4.0 * kDeg;
+
+  // The same rows, once as the solver's point-on-ray rows, once as blocks of
+  // weight 1/N each (the point-on-ray rows are scaled by 1/N).
+  State a = start;
+  const SolverSummary sa = solve_pose(o, model, corrs, a);
+  std::vector<std::unique_ptr<KnownPointBlock>> owned;
+  std::vector<ResidualBlock*> blocks;
+  for (const Correspondence& c : corrs) {
+    owned.push_back(std::make_unique<KnownPointBlock>(c.link, c.p_link, c.ray_world, 1.0 / corrs.size()));
+    blocks.push_back(owned.back().get());
+  }
+  State b = start;
+  PoseSolver solver(model);
+  const SolverSummary sb = solver.solve(o, blocks, b);
+  INFO(sa.brief_report() << "\n" << sb.brief_report());
+  REQUIRE(sa.usable);
+  REQUIRE(sb.usable);
+  CHECK(sb.num_residual_rows == 3 * static_cast<int>(corrs.size()));
+  CHECK((a.theta - b.theta).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK(sb.final_cost == Approx(sa.final_cost).epsilon(1e-6));
+}
+
+TEST_CASE("a heavily weighted block lands its point on its ray; the block's normal equations match finite differences",
+          "[pose_solver][modality]") {
+  const Mechanism model = test::slider_crank();
+  std::mt19937 rng(17);
+  const State truth = slider_crank_truth(80.0 * kDeg);
+  const std::vector<Correspondence> corrs = stereo_correspondences(model, truth, {1, 2, 3}, 10, 1e-3, rng);
+  // One known point of the crank, observed where it is with the crank 2°
+  // further on: the block must win over the correspondences of the truth.
+  ChainData data = make_chain_data(model);
+  forward_kinematics(model, slider_crank_truth(82.0 * kDeg), data);
+  const Vec3 p_link(0.01, 0.004, 0.0);
+  const Vec3 eye(0.1, -0.3, 0.5);
+  const PluckerLine ray = PluckerLine::from_points(eye, data.T_world_link[1] * p_link);
+  KnownPointBlock known(1, p_link, ray, 1e8);
+  std::vector<Correspondence> rows = corrs;
+  PointOnRayBlock point_on_ray;
+  point_on_ray.set(model, &rows, RobustLoss::kNone, 0.005);
+  std::vector<ResidualBlock*> blocks{&point_on_ray, &known};
+
+  SolverOptions o;
+  o.fix_base = true;
+  o.max_iterations = 100;
+  State s = truth;
+  PoseSolver solver(model);
+  const SolverSummary summary = solver.solve(o, blocks, s);
+  INFO(summary.brief_report());
+  REQUIRE(summary.usable);
+  forward_kinematics(model, s, data);
+  CHECK(residual(ray, data.T_world_link[1] * p_link).norm() < 1e-9);
+  CHECK(std::abs(s.theta[0] - 82.0 * kDeg) < 1e-4);
+
+  // g = Jᵀr of the block's rows against central differences of its cost
+  // |r|² (d cost / dδξ = 2 g) under the left perturbation exp(δξ) T_world_link.
+  LinkSystem system;
+  system.reset(model.num_links());
+  forward_kinematics(model, truth, data);
+  known.evaluate(data, true);
+  known.linearize(data, system);
+  const Vec6 g = system.link(1).g;
+  const double h = 1e-7;
+  for (int i = 0; i < 6; ++i) {
+    ChainData moved = data;
+    Vec6 xi = Vec6::Zero();
+    xi[i] = h;
+    moved.T_world_link[1] = exp_se3(xi) * data.T_world_link[1];
+    const double cp = known.evaluate(moved, false);
+    xi[i] = -h;
+    moved.T_world_link[1] = exp_se3(xi) * data.T_world_link[1];
+    const double cm = known.evaluate(moved, false);
+    CHECK((cp - cm) / (2 * h) == Approx(2.0 * g[i]).margin(1e-3 * (1.0 + std::abs(2.0 * g[i]))));
+  }
+  CHECK(system.link(1).used);
+  CHECK_FALSE(system.link(2).used);
+  CHECK((system.link(1).H - system.link(1).H.transpose()).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE("rows that leave a joint undetermined are rank-deficient and not usable", "[pose_solver]") {
+  const Mechanism chain = test::three_joint_chain();
+  std::mt19937 rng(5);
+  State truth;
+  truth.theta = VecX::Constant(3, 0.2);
+  // Points of link 1 only: joints 2 and 3 (links 2, 3) are seen by no row and
+  // the chain has no constraint rows.
+  const std::vector<Correspondence> corrs = stereo_correspondences(chain, truth, {1}, 12, 0.0, rng);
+  SolverOptions o;
+  o.fix_base = true;
+  State s = truth;
+  s.theta[0] += 0.05;
+  const State before = s;
+  const SolverSummary summary = solve_pose(o, chain, corrs, s);
+  INFO(summary.brief_report());
+  CHECK(summary.termination_type == TerminationType::kRankDeficient);
+  CHECK_FALSE(summary.usable);
+  CHECK(s.theta == before.theta);
+  CHECK(std::string(termination_name(summary.termination_type)) == "rank_deficient");
+
+  // Every link observed: determined and usable.
+  const std::vector<Correspondence> all = stereo_correspondences(chain, truth, {1, 2, 3}, 12, 0.0, rng);
+  State t = before;
+  const SolverSummary ok = solve_pose(o, chain, all, t);
+  INFO(ok.brief_report());
+  CHECK(ok.usable);
+  CHECK((t.theta - truth.theta).cwiseAbs().maxCoeff() < 1e-8);
 }
