@@ -56,8 +56,8 @@ TrackRunSummary run_track(const fs::path& sequence, const fs::path& out, Constra
   TrackRunOptions run;
   run.sequence.dir = sequence;
   run.out_dir = out;
-  run.constraints = mode;
-  run.compare_hard = compare_hard;
+  run.overrides = {{"constraints", constraint_mode_name(mode)}, {"compare_hard", compare_hard}};
+  run.overrides_source = "lctrack demo";
   run.debug_dir = debug_dir;
   if (tty) {
     run.progress = [what](int done, int total, double) {

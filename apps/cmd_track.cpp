@@ -1,8 +1,11 @@
 /// `lctrack track --sequence DIR --out DIR [--model FILE] [--constraints
 /// soft|hard|off] [--weight W] [--compare-hard] [--debug-dir DIR]
-/// [--threads N] [--outer-iterations N] [--seg-iterations N]`: tracks a sequence (tracker/tracker.hpp track_sequence)
-/// and writes OUT/track.json. A progress line on stderr when it is a
-/// terminal; a one-line summary on stdout.
+/// [--threads N] [--decode-threads N] [--outer-iterations N]
+/// [--seg-iterations N] [--set KEY=VALUE ...]`: tracks a sequence
+/// (tracker/tracker.hpp track_sequence) and writes OUT/track.json. Every
+/// flag is an override of the scenario's "tracker" object, read by the one
+/// parser of the tracker options (scenarios/tracker_options.hpp). A progress
+/// line on stderr when it is a terminal; a one-line summary on stdout.
 #include <unistd.h>
 
 #include <cstdio>
@@ -11,6 +14,7 @@
 
 #include "apps/commands.hpp"
 #include "core/error.hpp"
+#include "scenarios/json_read.hpp"
 #include "tracker/tracker.hpp"
 
 namespace lct::app {
@@ -21,35 +25,64 @@ struct TrackCliOptions {
   double weight = 0.0;
   bool weight_given = false;
   bool compare_hard = false;
-  int threads = 1;
+  int threads = 0;         // 0: the scenario's tracker.threads
+  int decode_threads = 1;
   int outer_iterations = 0;  // 0: the scenario's
   int seg_iterations = 0;    // 0: the scenario's
+  std::vector<std::string> set;  // KEY=VALUE, KEY a JSON path below "tracker"
 };
 
-ConstraintMode parse_mode(const std::string& s) {
-  const std::optional<ConstraintMode> mode = constraint_mode_from_name(s);
-  if (!mode) throw InputError("--constraints: expected soft, hard or off, got '" + s + "'");
-  return *mode;
+/// Puts `value` at the dotted JSON path `key` ("segmentation.window_px") of `patch`.
+void put_path(nlohmann::json& patch, const std::string& key, nlohmann::json value, const std::string& flag) {
+  nlohmann::json* node = &patch;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw InputError(flag + ": expected KEY=VALUE with KEY a dotted path such as segmentation.iterations, got '" + key + "'");
+    if (dot == std::string::npos) {
+      (*node)[part] = std::move(value);
+      return;
+    }
+    nlohmann::json& child = (*node)[part];
+    if (!child.is_object()) child = nlohmann::json::object();
+    node = &child;
+    start = dot + 1;
+  }
+}
+
+/// The command line's flags as a "tracker" object over the scenario's.
+nlohmann::json overrides_of(const TrackCliOptions& opt) {
+  nlohmann::json patch = nlohmann::json::object();
+  if (!opt.constraints.empty()) patch["constraints"] = opt.constraints;
+  if (opt.weight_given) patch["constraint_weight"] = opt.weight;
+  if (opt.compare_hard) patch["compare_hard"] = true;
+  if (opt.threads > 0) patch["threads"] = opt.threads;
+  if (opt.outer_iterations > 0) patch["outer_iterations"] = opt.outer_iterations;
+  if (opt.seg_iterations > 0) put_path(patch, "segmentation.iterations", opt.seg_iterations, "--seg-iterations");
+  for (const std::string& kv : opt.set) {
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError("--set: expected KEY=VALUE (e.g. segmentation.iterations=12), got '" + kv + "'");
+    const std::string value_text = kv.substr(eq + 1);
+    // A value is JSON (12, 0.5, true, "huber", ["silhouette"]); a bare word is a string.
+    nlohmann::json value = nlohmann::json::parse(value_text, nullptr, false);
+    if (value.is_discarded()) value = value_text;
+    put_path(patch, kv.substr(0, eq), std::move(value), "--set");
+  }
+  return patch;
 }
 
 int run_track(const TrackCliOptions& opt) {
   TrackRunOptions run;
   run.sequence.dir = opt.sequence;
   run.sequence.model = opt.model;
-  run.sequence.prefetch_threads = opt.threads;
-  run.sequence.prefetch_depth = std::max(4, 2 * opt.threads);
+  run.sequence.prefetch_threads = opt.decode_threads;
+  run.sequence.prefetch_depth = std::max(4, 2 * opt.decode_threads);
   run.out_dir = opt.out;
-  if (!opt.constraints.empty()) run.constraints = parse_mode(opt.constraints);
-  if (opt.weight_given) {
-    if (!(opt.weight > 0.0)) throw InputError("--weight: expected w > 0, got " + std::to_string(opt.weight));
-    run.constraint_weight = opt.weight;
-  }
-  run.compare_hard = opt.compare_hard;
+  run.overrides = overrides_of(opt);
+  run.overrides_source = "command line (--constraints, --weight, --compare-hard, --threads, --outer-iterations, --seg-iterations, --set)";
   run.debug_dir = opt.debug_dir;
-  run.adjust = [&opt](TrackerOptions& o) {
-    if (opt.outer_iterations > 0) o.outer_iterations = opt.outer_iterations;
-    if (opt.seg_iterations > 0) o.stage.segmentation.iterations = opt.seg_iterations;
-  };
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (tty) {
     run.progress = [](int done, int total, double time_ms) {
@@ -74,16 +107,24 @@ int run_track(const TrackCliOptions& opt) {
 std::function<int()> setup_track(CLI::App& app) {
   auto opt = std::make_shared<TrackCliOptions>();
   CLI::App* sub = app.add_subcommand("track", "Track a sequence: level-set silhouettes + constrained chain solve -> track.json");
+  sub->footer(
+      "Tracker options: every option is a key of the \"tracker\" object of the sequence's scenario.json\n"
+      "(or of the --model scenario file); scenarios/README.md lists them with their defaults and units.\n"
+      "The flags above and --set override that object, e.g.\n"
+      "  --set segmentation.iterations=12 --set correspondences.robust=tukey --set solver.max_iterations=20\n"
+      "Errors name the file (or the command line) and the JSON path, e.g. tracker.segmentation.window_px.");
   sub->add_option("--sequence", opt->sequence, "sequence directory (calib.yaml or intrinsics.yml+extrinsics.yml, init.json, cam0/, cam1/)")->required();
   sub->add_option("--out", opt->out, "output directory (track.json)")->required();
   sub->add_option("--model", opt->model, "tracking model: a mechanism file or a scenario file (default DIR/scenario.json)");
-  sub->add_option("--constraints", opt->constraints, "constraint rows: soft (default, the scenario's), hard or off");
-  sub->add_option("--weight", opt->weight, "constraint weight w (default: the scenario's)")->each([opt](const std::string&) { opt->weight_given = true; });
-  sub->add_flag("--compare-hard", opt->compare_hard, "also solve each frame in hard mode and record soft_hard_deg");
+  sub->add_option("--constraints", opt->constraints, "tracker.constraints: soft (the paper), hard or off");
+  sub->add_option("--weight", opt->weight, "tracker.constraint_weight: constraint weight w > 0")->each([opt](const std::string&) { opt->weight_given = true; });
+  sub->add_flag("--compare-hard", opt->compare_hard, "tracker.compare_hard: also solve each frame in hard mode and record soft_hard_deg");
   sub->add_option("--debug-dir", opt->debug_dir, "write overlay and Φ heat-map PNGs per frame and camera");
-  sub->add_option("--threads", opt->threads, "PNG decoding threads (prefetch)")->check(CLI::PositiveNumber);
-  sub->add_option("--outer-iterations", opt->outer_iterations, "render-segment-correspond-solve rounds per frame (default: the scenario's)")->check(CLI::PositiveNumber);
-  sub->add_option("--seg-iterations", opt->seg_iterations, "level-set steps per segmentation (default: the scenario's)")->check(CLI::PositiveNumber);
+  sub->add_option("--threads", opt->threads, "tracker.threads: threads of the tracking work (cameras in parallel)")->check(CLI::PositiveNumber);
+  sub->add_option("--decode-threads", opt->decode_threads, "PNG decoding threads (prefetch, off the tracking thread)")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--outer-iterations", opt->outer_iterations, "tracker.outer_iterations: render-observe-solve rounds per frame")->check(CLI::PositiveNumber);
+  sub->add_option("--seg-iterations", opt->seg_iterations, "tracker.segmentation.iterations: level-set steps per segmentation")->check(CLI::PositiveNumber);
+  sub->add_option("--set", opt->set, "KEY=VALUE: set any tracker option (KEY a JSON path below \"tracker\", VALUE JSON); repeatable");
   return [opt] { return run_track(*opt); };
 }
 

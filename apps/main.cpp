@@ -53,6 +53,10 @@ int main(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {  // lct::InputError and core validation
       std::cerr << "lctrack " << sub->get_name() << ": error: " << e.what() << "\n";
       return kExitBadInput;
+    } catch (const std::logic_error& e) {  // a broken invariant: a bug, not bad input
+      std::cerr << "lctrack " << sub->get_name() << ": internal error: " << e.what()
+                << " (please report it with the command line)\n";
+      return kExitFailure;
     } catch (const std::exception& e) {
       std::cerr << "lctrack " << sub->get_name() << ": failed: " << e.what() << "\n";
       return kExitFailure;

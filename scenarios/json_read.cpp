@@ -52,10 +52,15 @@ std::string type_name(const json& j) { return j.type_name(); }
 
 void expect_object(const Context& ctx, const json& j, const std::string& path,
                    std::initializer_list<const char*> known) {
+  expect_object(ctx, j, path, std::vector<std::string>(known.begin(), known.end()));
+}
+
+void expect_object(const Context& ctx, const json& j, const std::string& path,
+                   const std::vector<std::string>& known) {
   if (!j.is_object()) fail(ctx, path, "expected an object, got " + type_name(j));
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool ok = false;
-    for (const char* k : known) ok = ok || it.key() == k;
+    for (const std::string& k : known) ok = ok || it.key() == k;
     if (!ok && ctx.warnings) {
       ctx.warnings->push_back(ctx.file + ": " + join(path, it.key()) + ": unknown key (ignored)");
     }

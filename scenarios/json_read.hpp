@@ -38,6 +38,8 @@ std::string join(const std::string& path, std::size_t index);
 /// Throws unless `j` is an object; warns about keys not in `known`.
 void expect_object(const Context& ctx, const json& j, const std::string& path,
                    std::initializer_list<const char*> known);
+void expect_object(const Context& ctx, const json& j, const std::string& path,
+                   const std::vector<std::string>& known);
 
 /// The member `key` of object `obj` (at `path`), or a "missing required
 /// field" error saying what was expected.

@@ -261,35 +261,6 @@ SceneSpec parse_scene(const jr::Context& ctx, const json& j, const std::string& 
   return scene;
 }
 
-TrackerDefaults parse_tracker(const jr::Context& ctx, const json& j, const std::string& path) {
-  jr::expect_object(ctx, j, path, {"constraint_weight", "constraints", "fix_base", "outer_iterations", "lost_iou", "segmentation"});
-  TrackerDefaults t;
-  t.constraint_weight = jr::number_or(ctx, j, path, "constraint_weight", t.constraint_weight);
-  if (!(t.constraint_weight > 0)) jr::fail(ctx, jr::join(path, "constraint_weight"), "expected a weight > 0");
-  const std::string mode = jr::string_or(ctx, j, path, "constraints", "soft");
-  const std::optional<ConstraintMode> constraints = constraint_mode_from_name(mode);
-  if (!constraints) {
-    jr::fail(ctx, jr::join(path, "constraints"), "expected \"soft\", \"hard\" or \"off\", got \"" + mode + "\"");
-  }
-  t.constraints = *constraints;
-  t.fix_base = jr::boolean_or(ctx, j, path, "fix_base", t.fix_base);
-  t.outer_iterations = jr::integer_or(ctx, j, path, "outer_iterations", t.outer_iterations);
-  if (t.outer_iterations < 1) jr::fail(ctx, jr::join(path, "outer_iterations"), "expected at least 1");
-  t.lost_iou = jr::number_or(ctx, j, path, "lost_iou", t.lost_iou);
-  if (t.lost_iou < 0 || t.lost_iou > 1) jr::fail(ctx, jr::join(path, "lost_iou"), "expected an IoU in [0, 1]");
-  if (const json* s = jr::optional(j, "segmentation")) {
-    const std::string sp = jr::join(path, "segmentation");
-    jr::expect_object(ctx, *s, sp, {"lambda", "window_px", "iterations"});
-    t.segmentation.lambda = jr::number_or(ctx, *s, sp, "lambda", t.segmentation.lambda);
-    if (t.segmentation.lambda < 0) jr::fail(ctx, jr::join(sp, "lambda"), "expected lambda >= 0");
-    t.segmentation.window_px = jr::integer_or(ctx, *s, sp, "window_px", t.segmentation.window_px);
-    if (t.segmentation.window_px < 1) jr::fail(ctx, jr::join(sp, "window_px"), "expected a window >= 1 pixel");
-    t.segmentation.iterations = jr::integer_or(ctx, *s, sp, "iterations", t.segmentation.iterations);
-    if (t.segmentation.iterations < 0) jr::fail(ctx, jr::join(sp, "iterations"), "expected iterations >= 0");
-  }
-  return t;
-}
-
 GateThresholds parse_gates(const jr::Context& ctx, const json& j, const std::string& path) {
   jr::expect_object(ctx, j, path, {"joint_angle_rms_deg", "joint_angle_max_deg", "joint_offset_rms_mm", "constraint_deviation_mean_mm",
                                    "soft_hard_max_deg", "off_soft_ratio_min", "ground_plane_mean_mm", "max_lost_frames"});
@@ -443,7 +414,8 @@ Scenario load_scenario(const std::filesystem::path& path, const std::string& pre
     if (sc.cameras.back().name.empty()) sc.cameras.back().name = "cam" + std::to_string(i);
   }
   if (const json* s = jr::optional(root, "scene")) sc.scene = parse_scene(ctx, *s, "scene");
-  if (const json* t = jr::optional(root, "tracker")) sc.tracker = parse_tracker(ctx, *t, "tracker");
+  if (const json* t = jr::optional(root, "tracker"))
+    sc.tracker = parse_tracker_options(*t, ctx.file, "tracker", TrackerOptions(), ctx.warnings);
   if (const json* g = jr::optional(root, "gates")) sc.gates = parse_gates(ctx, *g, "gates");
   return sc;
 }
@@ -497,13 +469,7 @@ std::string scenario_text(const Scenario& sc, const std::filesystem::path& path)
   scene["blur_sigma_px"] = sc.scene.blur_sigma_px;
   scene["seed"] = sc.scene.seed;
   j["scene"] = scene;
-  const TrackerDefaults& t = sc.tracker;
-  j["tracker"] = {{"constraint_weight", t.constraint_weight},
-                  {"constraints", t.constraints == ConstraintMode::kSoft ? "soft" : t.constraints == ConstraintMode::kHard ? "hard" : "off"},
-                  {"fix_base", t.fix_base},
-                  {"outer_iterations", t.outer_iterations},
-                  {"lost_iou", t.lost_iou},
-                  {"segmentation", {{"lambda", t.segmentation.lambda}, {"window_px", t.segmentation.window_px}, {"iterations", t.segmentation.iterations}}}};
+  j["tracker"] = tracker_options_json(sc.tracker);
   ojson gates = ojson::object();
   const auto put = [&gates](const char* key, const std::optional<double>& v) {
     if (v) gates[key] = *v;
@@ -523,13 +489,6 @@ std::string scenario_text(const Scenario& sc, const std::filesystem::path& path)
 std::optional<Background> background_from_name(const std::string& name) {
   if (name == "plain") return Background::kPlain;
   if (name == "clutter") return Background::kClutter;
-  return std::nullopt;
-}
-
-std::optional<ConstraintMode> constraint_mode_from_name(const std::string& name) {
-  if (name == "soft") return ConstraintMode::kSoft;
-  if (name == "hard") return ConstraintMode::kHard;
-  if (name == "off") return ConstraintMode::kOff;
   return std::nullopt;
 }
 

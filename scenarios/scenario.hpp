@@ -1,7 +1,7 @@
 #pragma once
 /// Scenario files (format "lctrack-scenario/1", see scenarios/README.md): a
 /// mechanism (referenced or embedded), the motion law, the stereo cameras,
-/// the scene dressing, the tracker defaults, the CI gate thresholds and named
+/// the scene dressing, the tracker options (scenarios/tracker_options.hpp), the CI gate thresholds and named
 /// presets. load_scenario returns validated structs; nothing downstream
 /// sees JSON.
 #include <cstdint>
@@ -16,6 +16,7 @@
 #include "core/pose_solver.hpp"
 #include "scenarios/mechanism_io.hpp"
 #include "scenarios/mesh.hpp"
+#include "scenarios/tracker_options.hpp"
 
 namespace lct {
 
@@ -73,8 +74,6 @@ enum class Background { kPlain, kClutter };
 
 /// "plain" / "clutter" (scenario files and `synth --background`); nullopt otherwise.
 std::optional<Background> background_from_name(const std::string& name);
-/// "soft" / "hard" / "off" (scenario files and `track --constraints`); nullopt otherwise.
-std::optional<ConstraintMode> constraint_mode_from_name(const std::string& name);
 
 /// A moving occluder (e.g. a hand) in front of the mechanism.
 struct OccluderSpec {
@@ -99,24 +98,6 @@ struct SceneSpec {
   double noise_sigma = 0.0; ///< Gaussian image noise σ in 8-bit grey levels
   double blur_sigma_px = 0.0;  ///< Gaussian blur σ of the colour images, pixels (0: none)
   std::uint64_t seed = 1;   ///< seed of every random choice of the scene
-};
-
-// ConstraintMode (soft / hard / off) is core's, from core/pose_solver.hpp.
-
-/// Local-Gaussian Chan-Vese segmentation with a shape prior (eq. 8-9).
-struct SegmentationParams {
-  double lambda = 0.05;  ///< weight of the shape prior λ(Φ − Φ0)²
-  int window_px = 31;    ///< side of the local statistics window, pixels
-  int iterations = 20;   ///< level-set iterations per outer iteration
-};
-
-struct TrackerDefaults {
-  double constraint_weight = 100.0;  ///< w of the constraint rows (DESIGN.md "Constraint weight")
-  ConstraintMode constraints = ConstraintMode::kSoft;
-  bool fix_base = false;             ///< true: the base pose is known and not estimated
-  int outer_iterations = 5;          ///< render → segment → correspond → solve rounds per frame
-  double lost_iou = 0.5;             ///< a frame is lost when the silhouette IoU falls below
-  SegmentationParams segmentation;
 };
 
 /// CI gate thresholds checked by `eval --gate`; an absent value is not gated.
@@ -150,7 +131,7 @@ struct Scenario : MechanismModel {
   MotionLaw motion;
   std::vector<CameraSpec> cameras;
   SceneSpec scene;
-  TrackerDefaults tracker;
+  TrackerOptions tracker;   ///< the "tracker" object: every option of `lctrack track`
   GateThresholds gates;
 
   std::vector<std::string> preset_names;  ///< presets the file offers

@@ -33,6 +33,12 @@ ojson number_json(double v) {
 
 }  // namespace
 
+std::optional<std::string> FrameExtras::text(const std::string& key) const {
+  const auto it = values_.find(key);
+  if (it == values_.end() || !std::holds_alternative<std::string>(it->second)) return std::nullopt;
+  return std::get<std::string>(it->second);
+}
+
 std::optional<double> FrameExtras::number(const std::string& key) const {
   const auto it = values_.find(key);
   if (it == values_.end() || !std::holds_alternative<double>(it->second)) return std::nullopt;
@@ -120,6 +126,8 @@ StateFile read_state_file(const std::filesystem::path& path) {
       };
       if (it->is_boolean()) {
         frame.extras.set(key, it->get<bool>());
+      } else if (it->is_string()) {
+        frame.extras.set(key, it->get<std::string>());
       } else if (it->is_number() || it->is_null()) {
         frame.extras.set(key, extra_number(*it, kp));
       } else if (it->is_array()) {
@@ -127,7 +135,7 @@ StateFile read_state_file(const std::filesystem::path& path) {
         for (std::size_t e = 0; e < it->size(); ++e) values.push_back(extra_number((*it)[e], jr::join(kp, e)));
         frame.extras.set(key, std::move(values));
       } else {
-        jr::fail(ctx, kp, "expected a number (null for NaN), a boolean or an array of numbers");
+        jr::fail(ctx, kp, "expected a number (null for NaN), a boolean, a string or an array of numbers");
       }
     }
     f.frames.push_back(std::move(frame));
@@ -160,6 +168,8 @@ void write_state_file(const StateFile& f, const std::filesystem::path& path) {
         fj[key] = number_json(std::get<double>(value));
       } else if (std::holds_alternative<bool>(value)) {
         fj[key] = std::get<bool>(value);
+      } else if (std::holds_alternative<std::string>(value)) {
+        fj[key] = std::get<std::string>(value);
       } else {
         ojson a = ojson::array();
         for (double v : std::get<std::vector<double>>(value)) a.push_back(number_json(v));

@@ -17,18 +17,22 @@ namespace lct {
 
 inline constexpr const char* kStateFormat = "lctrack-state/1";
 
-/// Extra per-frame fields: a number, a flag, or an array of numbers, by key.
+/// Extra per-frame fields: a number, a flag, an array of numbers or a
+/// string, by key. track.json's fields are typed by TrackFrameInfo
+/// (scenarios/track_extras.hpp); FrameExtras round-trips any of them.
 class FrameExtras {
  public:
-  using Value = std::variant<double, bool, std::vector<double>>;
+  using Value = std::variant<double, bool, std::vector<double>, std::string>;
 
   void set(const std::string& key, double value) { values_[key] = value; }
   void set(const std::string& key, bool value) { values_[key] = value; }
   void set(const std::string& key, std::vector<double> value) { values_[key] = std::move(value); }
+  void set(const std::string& key, std::string value) { values_[key] = std::move(value); }
   /// The number / flag / array under key, or nothing when absent or of another type.
   std::optional<double> number(const std::string& key) const;
   std::optional<bool> flag(const std::string& key) const;
   std::optional<std::vector<double>> array(const std::string& key) const;
+  std::optional<std::string> text(const std::string& key) const;
   bool contains(const std::string& key) const { return values_.count(key) != 0; }
   const std::map<std::string, Value>& values() const { return values_; }
   bool operator==(const FrameExtras& other) const { return values_ == other.values_; }

@@ -10,19 +10,6 @@
 
 namespace lct {
 
-bool CorrespondenceOptions::is_valid(std::string* why) const {
-  std::ostringstream s;
-  if (!(max_distance_px > 0.0) || !std::isfinite(max_distance_px))
-    s << "CorrespondenceOptions.max_distance_px = " << max_distance_px << ": expected a finite value > 0";
-  else if (sample_stride_px < 1)
-    s << "CorrespondenceOptions.sample_stride_px = " << sample_stride_px << ": expected an integer >= 1";
-  else if (robust != RobustLoss::kNone && (!(robust_scale_px > 0.0) || !std::isfinite(robust_scale_px)))
-    s << "CorrespondenceOptions.robust_scale_px = " << robust_scale_px << ": expected a finite value > 0";
-  if (s.str().empty()) return true;
-  if (why != nullptr) *why = s.str();
-  return false;
-}
-
 double robust_weight(double distance_px, const CorrespondenceOptions& options) {
   return robust_weight(options.robust, distance_px * distance_px, options.robust_scale_px);
 }

@@ -12,21 +12,11 @@
 #include "core/plucker.hpp"
 #include "core/pose_solver.hpp"
 #include "core/types.hpp"
+#include "scenarios/tracker_options.hpp"
 
 namespace lct {
 
-struct CorrespondenceOptions {
-  double max_distance_px = 12.0;          ///< pairs farther apart than this are dropped, px
-  int sample_stride_px = 2;               ///< model contour sampled at most once per stride×stride cell, px
-  /// Weighting of the pairs by their image distance d (core's RobustLoss):
-  /// kNone w = 1; kHuber w = 1 for d ≤ s, s / d beyond; kTukey w = (1 − (d/s)²)² for d < s, 0 beyond.
-  RobustLoss robust = RobustLoss::kHuber;
-  double robust_scale_px = 3.0;           ///< s of the robust weight, px
-
-  /// True when every option is in range; otherwise false and *why (if not
-  /// null) names the option and the expected range.
-  bool is_valid(std::string* why) const;
-};
+// CorrespondenceOptions (the tracker options tree): scenarios/tracker_options.hpp.
 
 /// One model-point / image-ray pair. Field names match the core solver's
 /// Correspondence {link, p_link, ray_world, weight} (core/pose_solver.hpp);

@@ -21,11 +21,6 @@ constexpr float kMaxCurvature = 1.0f;
 /// Band tags are generation * kLayerTags + BFS layer (layers ≤ 64 < kLayerTags).
 constexpr int kLayerTags = 128;
 
-std::string fmt_range(const char* name, double value, const char* expected) {
-  std::ostringstream s;
-  s << "SegmentationOptions." << name << " = " << value << ": expected " << expected;
-  return s.str();
-}
 
 /// Curvature κ = div(∇Φ/|∇Φ|) at (x, y) by central differences, border clamped.
 inline float curvature(const float* phi, int w, int h, int x, int y) {
@@ -47,28 +42,6 @@ inline float curvature(const float* phi, int w, int h, int x, int y) {
 }
 
 }  // namespace
-
-bool SegmentationOptions::is_valid(std::string* why) const {
-  std::string msg;
-  if (!(lambda >= 0.0) || !std::isfinite(lambda)) msg = fmt_range("lambda", lambda, "a finite value >= 0");
-  else if (!(nu >= 0.0) || !std::isfinite(nu)) msg = fmt_range("nu", nu, "a finite value >= 0");
-  else if (window_px < 3 || window_px % 2 == 0) msg = fmt_range("window_px", window_px, "an odd integer >= 3");
-  else if (!(heaviside_eps_px >= 0.25 && heaviside_eps_px <= 10.0))
-    msg = fmt_range("heaviside_eps_px", heaviside_eps_px, "a value in [0.25, 10] px");
-  else if (iterations < 0) msg = fmt_range("iterations", iterations, "an integer >= 0");
-  else if (!(time_step > 0.0 && time_step <= 2.0)) msg = fmt_range("time_step", time_step, "a value in (0, 2]");
-  else if (stats_every < 1) msg = fmt_range("stats_every", stats_every, "an integer >= 1");
-  else if (reinit_every < 1) msg = fmt_range("reinit_every", reinit_every, "an integer >= 1");
-  else if (!(band_px >= 3.0 * heaviside_eps_px && band_px <= 64.0))
-    msg = fmt_range("band_px", band_px, "a value in [3 * heaviside_eps_px, 64] px");
-  else if (roi_margin_px < 0) msg = fmt_range("roi_margin_px", roi_margin_px, "an integer >= 0");
-  else if (!(min_sigma > 0.0) || !std::isfinite(min_sigma)) msg = fmt_range("min_sigma", min_sigma, "a finite value > 0");
-  else if (!(max_log_ratio > 0.0) || !std::isfinite(max_log_ratio))
-    msg = fmt_range("max_log_ratio", max_log_ratio, "a finite value > 0");
-  if (msg.empty()) return true;
-  if (why != nullptr) *why = msg;
-  return false;
-}
 
 cv::Mat signed_distance(const cv::Mat& mask) {
   if (mask.empty() || mask.type() != CV_8UC1) {

@@ -37,31 +37,14 @@
 ///   it the erf δ confines the motion of the contour to about ε.
 #include <opencv2/core.hpp>
 
+#include "scenarios/tracker_options.hpp"
+
 #include <string>
 #include <vector>
 
 namespace lct {
 
-/// Options of the segmentation (eq. 8-9). Defaults are for 8-bit colour
-/// images of a few hundred px; units in each comment.
-struct SegmentationOptions {
-  double lambda = 0.05;            ///< shape-prior weight λ (eq. 9), nats / px² per pixel; the paper's value
-  double nu = 0.5;                 ///< curvature (length) weight ν, nats·px
-  int window_px = 31;              ///< side of the square window of the local Gaussians, px (odd)
-  double heaviside_eps_px = 1.5;   ///< ε of the erf Heaviside, px
-  int iterations = 8;              ///< gradient-descent steps of eq. 9 (the contour moves at most τ·δ(0)·max_log_ratio ≈ 2.4 px per step)
-  double time_step = 0.8;          ///< explicit step τ of the descent (Φ in px per unit force)
-  int stats_every = 4;             ///< re-estimate the local densities p1, p2 every N steps (alternating scheme)
-  int reinit_every = 2;            ///< re-initialise Φ to a signed distance in the band every N steps
-  double band_px = 5.0;            ///< half-width of the narrow band kept a signed distance around Φ = 0, px (≥ 3ε)
-  int roi_margin_px = 24;          ///< margin added around the projected model to get the ROI, px
-  double min_sigma = 4.0;          ///< floor of the local standard deviation, 8-bit grey levels
-  double max_log_ratio = 8.0;      ///< clamp of |log p1 − log p2|, nats (bounds the explicit step)
-
-  /// True when every option is in range; otherwise false and *why (if not
-  /// null) names the option and the expected range.
-  bool is_valid(std::string* why) const;
-};
+// SegmentationOptions (the tracker options tree): scenarios/tracker_options.hpp.
 
 /// Output of one segmentation. Images have the ROI's size; contour pixels are
 /// in FULL-IMAGE pixel coordinates (ROI offset added).

@@ -1,6 +1,7 @@
 #include "tracker/tracker_camera.hpp"
 
 #include <sstream>
+#include <stdexcept>
 
 #include "core/error.hpp"
 #include "tracker/correspondences.hpp"
@@ -8,30 +9,9 @@
 
 namespace lct {
 
-bool CameraStageOptions::is_valid(std::string* why) const {
-  std::ostringstream err;
-  std::string seg_why;
-  if (!segmentation.is_valid(&seg_why)) err << "segmentation: " << seg_why;
-  else if (refine_iterations < 0) err << "refine_iterations: expected ≥ 0, got " << refine_iterations;
-  else if (!(max_distance_px > 0.0)) err << "max_distance_px: expected > 0 px, got " << max_distance_px;
-  else if (sample_stride_px < 1) err << "sample_stride_px: expected ≥ 1 px, got " << sample_stride_px;
-  else if (!(robust_scale_px > 0.0)) err << "robust_scale_px: expected > 0 px, got " << robust_scale_px;
-  if (why) *why = err.str();
-  return err.str().empty();
-}
-
 struct CameraStage::Impl {
-  Impl(const CameraStageOptions& o, std::vector<LinkRole> r)
-      : options(o), roles(std::move(r)), segmenter(o.segmentation), finder(correspondence_options(o)) {}
-
-  static CorrespondenceOptions correspondence_options(const CameraStageOptions& o) {
-    CorrespondenceOptions c;
-    c.max_distance_px = o.max_distance_px;
-    c.sample_stride_px = o.sample_stride_px;
-    c.robust = o.huber ? RobustLoss::kHuber : RobustLoss::kNone;
-    c.robust_scale_px = o.robust_scale_px;
-    return c;
-  }
+  Impl(const SegmentationOptions& seg, const CorrespondenceOptions& corr, std::vector<LinkRole> r)
+      : roles(std::move(r)), segmenter(seg), finder(corr) {}
 
   /// Splits a full render's ids into visible tracked-link ids (others 0), the
   /// silhouette and the occluded mask (occluder in front of a tracked link
@@ -62,7 +42,6 @@ struct CameraStage::Impl {
     }
   }
 
-  CameraStageOptions options;
   std::vector<LinkRole> roles;
   Segmenter segmenter;
   CorrespondenceFinder finder;
@@ -74,10 +53,12 @@ struct CameraStage::Impl {
   cv::Mat iou_ids, iou_occluded, iou_fg;  // scratch of iou_with
 };
 
-CameraStage::CameraStage(const CameraStageOptions& options, std::vector<LinkRole> roles) {
+CameraStage::CameraStage(const SegmentationOptions& segmentation, const CorrespondenceOptions& correspondences,
+                         std::vector<LinkRole> roles) {
   std::string why;
-  if (!options.is_valid(&why)) throw InputError("tracker options: " + why);
-  impl_ = std::make_unique<Impl>(options, std::move(roles));
+  if (!segmentation.is_valid(&why) || !correspondences.is_valid(&why))
+    throw std::logic_error("CameraStage: unvalidated options: " + why);
+  impl_ = std::make_unique<Impl>(segmentation, correspondences, std::move(roles));
 }
 CameraStage::~CameraStage() = default;
 CameraStage::CameraStage(CameraStage&&) noexcept = default;
@@ -94,11 +75,10 @@ bool CameraStage::set_projection(const render::RenderOutput& full, const render:
   return cv::countNonZero(s.silhouette) > 0;
 }
 
-void CameraStage::segment(const cv::Mat& image_bgr, bool refine) {
+void CameraStage::segment(const cv::Mat& image_bgr, int iterations) {
   Impl& s = *impl_;
   s.phi0 = signed_distance(s.silhouette);
-  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded,
-                      refine && s.options.refine_iterations > 0 ? s.options.refine_iterations : -1);
+  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded, iterations);
   s.segmented = true;
 }
 

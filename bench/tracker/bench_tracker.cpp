@@ -35,7 +35,7 @@ Frame make_frame(RoiKind kind) {
   const cv::Rect bbox = cv::boundingRect(f.prior);
   switch (kind) {
     case RoiKind::kModel:
-      f.roi = lct::expand_roi(bbox, lct::SegmentationOptions().roi_margin_px, size);
+      f.roi = lct::expand_roi(bbox, lct::TrackerOptions().roi_margin_px, size);
       break;
     case RoiKind::kSquare200:
       f.roi = cv::Rect(bbox.x + bbox.width / 2 - 100, bbox.y + bbox.height / 2 - 100, 200, 200);

@@ -47,7 +47,7 @@ TEST_CASE("piston: links, roles, joints and constraints as the seed mechanism sa
   // White block, black moving parts.
   CHECK(s.link_meshes[0].base_color.minCoeff() > 0.8f);
   for (int k = 1; k < 4; ++k) CHECK(s.link_meshes[static_cast<std::size_t>(k)].base_color.maxCoeff() < 0.1f);
-  CHECK(s.tracker.fix_base);
+  CHECK(s.tracker.solver.fix_base);
   CHECK(s.motion.frames == 120);
   CHECK(s.gates.soft_hard_max_deg.value() == Approx(0.01));
 }
@@ -145,7 +145,7 @@ TEST_CASE("save_scenario writes what load_scenario reads back", "[scenarios]") {
     CHECK(b.scene.seed == a.scene.seed);
     CHECK(b.scene.occluder.enabled == a.scene.occluder.enabled);
     CHECK(b.ground_plane.has_value() == a.ground_plane.has_value());
-    CHECK(b.tracker.constraint_weight == a.tracker.constraint_weight);
+    CHECK(b.tracker.solver.constraint_weight == a.tracker.solver.constraint_weight);
     CHECK(b.gates.ground_plane_mean_mm == a.gates.ground_plane_mean_mm);
     CHECK(b.gates.joint_angle_rms_deg == a.gates.joint_angle_rms_deg);
   }

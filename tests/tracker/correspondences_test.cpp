@@ -274,7 +274,7 @@ TEST_CASE("correspondences of a segmented cluttered frame land on the true conto
   const cv::Mat image = lct::test::cluttered_scene(truth, 7u);
   const cv::Mat prior = lct::test::crank_mask(size, shape, 0.6 + 5.0 * kDeg, {2.0, -2.0});
   lct::ModelProjection model;
-  model.roi = lct::expand_roi(cv::boundingRect(prior), lct::SegmentationOptions().roi_margin_px, size);
+  model.roi = lct::expand_roi(cv::boundingRect(prior), lct::TrackerOptions().roi_margin_px, size);
   prior(model.roi).convertTo(model.link_id, CV_16UC1, 1.0 / 255.0);
   model.points = cv::Mat(model.roi.size(), CV_32FC3, cv::Scalar(0.01, 0.02, 0.03));
   lct::Segmenter seg;

@@ -40,7 +40,7 @@ Scene make_scene(double theta, double prior_dtheta, const cv::Point2d& prior_shi
   s.truth = lct::test::crank_mask(kImageSize, s.shape, theta);
   s.image = lct::test::cluttered_scene(s.truth, seed);
   s.prior = lct::test::crank_mask(kImageSize, s.shape, theta + prior_dtheta, prior_shift);
-  s.roi = lct::expand_roi(cv::boundingRect(s.prior), lct::SegmentationOptions().roi_margin_px, kImageSize);
+  s.roi = lct::expand_roi(cv::boundingRect(s.prior), lct::TrackerOptions().roi_margin_px, kImageSize);
   return s;
 }
 

@@ -4,7 +4,7 @@
 if(NOT TARGET lctrack_tracker)
   return()
 endif()
-add_executable(tracking_tests track_sequence_test.cpp sequence_test.cpp cli_end_to_end_test.cpp
+add_executable(tracking_tests track_sequence_test.cpp sequence_test.cpp cli_end_to_end_test.cpp modality_test.cpp
                segmentation_frame_test.cpp)
 target_link_libraries(tracking_tests PRIVATE lctrack_tracker lctrack_synth lctrack_catch_main)
 target_compile_definitions(tracking_tests PRIVATE

@@ -90,7 +90,7 @@ TEST_CASE("segmentation of a synth frame from a prior 5 deg off in the crank rea
       const render::RenderOutput r = renderer.render(scenario.cameras[c].camera, data.T_world_link, request);
       const cv::Mat prior_mask = foreground_mask(r.ids);
       REQUIRE(cv::countNonZero(prior_mask) > 200);
-      const cv::Rect roi = expand_roi(cv::boundingRect(prior_mask), segmenter.options().roi_margin_px, image.size());
+      const cv::Rect roi = expand_roi(cv::boundingRect(prior_mask), TrackerOptions().roi_margin_px, image.size());
       const cv::Mat phi0 = signed_distance(prior_mask(roi));
       const SegmentationResult result = segmenter.segment(image, phi0, roi);
       REQUIRE(result.evolved);

@@ -27,8 +27,8 @@ Run track(const std::filesystem::path& dir, const std::vector<State>& truth, std
   opt.sequence.dir = dir;
   opt.sequence.prefetch_threads = 2;
   opt.out_dir = dir / "out";
-  opt.constraints = mode;
-  opt.compare_hard = compare_hard;
+  if (mode) opt.overrides["constraints"] = constraint_mode_name(*mode);
+  opt.overrides["compare_hard"] = compare_hard;
   Run r;
   r.summary = track_sequence(opt);
   const StateFile back = read_state_file(dir / "out" / "track.json");
@@ -115,7 +115,7 @@ bool all_finite(const StateFile& file) {
 
 TEST_CASE("an object leaving the view gives lost frames and valid, finite JSON", "[tracker][tracking]") {
   Scenario sc = test::piston_scenario(320, 240);
-  sc.tracker.fix_base = false;  // the tracker follows the base
+  sc.tracker.solver.fix_base = false;  // the tracker follows the base
   const auto dir = test::scratch("piston_leaving");
   test::SequenceSpec spec;
   spec.frames = 20;

@@ -5,12 +5,14 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <type_traits>
 
 #include "core/constraints.hpp"
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/mechanism_io.hpp"
+#include "scenarios/track_extras.hpp"
 
 namespace lct::eval {
 namespace {
@@ -31,20 +33,21 @@ RmsMax rms_max_of_abs(const std::vector<double>& values) {
   return {s.rms, s.max};
 }
 
-/// The finite values of a per-frame extra (numbers, or every element of an array).
-std::vector<double> finite_extra(const StateFile& file, const std::string& key, bool sum_array, bool* present) {
+/// The finite values of one TrackFrameInfo field over frames 1.. (numbers,
+/// or every element of an array, or each array's sum with sum_array); *present
+/// tells whether any frame has the field.
+template <class Field>
+std::vector<double> finite_field(const std::vector<TrackFrameInfo>& info, Field field, bool sum_array, bool* present) {
   std::vector<double> out;
   *present = false;
-  for (std::size_t f = 1; f < file.frames.size(); ++f) {
-    const FrameExtras& x = file.frames[f].extras;
-    if (auto v = x.number(key)) {
-      *present = true;
-      if (std::isfinite(*v)) out.push_back(*v);
-    } else if (auto a = x.array(key)) {
-      *present = true;
+  for (std::size_t f = 1; f < info.size(); ++f) {
+    const auto& v = info[f].*field;
+    if (!v) continue;
+    *present = true;
+    if constexpr (std::is_same_v<std::decay_t<decltype(*v)>, std::vector<double>>) {
       double sum = 0.0;
       bool any = false;
-      for (double e : *a) {
+      for (double e : *v) {
         if (!std::isfinite(e)) continue;
         if (sum_array) {
           sum += e;
@@ -54,6 +57,8 @@ std::vector<double> finite_extra(const StateFile& file, const std::string& key, 
         }
       }
       if (sum_array && any) out.push_back(sum);
+    } else {
+      if (std::isfinite(*v)) out.push_back(*v);
     }
   }
   return out;
@@ -108,6 +113,11 @@ nlohmann::ordered_json figures_json(const TrackFigures& t) {
   if (t.silhouette_iou) j["silhouette_iou"] = stats_json(*t.silhouette_iou, {"mean", "min", "median"});
   if (t.residual_px) j["residual_px"] = stats_json(*t.residual_px, {"mean", "median", "max"});
   if (t.correspondences) j["correspondences"] = stats_json(*t.correspondences, {"mean", "min", "median"});
+  if (!t.terminations.empty()) {
+    nlohmann::ordered_json term = nlohmann::ordered_json::object();
+    for (const auto& [name, count] : t.terminations) term[name] = count;
+    j["termination"] = term;
+  }
   return j;
 }
 
@@ -170,18 +180,20 @@ void add_truth_figures(const Mechanism& mechanism, const StateFile& track, const
 
 /// The tracker's own per-frame figures (soft_hard_deg, time_ms, IoU,
 /// residuals, correspondences) when the track has them.
-void add_extra_figures(const StateFile& track, TrackFigures& t) {
+void add_extra_figures(const std::vector<TrackFrameInfo>& info, TrackFigures& t) {
   bool present = false;
-  const std::vector<double> soft_hard = finite_extra(track, "soft_hard_deg", false, &present);
+  const std::vector<double> soft_hard = finite_field(info, &TrackFrameInfo::soft_hard_deg, false, &present);
   if (present) t.soft_hard_max_deg = soft_hard.empty() ? 0.0 : compute_stats(soft_hard).max;
-  const std::vector<double> time = finite_extra(track, "time_ms", false, &present);
+  const std::vector<double> time = finite_field(info, &TrackFrameInfo::time_ms, false, &present);
   if (present) t.timing_ms = compute_stats(time);
-  const std::vector<double> iou = finite_extra(track, "silhouette_iou", false, &present);
+  const std::vector<double> iou = finite_field(info, &TrackFrameInfo::silhouette_iou, false, &present);
   if (present) t.silhouette_iou = compute_stats(iou);
-  const std::vector<double> res = finite_extra(track, "residual_px", false, &present);
+  const std::vector<double> res = finite_field(info, &TrackFrameInfo::residual_px, false, &present);
   if (present) t.residual_px = compute_stats(res);
-  const std::vector<double> corr = finite_extra(track, "correspondences", true, &present);
+  const std::vector<double> corr = finite_field(info, &TrackFrameInfo::correspondences, true, &present);
   if (present) t.correspondences = compute_stats(corr);
+  for (std::size_t f = 1; f < info.size(); ++f)
+    if (info[f].termination) ++t.terminations[*info[f].termination];
 }
 
 }  // namespace
@@ -236,6 +248,9 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
   t.frames = n_frames;
   t.evaluated_frames = std::max(0, n_frames - 1);
   t.has_ground_truth = gt != nullptr;
+  std::vector<TrackFrameInfo> info;
+  info.reserve(track.frames.size());
+  for (const StateFrame& fr : track.frames) info.push_back(read_track_info(fr.extras));
 
   // Per-frame series (frame 0 included) and the constraint deviation from the state.
   ChainData data = make_chain_data(mechanism);
@@ -253,7 +268,7 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
     s.joints.push_back(q);
     const Vec3 p = fr.T_world_base.translation() * kMToMm;
     s.base_mm.push_back({p.x(), p.y(), p.z()});
-    s.lost.push_back(fr.extras.flag("lost").value_or(false));
+    s.lost.push_back(info[f].lost.value_or(false));
     if (gt) {
       const StateFrame& g = gt->frames[f];
       std::vector<double> qg(n_joints), e(n_joints);
@@ -274,7 +289,7 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
       compute_stats(std::vector<double>(s.constraint_deviation_mm.begin() + std::min(1, n_frames), s.constraint_deviation_mm.end()));
 
   add_truth_figures(mechanism, track, gt, ground_plane, t);
-  add_extra_figures(track, t);
+  add_extra_figures(info, t);
   return t;
 }
 

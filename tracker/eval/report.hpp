@@ -10,6 +10,7 @@
 /// errors are wrapped to (-180°, 180°]; absolute values enter rms and max.
 #include <array>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -68,6 +69,8 @@ struct TrackFigures {
   std::optional<Stats> silhouette_iou;  ///< over frames and cameras
   std::optional<Stats> residual_px;
   std::optional<Stats> correspondences;  ///< per frame, summed over cameras
+  /// Frames by the termination of their last solve (track.json "termination").
+  std::map<std::string, int> terminations;
 
   FrameSeries series;
 };

@@ -1,0 +1,41 @@
+#pragma once
+/// track.json's per-frame fields beyond the state (DESIGN.md "track.json"):
+/// one struct and one set of key names, shared by the writer (the tracker)
+/// and the reader (eval), so that a misspelt key cannot read as "absent".
+/// Every field is optional on reading: a track.json of another tool, or of
+/// an older lctrack, may lack some.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scenarios/state_io.hpp"
+
+namespace lct {
+
+struct TrackFrameInfo {
+  /// Wall-clock time of the frame's tracking work, undistortion included,
+  /// decoding and debug output excluded, ms (fps = 1000 / median).
+  std::optional<double> time_ms;
+  std::optional<int> iterations;         ///< outer rounds with a usable solve
+  std::optional<int> solver_iterations;  ///< LM iterations summed over them
+  std::optional<std::vector<double>> correspondences;  ///< per camera, residuals of the last round
+  std::optional<double> residual_px;     ///< rms image distance of the final correspondences (NaN: none)
+  std::optional<std::vector<double>> silhouette_iou;   ///< per camera
+  std::optional<bool> lost;
+  /// The last solve's termination (core termination_name: "converged",
+  /// "max_iterations", "no_progress", "nothing_to_solve", "constraints_only",
+  /// "rank_deficient", "non_finite").
+  std::optional<std::string> termination;
+  std::optional<double> soft_hard_deg;   ///< with --compare-hard
+  std::optional<double> time_render_ms, time_segment_ms, time_correspond_ms, time_solve_ms, time_undistort_ms;
+  /// CPU time of the frame's tracking work on every thread of the tracker
+  /// (llvmpipe's own threads only with LP_NUM_THREADS=0), ms.
+  std::optional<double> cpu_ms;
+};
+
+/// Sets every present field of `info` in `extras` under its key.
+void write_track_info(const TrackFrameInfo& info, FrameExtras* extras);
+/// The fields of `extras` that have their key and type; others stay empty.
+TrackFrameInfo read_track_info(const FrameExtras& extras);
+
+}  // namespace lct

@@ -1,0 +1,291 @@
+#include "scenarios/tracker_options.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "scenarios/json_read.hpp"
+
+namespace lct {
+namespace {
+
+namespace jr = json_read;
+using json = nlohmann::json;
+using ojson = nlohmann::ordered_json;
+
+OptionError bad(const std::string& key, double value, const std::string& expected) {
+  std::ostringstream os;
+  os << "expected " << expected << ", got " << value;
+  return OptionError{key, os.str()};
+}
+
+std::optional<OptionError> prefixed(const std::string& prefix, std::optional<OptionError> e) {
+  if (e) e->key = prefix + "." + e->key;
+  return e;
+}
+
+/// The JSON key of a SolverOptions field in the "tracker" object: the three
+/// the scenario files have always had sit at its top level, the rest in
+/// "solver".
+std::string solver_key(const std::string& field) {
+  if (field == "constraint_mode") return "constraints";
+  if (field == "constraint_weight" || field == "fix_base") return field;
+  return "solver." + field;
+}
+
+/// The one list of every tracker key: `v(key, member)` for each option of a
+/// struct, used by the reader and by the writer.
+template <class O, class V>
+void visit_segmentation(O& o, V&& v) {
+  v("lambda", o.lambda);
+  v("nu", o.nu);
+  v("window_px", o.window_px);
+  v("heaviside_eps_px", o.heaviside_eps_px);
+  v("iterations", o.iterations);
+  v("refine_iterations", o.refine_iterations);
+  v("time_step", o.time_step);
+  v("stats_every", o.stats_every);
+  v("reinit_every", o.reinit_every);
+  v("band_px", o.band_px);
+  v("min_sigma", o.min_sigma);
+  v("max_log_ratio", o.max_log_ratio);
+}
+
+template <class O, class V>
+void visit_correspondences(O& o, V&& v) {
+  v("max_distance_px", o.max_distance_px);
+  v("sample_stride_px", o.sample_stride_px);
+  v("robust", o.robust);
+  v("robust_scale_px", o.robust_scale_px);
+}
+
+/// SolverOptions below "solver" (constraints, constraint_weight and
+/// fix_base are visited at the top level, see visit_tracker).
+template <class O, class V>
+void visit_solver(O& o, V&& v) {
+  v("max_iterations", o.max_iterations);
+  v("lm_initial_lambda", o.lm_initial_lambda);
+  v("lm_max_lambda", o.lm_max_lambda);
+  v("function_tolerance", o.function_tolerance);
+  v("step_tolerance", o.step_tolerance);
+  v("hard_tolerance_m", o.hard_tolerance_m);
+  v("max_restoration_iterations", o.max_restoration_iterations);
+}
+
+template <class O, class V>
+void visit_tracker(O& o, V&& v) {
+  v("constraints", o.solver.constraint_mode);
+  v("constraint_weight", o.solver.constraint_weight);
+  v("fix_base", o.solver.fix_base);
+  v("modalities", o.modalities);
+  v("outer_iterations", o.outer_iterations);
+  v("convergence_px", o.convergence_px);
+  v("threads", o.threads);
+  v("first_frame_extra_iterations", o.first_frame_extra_iterations);
+  v("constant_velocity", o.constant_velocity);
+  v("lost_iou", o.lost_iou);
+  v("compare_hard", o.compare_hard);
+  v("roi_margin_px", o.roi_margin_px);
+}
+
+/// Reads members of one object; the key list for unknown-key warnings is
+/// collected from the same visit.
+struct Reader {
+  const jr::Context& ctx;
+  const json& obj;
+  const std::string& path;
+
+  void operator()(const char* key, double& out) const { out = jr::number_or(ctx, obj, path, key, out); }
+  void operator()(const char* key, int& out) const { out = jr::integer_or(ctx, obj, path, key, out); }
+  void operator()(const char* key, bool& out) const { out = jr::boolean_or(ctx, obj, path, key, out); }
+  void operator()(const char* key, RobustLoss& out) const {
+    const json* v = jr::optional(obj, key);
+    if (!v) return;
+    const std::string name = jr::string(ctx, *v, jr::join(path, key));
+    const std::optional<RobustLoss> loss = robust_loss_from_name(name);
+    if (!loss) jr::fail(ctx, jr::join(path, key), "expected \"none\", \"huber\" or \"tukey\", got \"" + name + "\"");
+    out = *loss;
+  }
+  void operator()(const char* key, ConstraintMode& out) const {
+    const json* v = jr::optional(obj, key);
+    if (!v) return;
+    const std::string name = jr::string(ctx, *v, jr::join(path, key));
+    const std::optional<ConstraintMode> mode = constraint_mode_from_name(name);
+    if (!mode) jr::fail(ctx, jr::join(path, key), "expected \"soft\", \"hard\" or \"off\", got \"" + name + "\"");
+    out = *mode;
+  }
+  void operator()(const char* key, std::vector<std::string>& out) const {
+    const json* v = jr::optional(obj, key);
+    if (!v) return;
+    const std::string p = jr::join(path, key);
+    if (!v->is_array() || v->empty()) jr::fail(ctx, p, "expected a non-empty list of modality names");
+    out.clear();
+    for (std::size_t i = 0; i < v->size(); ++i) out.push_back(jr::string(ctx, (*v)[i], jr::join(p, i)));
+  }
+};
+
+struct Writer {
+  ojson& out;
+  void operator()(const char* key, double v) const { out[key] = v; }
+  void operator()(const char* key, int v) const { out[key] = v; }
+  void operator()(const char* key, bool v) const { out[key] = v; }
+  void operator()(const char* key, RobustLoss v) const { out[key] = robust_loss_name(v); }
+  void operator()(const char* key, ConstraintMode v) const { out[key] = constraint_mode_name(v); }
+  void operator()(const char* key, const std::vector<std::string>& v) const { out[key] = v; }
+};
+
+/// The keys a visit names (for expect_object's unknown-key warnings).
+struct KeyCollector {
+  std::vector<std::string>& keys;
+  template <class T>
+  void operator()(const char* key, const T&) const {
+    keys.emplace_back(key);
+  }
+};
+
+template <class Visit, class O>
+void read_object(const jr::Context& ctx, const json& j, const std::string& path, O& o, Visit visit,
+                 std::vector<std::string> extra_keys = {}) {
+  std::vector<std::string> keys = std::move(extra_keys);
+  visit(o, KeyCollector{keys});
+  jr::expect_object(ctx, j, path, keys);
+  visit(o, Reader{ctx, j, path});
+}
+
+}  // namespace
+
+std::optional<RobustLoss> robust_loss_from_name(const std::string& name) {
+  if (name == "none") return RobustLoss::kNone;
+  if (name == "huber") return RobustLoss::kHuber;
+  if (name == "tukey") return RobustLoss::kTukey;
+  return std::nullopt;
+}
+
+const char* robust_loss_name(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kNone: return "none";
+    case RobustLoss::kHuber: return "huber";
+    case RobustLoss::kTukey: return "tukey";
+  }
+  return "none";
+}
+
+std::optional<ConstraintMode> constraint_mode_from_name(const std::string& name) {
+  if (name == "soft") return ConstraintMode::kSoft;
+  if (name == "hard") return ConstraintMode::kHard;
+  if (name == "off") return ConstraintMode::kOff;
+  return std::nullopt;
+}
+
+const char* constraint_mode_name(ConstraintMode mode) {
+  switch (mode) {
+    case ConstraintMode::kSoft: return "soft";
+    case ConstraintMode::kHard: return "hard";
+    case ConstraintMode::kOff: return "off";
+  }
+  return "soft";
+}
+
+std::optional<OptionError> SegmentationOptions::check() const {
+  if (!(lambda >= 0.0) || !std::isfinite(lambda)) return bad("lambda", lambda, "a finite value >= 0");
+  if (!(nu >= 0.0) || !std::isfinite(nu)) return bad("nu", nu, "a finite value >= 0");
+  if (window_px < 3 || window_px % 2 == 0) return bad("window_px", window_px, "an odd integer >= 3");
+  if (!(heaviside_eps_px >= 0.25 && heaviside_eps_px <= 10.0))
+    return bad("heaviside_eps_px", heaviside_eps_px, "a value in [0.25, 10] px");
+  if (iterations < 0) return bad("iterations", iterations, "an integer >= 0");
+  if (refine_iterations < 0) return bad("refine_iterations", refine_iterations, "an integer >= 0");
+  if (!(time_step > 0.0 && time_step <= 2.0)) return bad("time_step", time_step, "a value in (0, 2]");
+  if (stats_every < 1) return bad("stats_every", stats_every, "an integer >= 1");
+  if (reinit_every < 1) return bad("reinit_every", reinit_every, "an integer >= 1");
+  if (!(band_px >= 3.0 * heaviside_eps_px && band_px <= 64.0))
+    return bad("band_px", band_px, "a value in [3 * heaviside_eps_px, 64] px");
+  if (!(min_sigma > 0.0) || !std::isfinite(min_sigma)) return bad("min_sigma", min_sigma, "a finite value > 0");
+  if (!(max_log_ratio > 0.0) || !std::isfinite(max_log_ratio))
+    return bad("max_log_ratio", max_log_ratio, "a finite value > 0");
+  return std::nullopt;
+}
+
+bool SegmentationOptions::is_valid(std::string* why) const {
+  const std::optional<OptionError> e = check();
+  if (e && why) *why = "SegmentationOptions." + e->message();
+  return !e;
+}
+
+std::optional<OptionError> CorrespondenceOptions::check() const {
+  if (!(max_distance_px > 0.0) || !std::isfinite(max_distance_px))
+    return bad("max_distance_px", max_distance_px, "a finite value > 0");
+  if (sample_stride_px < 1) return bad("sample_stride_px", sample_stride_px, "an integer >= 1");
+  if (robust != RobustLoss::kNone && (!(robust_scale_px > 0.0) || !std::isfinite(robust_scale_px)))
+    return bad("robust_scale_px", robust_scale_px, "a finite value > 0");
+  return std::nullopt;
+}
+
+bool CorrespondenceOptions::is_valid(std::string* why) const {
+  const std::optional<OptionError> e = check();
+  if (e && why) *why = "CorrespondenceOptions." + e->message();
+  return !e;
+}
+
+SolverOptions default_tracker_solver_options() {
+  SolverOptions o;
+  o.max_iterations = 10;
+  return o;
+}
+
+std::optional<OptionError> TrackerOptions::check() const {
+  if (std::optional<OptionError> e = solver.check()) {
+    e->key = solver_key(e->key);
+    return e;
+  }
+  if (modalities.empty()) return OptionError{"modalities", "expected at least one modality"};
+  for (std::size_t i = 0; i < modalities.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (modalities[k] == modalities[i])
+        return OptionError{"modalities[" + std::to_string(i) + "]", "expected each modality once, got \"" + modalities[i] + "\" again"};
+  if (outer_iterations < 1) return bad("outer_iterations", outer_iterations, "an integer >= 1");
+  if (!(convergence_px >= 0.0) || !std::isfinite(convergence_px))
+    return bad("convergence_px", convergence_px, "a finite value >= 0 px");
+  if (threads < 1) return bad("threads", threads, "an integer >= 1");
+  if (first_frame_extra_iterations < 0)
+    return bad("first_frame_extra_iterations", first_frame_extra_iterations, "an integer >= 0");
+  if (!(lost_iou >= 0.0 && lost_iou <= 1.0)) return bad("lost_iou", lost_iou, "an IoU in [0, 1]");
+  if (roi_margin_px < 0) return bad("roi_margin_px", roi_margin_px, "an integer >= 0 px");
+  if (std::optional<OptionError> e = prefixed("segmentation", segmentation.check())) return e;
+  if (std::optional<OptionError> e = prefixed("correspondences", correspondences.check())) return e;
+  return std::nullopt;
+}
+
+TrackerOptions parse_tracker_options(const json& j, const std::string& file, const std::string& path,
+                                     const TrackerOptions& base, std::vector<std::string>* warnings) {
+  const jr::Context ctx{file, warnings};
+  TrackerOptions o = base;
+  read_object(ctx, j, path, o, [](auto& t, auto&& v) { visit_tracker(t, v); },
+              {"solver", "segmentation", "correspondences"});
+  if (const json* s = jr::optional(j, "solver"))
+    read_object(ctx, *s, jr::join(path, "solver"), o.solver, [](auto& t, auto&& v) { visit_solver(t, v); });
+  if (const json* s = jr::optional(j, "segmentation"))
+    read_object(ctx, *s, jr::join(path, "segmentation"), o.segmentation,
+                [](auto& t, auto&& v) { visit_segmentation(t, v); });
+  if (const json* s = jr::optional(j, "correspondences"))
+    read_object(ctx, *s, jr::join(path, "correspondences"), o.correspondences,
+                [](auto& t, auto&& v) { visit_correspondences(t, v); });
+  if (const std::optional<OptionError> e = o.check()) jr::fail(ctx, jr::join(path, e->key), e->expected);
+  return o;
+}
+
+ojson tracker_options_json(const TrackerOptions& o) {
+  ojson out = ojson::object();
+  visit_tracker(o, Writer{out});
+  ojson solver = ojson::object();
+  visit_solver(o.solver, Writer{solver});
+  out["solver"] = solver;
+  ojson seg = ojson::object();
+  visit_segmentation(o.segmentation, Writer{seg});
+  out["segmentation"] = seg;
+  ojson corr = ojson::object();
+  visit_correspondences(o.correspondences, Writer{corr});
+  out["correspondences"] = corr;
+  return out;
+}
+
+}  // namespace lct

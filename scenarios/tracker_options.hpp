@@ -1,0 +1,129 @@
+#pragma once
+/// The tracker's options: ONE tree, with the only copy of every default.
+/// It is plain data so that the scenario reader can hold it (a scenario
+/// file's "tracker" object is this tree, and synth writes it into every
+/// sequence's scenario.json); the tracker's components (tracker/) take its
+/// branches. Parsed once (scenarios/tracker_options.cpp, the one list of
+/// JSON keys for reader and writer), validated once by check(), whose
+/// errors name the option by its JSON key so that a message can say
+/// "FILE: tracker.segmentation.window_px: expected an odd integer >= 3, got 30".
+/// The keys are documented in scenarios/README.md ("tracker").
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/pose_solver.hpp"
+
+namespace lct {
+
+/// Level-set segmentation with a shape prior, eq. 8-9 of the reference paper
+/// (tracker/segmentation.hpp). Defaults are for 8-bit colour images of a few
+/// hundred px; units in each comment.
+struct SegmentationOptions {
+  double lambda = 0.05;            ///< shape-prior weight λ (eq. 9), nats / px² per pixel; the paper's value
+  double nu = 0.5;                 ///< curvature (length) weight ν, nats·px
+  int window_px = 31;              ///< side of the square window of the local Gaussians, px (odd)
+  double heaviside_eps_px = 1.5;   ///< ε of the erf Heaviside, px
+  /// Gradient-descent steps of eq. 9 in a frame's first outer round (the
+  /// contour moves at most τ·δ(0)·max_log_ratio ≈ 2.4 px per step).
+  int iterations = 20;
+  /// Steps in the later outer rounds of a frame, ≥ 0; 0: as many as the
+  /// first. Measured: 4 steps keep the piston's accuracy but the contour
+  /// then no longer drifts off a model left on empty background, so an
+  /// object leaving the view is not reported lost (tests/tracker "an object
+  /// leaving the view"): hence 0.
+  int refine_iterations = 0;
+  double time_step = 0.8;          ///< explicit step τ of the descent (Φ in px per unit force)
+  int stats_every = 4;             ///< re-estimate the local densities p1, p2 every N steps (alternating scheme)
+  int reinit_every = 2;            ///< re-initialise Φ to a signed distance in the band every N steps
+  double band_px = 5.0;            ///< half-width of the narrow band kept a signed distance around Φ = 0, px (≥ 3ε)
+  double min_sigma = 4.0;          ///< floor of the local standard deviation, 8-bit grey levels
+  double max_log_ratio = 8.0;      ///< clamp of |log p1 − log p2|, nats (bounds the explicit step)
+
+  /// The first option out of range (key relative to this object), or nothing.
+  std::optional<OptionError> check() const;
+  /// True when check() finds nothing; otherwise false and *why (if not
+  /// null) is "SegmentationOptions.<key> = <value>: expected ...".
+  bool is_valid(std::string* why) const;
+};
+
+/// Contour correspondences, sect. 2.4 of the reference paper
+/// (tracker/correspondences.hpp).
+struct CorrespondenceOptions {
+  double max_distance_px = 12.0;          ///< pairs farther apart than this are dropped, px
+  int sample_stride_px = 2;               ///< model contour sampled at most once per stride×stride cell, px
+  /// Weighting of the pairs by their image distance d (core's RobustLoss):
+  /// kNone w = 1; kHuber w = 1 for d ≤ s, s / d beyond; kTukey w = (1 − (d/s)²)² for d < s, 0 beyond.
+  RobustLoss robust = RobustLoss::kHuber;
+  double robust_scale_px = 3.0;           ///< s of the robust weight, px
+
+  std::optional<OptionError> check() const;
+  /// As SegmentationOptions::is_valid, "CorrespondenceOptions.<key> ...".
+  bool is_valid(std::string* why) const;
+};
+
+/// The tracker's pose solve: core's SolverOptions with the tracker's own
+/// defaults (10 LM iterations per solve instead of 50).
+SolverOptions default_tracker_solver_options();
+
+/// Every option of `lctrack track` (tracker/tracker.hpp). JSON keys equal
+/// the member names, except the solver's (see tracker_options_json).
+struct TrackerOptions {
+  /// The chain solve (eq. 7 + 12): constraint mode (soft, the paper; hard;
+  /// off), weight w, fix_base (hold the base pose, e.g. the piston's
+  /// engine), LM iterations per solve and tolerances.
+  SolverOptions solver = default_tracker_solver_options();
+  /// Image modalities, by name, each adding residual blocks to the one
+  /// chain solve of every outer round (tracker/modality.hpp); ≥ 1.
+  std::vector<std::string> modalities{"silhouette"};
+  int outer_iterations = 5;       ///< at most this many render → observe → solve rounds per frame, ≥ 1
+  /// The outer rounds of a frame stop early once a solve moved no model
+  /// point (the ROI points of the tracked links) by more than this many
+  /// pixels in any camera: another round would render, segment and solve
+  /// the same picture again. The last round's render is then also the final
+  /// silhouette for silhouette_iou (it is at most this far from the solved
+  /// state). 0: always outer_iterations rounds (and a final render). px, ≥ 0.
+  /// Measured (640×480 piston, 60 frames): 0.02 px keeps the crank rms of 5
+  /// fixed rounds (0.114° vs 0.119°) in 2 rounds for most frames; 0.1 px
+  /// stops after one round and doubles it (0.20°).
+  double convergence_px = 0.02;
+  /// Threads of the tracker's pool, ≥ 1: each camera's image side
+  /// (segmentation and correspondences) runs as one job, the tracking
+  /// thread (which also renders) takes jobs too. 2: the two cameras of a
+  /// stereo rig in parallel.
+  int threads = 2;
+  int first_frame_extra_iterations = 10;  ///< outer rounds added on frame 0 (init.json only roughly right), ≥ 0
+  bool constant_velocity = true;  ///< predict θ (and a free base) with the last frame-to-frame motion; false: start from the last state
+  double lost_iou = 0.5;          ///< a frame is lost when some camera's silhouette IoU is below, in [0, 1]
+  bool compare_hard = false;      ///< also solve the final correspondences in hard mode (soft_hard_deg)
+  int roi_margin_px = 24;         ///< margin of the render / segmentation ROI around the projected model, px, ≥ 0
+  SegmentationOptions segmentation;        ///< the silhouette modality's level set (eq. 8-9)
+  CorrespondenceOptions correspondences;   ///< the silhouette modality's contour pairs (sect. 2.4)
+
+  /// The first option out of range, keyed by its JSON path below "tracker".
+  std::optional<OptionError> check() const;
+};
+
+/// Reads a "tracker" object at JSON path `path` of `file` over `base` (keys
+/// absent from `j` keep base's value) and validates the result. Unknown keys
+/// are appended to *warnings (when not null) with their JSON paths. Throws
+/// InputError "FILE: PATH.KEY ...: expected ..." for a wrong type or a value
+/// out of range.
+TrackerOptions parse_tracker_options(const nlohmann::json& j, const std::string& file, const std::string& path,
+                                     const TrackerOptions& base = TrackerOptions(),
+                                     std::vector<std::string>* warnings = nullptr);
+
+/// The tree as a "tracker" object with every key (the inverse of parse_tracker_options).
+nlohmann::ordered_json tracker_options_json(const TrackerOptions& options);
+
+/// "none" / "huber" / "tukey"; nullopt otherwise.
+std::optional<RobustLoss> robust_loss_from_name(const std::string& name);
+const char* robust_loss_name(RobustLoss loss);
+/// "soft" / "hard" / "off" (scenario files and `track --constraints`); nullopt otherwise.
+std::optional<ConstraintMode> constraint_mode_from_name(const std::string& name);
+const char* constraint_mode_name(ConstraintMode mode);
+
+}  // namespace lct

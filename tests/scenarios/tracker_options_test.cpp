@@ -1,0 +1,125 @@
+// The one tree of tracker options: defaults, the JSON reader and writer
+// (one key list), validation with the file and the JSON path.
+#include "scenarios/tracker_options.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "core/error.hpp"
+#include "scenarios/scenario.hpp"
+#include "tests/scenarios/test_util.hpp"
+
+namespace lct {
+namespace {
+using Catch::Matchers::Contains;
+using nlohmann::json;
+
+std::string parse_error(const json& j) {
+  try {
+    parse_tracker_options(j, "seq/scenario.json", "tracker");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_CASE("tracker options: the writer's object reads back to the same tree, every key included",
+          "[scenarios][tracker_options]") {
+  TrackerOptions o;
+  o.solver.constraint_mode = ConstraintMode::kHard;
+  o.solver.constraint_weight = 250.0;
+  o.solver.fix_base = true;
+  o.solver.max_iterations = 17;
+  o.solver.step_tolerance = 3e-11;
+  o.modalities = {"silhouette", "toy"};
+  o.outer_iterations = 3;
+  o.convergence_px = 0.05;
+  o.threads = 1;
+  o.first_frame_extra_iterations = 4;
+  o.constant_velocity = false;
+  o.lost_iou = 0.4;
+  o.compare_hard = true;
+  o.roi_margin_px = 30;
+  o.segmentation.window_px = 21;
+  o.segmentation.iterations = 12;
+  o.segmentation.refine_iterations = 3;
+  o.segmentation.band_px = 6.5;
+  o.correspondences.robust = RobustLoss::kTukey;
+  o.correspondences.max_distance_px = 20.0;
+  const nlohmann::ordered_json written = tracker_options_json(o);
+  std::vector<std::string> warnings;
+  const TrackerOptions back = parse_tracker_options(json::parse(written.dump()), "x.json", "tracker", {}, &warnings);
+  CHECK(warnings.empty());
+  CHECK(tracker_options_json(back) == written);
+  CHECK(back.solver.constraint_mode == ConstraintMode::kHard);
+  CHECK(back.solver.max_iterations == 17);
+  CHECK(back.modalities == o.modalities);
+  CHECK(back.segmentation.refine_iterations == 3);
+  CHECK(back.correspondences.robust == RobustLoss::kTukey);
+  // Keys in the file's words: the solver's three legacy keys at the top.
+  CHECK(written["constraints"] == "hard");
+  CHECK(written["solver"]["max_iterations"] == 17);
+  CHECK(written["segmentation"]["window_px"] == 21);
+}
+
+TEST_CASE("tracker options: one default each, the value that runs today", "[scenarios][tracker_options]") {
+  const TrackerOptions d;
+  CHECK(d.segmentation.iterations == 20);  // the scenario files' value (the segmenter's own said 8)
+  CHECK(d.solver.constraint_weight == kDefaultConstraintWeight);
+  CHECK(d.solver.max_iterations == 10);
+  CHECK(d.outer_iterations == 5);
+  CHECK(d.modalities == std::vector<std::string>{"silhouette"});
+  CHECK_FALSE(d.check().has_value());
+  // An empty object changes nothing; a partial one only its keys.
+  CHECK(tracker_options_json(parse_tracker_options(json::object(), "x", "tracker")) == tracker_options_json(d));
+  const TrackerOptions p = parse_tracker_options(json{{"segmentation", {{"lambda", 0.1}}}}, "x", "tracker");
+  CHECK(p.segmentation.lambda == 0.1);
+  CHECK(p.segmentation.window_px == d.segmentation.window_px);
+}
+
+TEST_CASE("tracker options: a bad value names the file, the JSON path and what was expected",
+          "[scenarios][tracker_options][bad_input]") {
+  CHECK_THAT(parse_error(json{{"segmentation", {{"window_px", 30}}}}),
+             Contains("seq/scenario.json: tracker.segmentation.window_px: expected an odd integer >= 3, got 30"));
+  CHECK_THAT(parse_error(json{{"solver", {{"max_iterations", 0}}}}),
+             Contains("seq/scenario.json: tracker.solver.max_iterations: expected an integer >= 1"));
+  CHECK_THAT(parse_error(json{{"constraint_weight", -1}}), Contains("tracker.constraint_weight: expected a finite value > 0"));
+  CHECK_THAT(parse_error(json{{"constraints", "medium"}}), Contains("tracker.constraints: expected \"soft\", \"hard\" or \"off\""));
+  CHECK_THAT(parse_error(json{{"correspondences", {{"robust", "cauchy"}}}}), Contains("tracker.correspondences.robust"));
+  CHECK_THAT(parse_error(json{{"outer_iterations", 0}}), Contains("tracker.outer_iterations"));
+  CHECK_THAT(parse_error(json{{"lost_iou", 1.5}}), Contains("tracker.lost_iou: expected an IoU in [0, 1]"));
+  CHECK_THAT(parse_error(json{{"segmentation", {{"band_px", 2}}}}), Contains("tracker.segmentation.band_px"));
+  CHECK_THAT(parse_error(json{{"modalities", json::array()}}), Contains("tracker.modalities"));
+  CHECK_THAT(parse_error(json{{"modalities", {"silhouette", "silhouette"}}}), Contains("tracker.modalities[1]"));
+  CHECK_THAT(parse_error(json{{"threads", "two"}}), Contains("tracker.threads"));
+  CHECK_THAT(parse_error(json{{"segmentation", 3}}), Contains("tracker.segmentation: expected an object"));
+}
+
+TEST_CASE("tracker options: unknown keys are warned about with their path", "[scenarios][tracker_options]") {
+  std::vector<std::string> warnings;
+  parse_tracker_options(json{{"segmentaton", {{"lambda", 1}}}, {"segmentation", {{"windows_px", 31}}}}, "f.json",
+                        "tracker", {}, &warnings);
+  REQUIRE(warnings.size() == 2);
+  CHECK_THAT(warnings[0] + warnings[1], Contains("f.json: tracker.segmentaton") && Contains("tracker.segmentation.windows_px"));
+}
+
+TEST_CASE("a scenario file's tracker object is the tree, checked with the scenario's file name",
+          "[scenarios][tracker_options][bad_input]") {
+  const Scenario piston = load_scenario(test::scenario_path("piston"));
+  CHECK(piston.tracker.solver.fix_base);
+  CHECK(piston.tracker.segmentation.iterations == 20);
+  const std::filesystem::path dir = test::scratch("tracker_options");
+  // The same scenario with an even window: the loader names this file and the path.
+  const std::filesystem::path bad = dir / "scenario.json";
+  save_scenario(piston, bad);
+  json j = json::parse(std::ifstream(bad), nullptr, true, true);
+  j["tracker"]["segmentation"]["window_px"] = 30;
+  test::write_file(bad, j.dump(2));
+  CHECK_THROWS_WITH(load_scenario(bad), Contains(bad.string() + ": tracker.segmentation.window_px: expected an odd integer"));
+  // save_scenario writes every option, so a sequence's scenario.json shows what ran.
+  const json saved = json::parse(scenario_text(piston, dir / "s.json"), nullptr, true, true);
+  CHECK(saved["tracker"]["solver"]["max_iterations"] == 10);
+  CHECK(saved["tracker"]["segmentation"]["refine_iterations"] == 0);
+}
+
+}  // namespace
+}  // namespace lct

@@ -1,0 +1,77 @@
+#include "tracker/silhouette_modality.hpp"
+
+#include <chrono>
+
+namespace lct {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+SilhouetteModality::SilhouetteModality(const ModalityContext& context)
+    : cameras_(context.cameras), refine_iterations_(context.options->segmentation.refine_iterations) {
+  std::vector<LinkRole> roles(context.mechanism->num_links());
+  for (int k = 0; k < context.mechanism->num_links(); ++k) roles[k] = context.mechanism->links[k].role;
+  for (std::size_t c = 0; c < cameras_->size(); ++c)
+    stages_.emplace_back(context.options->segmentation, context.options->correspondences, roles);
+  corrs_.resize(cameras_->size());
+  prepared_.assign(cameras_->size(), false);
+}
+
+RenderNeeds SilhouetteModality::render_needs() const {
+  RenderNeeds n;
+  n.ids = true;
+  n.points = true;
+  n.tracked_ids = true;
+  return n;
+}
+
+void SilhouetteModality::begin_round() {
+  for (std::size_t c = 0; c < corrs_.size(); ++c) {
+    corrs_[c].clear();
+    prepared_[c] = false;
+  }
+}
+
+bool SilhouetteModality::prepare(const CameraView& view) {
+  prepared_[view.camera] = stages_[view.camera].set_projection(*view.render, *view.tracked);
+  return prepared_[view.camera];
+}
+
+void SilhouetteModality::observe(const CameraView& view, ObserveTiming* timing) {
+  CameraStage& stage = stages_[view.camera];
+  auto t = std::chrono::steady_clock::now();
+  stage.segment(*view.image, view.round > 0 && refine_iterations_ > 0 ? refine_iterations_ : -1);
+  timing->segment_ms += ms_since(t);
+  t = std::chrono::steady_clock::now();
+  stage.correspond(*view.pinhole, &corrs_[view.camera]);
+  timing->correspond_ms += ms_since(t);
+}
+
+void SilhouetteModality::add_residuals(int camera, SolveInput& input) {
+  append_to_solver(corrs_[camera], input.point_on_ray);
+}
+
+void SilhouetteModality::image_residuals(const ChainData& data, double* sum_px2, int* count) const {
+  for (std::size_t c = 0; c < corrs_.size(); ++c) {
+    const PinholeCamera& cam = (*cameras_)[c];
+    for (const ContourCorrespondence& v : corrs_[c]) {
+      const Vec3 pc = cam.to_camera(data.T_world_link[v.link] * v.p_link);
+      if (!(pc.z() > 1e-9)) continue;
+      *sum_px2 += (cam.project_camera(pc) - v.image_px).squaredNorm();
+      ++*count;
+    }
+  }
+}
+
+std::optional<double> SilhouetteModality::agreement(int camera, bool converged, const FinalRender& render_final) {
+  CameraStage& stage = stages_[camera];
+  if (!prepared_[camera]) return 0.0;
+  if (converged) return stage.projection_iou();
+  return stage.iou_with(render_final(camera, stage.roi()));
+}
+
+}  // namespace lct
