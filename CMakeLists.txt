@@ -31,7 +31,7 @@ find_package(TinyGLTF REQUIRED)
 configure_file(${CMAKE_SOURCE_DIR}/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/lctrack/version.hpp @ONLY)
 
 # Each module folder owns its CMakeLists.txt; arrows only point down this list.
-foreach(module core scenarios render synth tracker apps)
+foreach(module core scenarios render synth tracker eval apps)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -16,8 +16,8 @@
 #include "core/error.hpp"
 #include "scenarios/scenario.hpp"
 #include "synth/synthesizer.hpp"
-#include "tracker/eval/figures.hpp"
-#include "tracker/eval/report.hpp"
+#include "eval/figures.hpp"
+#include "eval/report.hpp"
 #include "tracker/tracker.hpp"
 
 namespace lct::app {

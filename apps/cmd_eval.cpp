@@ -1,6 +1,6 @@
 /// `lctrack eval --sequence DIR --track FILE [--compare FILE] [--out FILE]
 /// [--plots DIR] [--gate] [--model FILE]`: report.json of a track against the
-/// sequence's ground truth (tracker/eval/report.hpp), optional plots, and the
+/// sequence's ground truth (eval/report.hpp), optional plots, and the
 /// CI gates of the sequence's scenario (exit 3 naming each figure that misses).
 #include <iostream>
 #include <memory>
@@ -8,8 +8,8 @@
 
 #include "apps/commands.hpp"
 #include "core/error.hpp"
-#include "tracker/eval/figures.hpp"
-#include "tracker/eval/report.hpp"
+#include "eval/figures.hpp"
+#include "eval/report.hpp"
 
 namespace lct::app {
 namespace {

@@ -1,10 +1,5 @@
 # tracker: sequence reader, segmentation (eq. 8-9), contour correspondences,
-# the per-frame tracking loop, debug dumps. tracker/eval/ is its own library
-# (lctrack_eval: metrics, reports, plots, gates).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
-  add_subdirectory(eval)
-endif()
-
+# the per-frame tracking loop, debug dumps.
 file(GLOB LCTRACK_TRACKER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(LCTRACK_TRACKER_SOURCES)
   add_library(lctrack_tracker STATIC ${LCTRACK_TRACKER_SOURCES})

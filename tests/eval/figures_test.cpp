@@ -1,7 +1,7 @@
 // The plot set of eval --plots: which figures exist with and without ground
 // truth and a compare track, wrapped angle curves broken at the wrap, and
 // PNGs written.
-#include "tracker/eval/figures.hpp"
+#include "eval/figures.hpp"
 
 #include <cmath>
 #include <filesystem>

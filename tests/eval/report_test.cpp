@@ -2,7 +2,7 @@
 // max, wrapping at ±180°, frame 0 left out, lost frames counted, prismatic
 // joints in mm, ground-plane deviation, constraint deviation recomputed from
 // the state, no-gt mode, mismatched inputs, and the gates.
-#include "tracker/eval/report.hpp"
+#include "eval/report.hpp"
 
 #include <cmath>
 #include <filesystem>

@@ -1,4 +1,4 @@
-#include "tracker/eval/stats.hpp"
+#include "eval/stats.hpp"
 
 #include <algorithm>
 #include <cmath>

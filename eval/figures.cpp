@@ -1,4 +1,4 @@
-#include "tracker/eval/figures.hpp"
+#include "eval/figures.hpp"
 
 #include <cmath>
 #include <limits>

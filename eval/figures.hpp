@@ -1,5 +1,5 @@
 #pragma once
-/// The plots of `lctrack eval --plots DIR` (PNG, tracker/eval/plot):
+/// The plots of `lctrack eval --plots DIR` (PNG, eval/plot):
 /// joint angles against ground truth (the paper's fig. 6), the sine of the
 /// angles (fig. 10), the base translation x, y, z (fig. 7), angle error and
 /// constraint deviation over frames, and soft against off with a compare track.
@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "core/mechanism.hpp"
-#include "tracker/eval/plot.hpp"
-#include "tracker/eval/report.hpp"
+#include "eval/plot.hpp"
+#include "eval/report.hpp"
 
 namespace lct::eval {
 

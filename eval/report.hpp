@@ -20,7 +20,7 @@
 #include "core/mechanism.hpp"
 #include "scenarios/scenario.hpp"
 #include "scenarios/state_io.hpp"
-#include "tracker/eval/stats.hpp"
+#include "eval/stats.hpp"
 
 namespace lct::eval {
 

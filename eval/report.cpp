@@ -1,4 +1,4 @@
-#include "tracker/eval/report.hpp"
+#include "eval/report.hpp"
 
 #include <cmath>
 #include <cstdio>

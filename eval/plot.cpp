@@ -1,4 +1,4 @@
-#include "tracker/eval/plot.hpp"
+#include "eval/plot.hpp"
 
 #include <algorithm>
 #include <cmath>
