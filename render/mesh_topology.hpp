@@ -9,7 +9,7 @@
 /// before it can leave one. Open shells (the cut-open engine block, a scan
 /// with holes), inverted or non-manifold meshes fail the test and are drawn
 /// two-sided.
-#include "scenarios/mesh.hpp"
+#include "core/mesh.hpp"
 
 namespace lct::render {
 

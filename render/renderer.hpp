@@ -25,9 +25,9 @@
 
 #include "core/camera.hpp"
 #include "core/mechanism.hpp"
+#include "core/mesh.hpp"
 #include "core/types.hpp"
 #include "render/gl_context.hpp"
-#include "scenarios/mesh.hpp"
 
 namespace lct::render {
 

@@ -2,7 +2,7 @@
 /// glTF 2.0 (.glb / .gltf) mesh I/O through tinygltf.
 #include <filesystem>
 
-#include "scenarios/mesh.hpp"
+#include "core/mesh.hpp"
 
 namespace lct {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/mechanism.hpp"
-#include "scenarios/mesh.hpp"
+#include "core/mesh.hpp"
 
 namespace lct {
 

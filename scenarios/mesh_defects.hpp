@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "core/mesh.hpp"
 #include "scenarios/mechanism_io.hpp"
-#include "scenarios/mesh.hpp"
 
 namespace lct {
 

@@ -4,8 +4,8 @@
 /// lctrack-meshgen and the dressing of synth (arms, the occluding hand).
 #include <vector>
 
+#include "core/mesh.hpp"
 #include "core/types.hpp"
-#include "scenarios/mesh.hpp"
 
 namespace lct::meshgen {
 

@@ -15,7 +15,7 @@
 #include "core/mechanism.hpp"
 #include "core/pose_solver.hpp"
 #include "scenarios/mechanism_io.hpp"
-#include "scenarios/mesh.hpp"
+#include "core/mesh.hpp"
 
 namespace lct {
 

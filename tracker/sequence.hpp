@@ -20,8 +20,8 @@
 
 #include "core/camera.hpp"
 #include "core/mechanism.hpp"
+#include "core/mesh.hpp"
 #include "scenarios/calib_io.hpp"
-#include "scenarios/mesh.hpp"
 #include "scenarios/scenario.hpp"
 
 namespace lct {

@@ -18,7 +18,7 @@
 #include "core/mechanism.hpp"
 #include "core/pose_solver.hpp"
 #include "render/renderer.hpp"
-#include "scenarios/mesh.hpp"
+#include "core/mesh.hpp"
 #include "scenarios/scenario.hpp"
 #include "scenarios/state_io.hpp"
 #include "tracker/sequence.hpp"

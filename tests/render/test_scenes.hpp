@@ -9,8 +9,8 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.hpp"
+#include "core/mesh.hpp"
 #include "core/types.hpp"
-#include "scenarios/mesh.hpp"
 
 namespace lct::render::test {
 

@@ -1,6 +1,7 @@
 #pragma once
 /// A triangle mesh in a link's frame, as loaded from glTF (node transforms
-/// already applied) or generated. Shared by scenarios/, render/ and synth/.
+/// already applied) or generated. Plain data in core/ so that every module
+/// shares it: scenarios/ reads and writes it, render/ draws it.
 #include <cstdint>
 #include <string>
 #include <vector>
