@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/se3.hpp"
+#include "render/link_models.hpp"
 #include "scenarios/mesh_primitives.hpp"
 
 namespace lct::synth {
@@ -72,13 +73,7 @@ SceneRenderer::SceneRenderer(const Scenario& scenario) : scenario_(scenario) {
   }
   renderer_ = std::make_unique<render::Renderer>(max_w, max_h);
 
-  std::vector<render::LinkModel> links(static_cast<std::size_t>(scenario.mechanism.num_links()));
-  for (int k = 0; k < scenario.mechanism.num_links(); ++k) {
-    links[k].role = scenario.mechanism.links[k].role;
-    if (k < static_cast<int>(scenario.link_meshes.size()) && !scenario.link_meshes[k].empty()) {
-      links[k].meshes.push_back(scenario.link_meshes[k]);
-    }
-  }
+  const std::vector<render::LinkModel> links = render::link_models(scenario.mechanism, scenario.link_meshes);
 
   for (const CameraSpec& c : scenario.cameras) {
     distortion_.push_back(has_distortion(c.distortion)

@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
+#include "render/link_models.hpp"
 #include "tracker/debug.hpp"
 
 namespace lct {
@@ -163,13 +164,11 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
     throw InputError("tracker: the start state must have " + std::to_string(mechanism_.num_joints()) +
                      " finite joint values and a finite base pose");
 
-  std::vector<render::LinkModel> models(mechanism_.num_links());
+  const std::vector<render::LinkModel> models = render::link_models(mechanism_, link_meshes);
   std::vector<LinkRole> roles(mechanism_.num_links());
   roi_points_.resize(mechanism_.num_links());
   for (int k = 0; k < mechanism_.num_links(); ++k) {
     roles[k] = mechanism_.links[k].role;
-    models[k].role = roles[k];
-    if (!link_meshes[k].empty() && roles[k] != LinkRole::kHidden) models[k].meshes.push_back(link_meshes[k]);
     if (roles[k] != LinkRole::kTracked) continue;
     const auto& pos = link_meshes[k].positions;
     const std::size_t step = std::max<std::size_t>(1, pos.size() / kRoiPointsPerLink);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "render/link_models.hpp"
+
 namespace lct::render::test {
 
 SeedScene load_seed_scene(const std::string& name) {
@@ -13,15 +15,7 @@ SeedScene load_seed_scene(const std::string& name) {
     seed.max_width = std::max(seed.max_width, c.camera.width);
     seed.max_height = std::max(seed.max_height, c.camera.height);
   }
-  for (int k = 0; k < seed.scenario.mechanism.num_links(); ++k) {
-    LinkModel link;
-    link.role = seed.scenario.mechanism.links[k].role;
-    const auto K = static_cast<std::size_t>(k);
-    if (K < seed.scenario.link_meshes.size() && !seed.scenario.link_meshes[K].empty()) {
-      link.meshes.push_back(seed.scenario.link_meshes[K]);
-    }
-    seed.links.push_back(std::move(link));
-  }
+  seed.links = link_models(seed.scenario.mechanism, seed.scenario.link_meshes);
   return seed;
 }
 

@@ -14,6 +14,7 @@
 #include "core/constraints.hpp"
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
+#include "render/link_models.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/calib_io.hpp"
 #include "scenarios/state_io.hpp"
@@ -143,13 +144,8 @@ TEST_CASE("masks equal the renderer's link ids of the ground-truth state", "[syn
   opt.out = scratch("masks");
   synth::synthesize(s, opt);
   const StateFile gt = read_state_file(opt.out / "gt.json");
-  std::vector<render::LinkModel> links(static_cast<std::size_t>(s.mechanism.num_links()));
-  for (int k = 0; k < s.mechanism.num_links(); ++k) {
-    links[k].role = s.mechanism.links[k].role;
-    if (!s.link_meshes[k].empty()) links[k].meshes.push_back(s.link_meshes[k]);
-  }
   render::Renderer renderer(160, 120);
-  renderer.set_links(links);
+  renderer.set_links(render::link_models(s.mechanism, s.link_meshes));
   render::RenderRequest req;
   req.color = false;
   req.depth = false;

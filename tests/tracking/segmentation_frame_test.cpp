@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "render/link_models.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/ground_truth.hpp"
 #include "scenarios/scenario.hpp"
@@ -59,12 +60,7 @@ TEST_CASE("segmentation of a synth frame from a prior 5 deg off in the crank rea
   const int crank = scenario.mechanism_model().joint_index("crank");
   REQUIRE(crank >= 0);
   render::Renderer renderer(320, 240);
-  std::vector<render::LinkModel> links(static_cast<std::size_t>(scenario.mechanism.num_links()));
-  for (int k = 0; k < scenario.mechanism.num_links(); ++k) {
-    links[k].role = scenario.mechanism.links[k].role;
-    links[k].meshes.push_back(scenario.link_meshes[k]);
-  }
-  renderer.set_links(links);
+  renderer.set_links(render::link_models(scenario.mechanism, scenario.link_meshes));
   render::RenderRequest request;
   request.color = false;
   request.depth = false;

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "render/link_models.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/calib_io.hpp"
 #include "scenarios/ground_truth.hpp"
@@ -58,12 +59,7 @@ inline std::vector<State> write_sequence(const std::filesystem::path& dir, const
   namespace fs = std::filesystem;
   auto image_state = spec.image_state ? spec.image_state : [](const Scenario& s, int f) { return ground_truth_state(s, f); };
   render::Renderer renderer(sc.cameras[0].camera.width, sc.cameras[0].camera.height);
-  std::vector<render::LinkModel> links(sc.mechanism.num_links());
-  for (int k = 0; k < sc.mechanism.num_links(); ++k) {
-    links[k].role = sc.mechanism.links[k].role;
-    if (!sc.link_meshes[k].empty() && links[k].role != LinkRole::kHidden) links[k].meshes.push_back(sc.link_meshes[k]);
-  }
-  renderer.set_links(links);
+  renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
   render::RenderRequest req;
   req.color = true;
   req.ids = false;
