@@ -1,6 +1,8 @@
-# Tests mirror the source folders; every Catch2 TEST_CASE is one CTest entry
-# (catch_discover_tests), labelled by folder: unit (core), scenarios, render,
-# synth, tracker, gate, long.
+# Tests mirror the source folders (tests/core for core/, ...); every Catch2
+# TEST_CASE is one CTest entry (catch_discover_tests). The CTest label is the
+# folder's name, except core's: unit (core), scenarios, render, synth,
+# tracker, eval, apps; tests/gates holds the accuracy gates (gate, in CI) and
+# the full-length paper sequences (long, not in CI). Run one with ctest -L NAME.
 add_library(lctrack_catch_main STATIC catch_main.cpp)
 target_link_libraries(lctrack_catch_main PUBLIC Catch2::Catch2)
 
@@ -8,7 +10,7 @@ target_link_libraries(lctrack_catch_main PUBLIC Catch2::Catch2)
 set(LCTRACK_TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
 file(MAKE_DIRECTORY ${LCTRACK_TEST_TMP})
 
-foreach(dir core scenarios render synth tracker tracking eval apps gates)
+foreach(dir core scenarios render synth tracker eval apps gates)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -45,8 +45,8 @@ set_tests_properties(gate.pantograph_plane PROPERTIES FIXTURES_REQUIRED pantogra
 add_test(NAME gate.wrong_track_misses
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gate_wrong_track.sh $<TARGET_FILE:lctrack>
                  $<TARGET_FILE:gate_offset_joint> ${gate_tmp}/wrong_track ${scen}/piston/scenario.json)
-# Also label unit: it is the CLI's exit-code test for eval (a few seconds).
-set_tests_properties(gate.wrong_track_misses PROPERTIES LABELS "gate;unit" TIMEOUT 300)
+# Also label eval: it is the exit-code test of `lctrack eval --gate` (a few seconds).
+set_tests_properties(gate.wrong_track_misses PROPERTIES LABELS "gate;eval" TIMEOUT 300)
 
 # The paper's sequences at full length and 640x480 (label long).
 lctrack_gate(long.piston ${scen}/piston/scenario.json piston 730 640x480 long)

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "core/constraints.hpp"
-#include "tests/tracking/test_sequences.hpp"
+#include "tests/tracker/test_sequences.hpp"
 #include "tracker/tracker.hpp"
 
 namespace lct {

@@ -51,7 +51,7 @@ TEST_CASE("segmentation of a synth frame from a prior 5 deg off in the crank rea
   o.noise_sigma = 3.0;
   synth::apply_overrides(scenario, o);
   synth::SynthOptions so;
-  so.out = fs::path(LCTRACK_TRACKING_TMP) / "segmentation_frame";
+  so.out = fs::path(LCTRACK_TRACKER_TMP) / "segmentation_frame";
   fs::remove_all(so.out);
   so.shard_index = 0;
   so.shard_count = 40;  // frame 0 only: the test needs one frame

@@ -24,7 +24,7 @@
 namespace lct::test {
 
 inline std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::path(LCTRACK_TRACKING_TMP) / name;
+  const std::filesystem::path p = std::filesystem::path(LCTRACK_TRACKER_TMP) / name;
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;

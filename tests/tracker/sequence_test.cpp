@@ -7,7 +7,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include "core/error.hpp"
-#include "tests/tracking/test_sequences.hpp"
+#include "tests/tracker/test_sequences.hpp"
 #include "tracker/sequence.hpp"
 
 namespace lct {

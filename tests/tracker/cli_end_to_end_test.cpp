@@ -48,7 +48,7 @@ Errors compare(const fs::path& track, const fs::path& gt, const Mechanism& model
 
 TEST_CASE("lctrack synth (clutter, noise) + mesh-defects model + lctrack track: soft within 1 deg, off deviates 10x more",
           "[tracker][tracking]") {
-  const fs::path dir = fs::path(LCTRACK_TRACKING_TMP) / "cli_piston_clutter";
+  const fs::path dir = fs::path(LCTRACK_TRACKER_TMP) / "cli_piston_clutter";
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path scenario = fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json";
