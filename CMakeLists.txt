@@ -37,6 +37,11 @@ foreach(module core scenarios render synth tracker eval apps)
   endif()
 endforeach()
 
+# Scene generators shared by the tests and the benchmarks (lctrack_test_scenes).
+if(LCTRACK_BUILD_TESTS OR LCTRACK_BUILD_BENCH)
+  add_subdirectory(tests/scenes)
+endif()
+
 if(LCTRACK_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
   include(CTest)

@@ -21,8 +21,8 @@
 #include "render/mesh_topology.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/ground_truth.hpp"
-#include "seed_scenes.hpp"
-#include "test_scenes.hpp"
+#include "tests/scenes/seed_scenes.hpp"
+#include "tests/scenes/test_scenes.hpp"
 
 using namespace lct;
 using namespace lct::render;

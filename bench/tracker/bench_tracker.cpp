@@ -3,7 +3,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
-#include "tests/tracker/synthetic_scene.hpp"
+#include "tests/scenes/synthetic_scene.hpp"
 #include "tracker/correspondences.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/segmentation.hpp"

@@ -1,11 +1,11 @@
 # render/ tests: real OSMesa contexts, real images, a CPU reference rasteriser.
-set(LCTRACK_RENDER_TEST_SOURCES renderer_test.cpp context_test.cpp culling_test.cpp link_models_test.cpp test_scenes.cpp)
+set(LCTRACK_RENDER_TEST_SOURCES renderer_test.cpp context_test.cpp culling_test.cpp link_models_test.cpp)
 # The seed mechanisms' meshes come through scenarios/ when it is built.
 if(TARGET lctrack_scenarios)
-  list(APPEND LCTRACK_RENDER_TEST_SOURCES seed_mechanisms_test.cpp seed_scenes.cpp)
+  list(APPEND LCTRACK_RENDER_TEST_SOURCES seed_mechanisms_test.cpp)
 endif()
 add_executable(test_render ${LCTRACK_RENDER_TEST_SOURCES})
-target_link_libraries(test_render PRIVATE lctrack_render lctrack_catch_main opencv_core
+target_link_libraries(test_render PRIVATE lctrack_render lctrack_test_scenes lctrack_catch_main opencv_core
                                           opencv_calib3d opencv_imgcodecs)
 if(TARGET lctrack_scenarios)
   target_link_libraries(test_render PRIVATE lctrack_scenarios)

@@ -7,7 +7,7 @@
 #include "core/error.hpp"
 #include "render/osmesa_context.hpp"
 #include "render/renderer.hpp"
-#include "test_scenes.hpp"
+#include "tests/scenes/test_scenes.hpp"
 
 using namespace lct;
 using namespace lct::render;

@@ -11,12 +11,12 @@
 
 #include "render/mesh_topology.hpp"
 #include "render/renderer.hpp"
-#include "test_scenes.hpp"
+#include "tests/scenes/test_scenes.hpp"
 
 #ifdef LCTRACK_HAVE_SCENARIOS
 #include "core/kinematics.hpp"
 #include "scenarios/ground_truth.hpp"
-#include "seed_scenes.hpp"
+#include "tests/scenes/seed_scenes.hpp"
 #endif
 
 using namespace lct;

@@ -5,7 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.hpp"
-#include "test_scenes.hpp"
+#include "tests/scenes/test_scenes.hpp"
 
 using namespace lct;
 using namespace lct::render;

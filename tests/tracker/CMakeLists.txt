@@ -14,7 +14,7 @@ add_executable(tracker_tests
   track_sequence_test.cpp
   cli_end_to_end_test.cpp
 )
-target_link_libraries(tracker_tests PRIVATE lctrack_tracker lctrack_synth lctrack_catch_main)
+target_link_libraries(tracker_tests PRIVATE lctrack_tracker lctrack_synth lctrack_test_scenes lctrack_catch_main)
 target_compile_definitions(tracker_tests PRIVATE
   LCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LCTRACK_TRACKER_TMP="${LCTRACK_TEST_TMP}/tracker"

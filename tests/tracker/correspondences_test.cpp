@@ -12,7 +12,7 @@
 #include <utility>
 
 #include "core/error.hpp"
-#include "tests/tracker/synthetic_scene.hpp"
+#include "tests/scenes/synthetic_scene.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/segmentation.hpp"
 

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "core/error.hpp"
-#include "tests/tracker/synthetic_scene.hpp"
+#include "tests/scenes/synthetic_scene.hpp"
 #include "tracker/image_ops.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-#include "seed_scenes.hpp"
+#include "tests/scenes/seed_scenes.hpp"
 
 #include <algorithm>
 #include <filesystem>

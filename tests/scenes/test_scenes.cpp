@@ -1,4 +1,4 @@
-#include "test_scenes.hpp"
+#include "tests/scenes/test_scenes.hpp"
 
 #include <algorithm>
 #include <array>
