@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/error.hpp"
 #include "core/kinematics.hpp"
 #include "tracker/image_ops.hpp"
 
@@ -53,6 +54,26 @@ std::string numbered(const char* what, int camera, int frame) {
 }
 
 }  // namespace
+
+cv::Mat draw_overlay(const cv::Mat& image_bgr, const std::vector<cv::Point>& segmented_contour,
+                     const std::vector<cv::Point>& model_contour_px,
+                     const std::vector<ContourCorrespondence>& correspondences) {
+  cv::Mat out;
+  if (image_bgr.type() == CV_8UC3) out = image_bgr.clone();
+  else if (image_bgr.type() == CV_8UC1) cv::cvtColor(image_bgr, out, cv::COLOR_GRAY2BGR);
+  else throw InputError("draw_overlay: image must be CV_8UC3 or CV_8UC1");
+  const cv::Rect frame(0, 0, out.cols, out.rows);
+  for (const ContourCorrespondence& c : correspondences) {
+    cv::line(out, cv::Point(cvRound(c.model_px.x()), cvRound(c.model_px.y())),
+             cv::Point(cvRound(c.image_px.x()), cvRound(c.image_px.y())), cv::Scalar(0, 255, 255), 1,
+             cv::LINE_AA);
+  }
+  for (const cv::Point& p : model_contour_px)
+    if (frame.contains(p)) out.at<cv::Vec3b>(p) = cv::Vec3b(0, 255, 0);
+  for (const cv::Point& p : segmented_contour)
+    if (frame.contains(p)) out.at<cv::Vec3b>(p) = cv::Vec3b(255, 0, 255);
+  return out;
+}
 
 cv::Mat debug_overlay(const cv::Mat& image_bgr, const CameraStage& stage, bool segmented,
                       const std::vector<ContourCorrespondence>& correspondences, const Mechanism& mechanism,

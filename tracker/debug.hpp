@@ -11,9 +11,17 @@
 
 #include "core/camera.hpp"
 #include "core/mechanism.hpp"
+#include "tracker/correspondences.hpp"
 #include "tracker/tracker_camera.hpp"
 
 namespace lct {
+
+/// Debug overlay (BGR, the size of `image_bgr`, CV_8UC3 or CV_8UC1): the
+/// segmented contour in magenta, the model contour in green, correspondence
+/// segments from model_px to image_px in yellow (all full-image pixels).
+cv::Mat draw_overlay(const cv::Mat& image_bgr, const std::vector<cv::Point>& segmented_contour,
+                     const std::vector<cv::Point>& model_contour_px,
+                     const std::vector<ContourCorrespondence>& correspondences);
 
 /// The overlay image of one camera (BGR, the image's size): draw_overlay's
 /// contours and correspondence segments plus, in cyan, every point-on-line

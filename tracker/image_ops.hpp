@@ -1,12 +1,10 @@
 #pragma once
 /// Image helpers shared by the segmentation, the correspondences and the
-/// tracker's debug output: silhouette contours, IoU, overlays, Φ heat maps.
+/// tracker's debug output: silhouette contours, IoU, Φ heat maps.
 /// Contour pixels are returned in full-image coordinates (`offset` added).
 #include <opencv2/core.hpp>
 
 #include <vector>
-
-#include "tracker/correspondences.hpp"
 
 namespace lct {
 
@@ -33,13 +31,6 @@ cv::Mat foreground_mask(const cv::Mat& link_id);
 /// Intersection over union of two CV_8UC1 masks of equal size (nonzero =
 /// inside). 0 when both are empty, so an object out of view counts as lost.
 double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask);
-
-/// Debug overlay (BGR, the size of `image_bgr`, CV_8UC3 or CV_8UC1): the
-/// segmented contour in magenta, the model contour in green, correspondence
-/// segments from model_px to image_px in yellow (all full-image pixels).
-cv::Mat draw_overlay(const cv::Mat& image_bgr, const std::vector<cv::Point>& segmented_contour,
-                     const std::vector<cv::Point>& model_contour_px,
-                     const std::vector<ContourCorrespondence>& correspondences);
 
 /// Colour map of Φ (CV_32FC1, px): blue outside (Φ ≤ 0) through white at the
 /// zero level to red inside, saturated at ±range_px; pixels where Φ changes

@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "tests/scenes/synthetic_scene.hpp"
+#include "tracker/debug.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/segmentation.hpp"
 
