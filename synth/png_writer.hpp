@@ -1,17 +1,14 @@
 #pragma once
-/// Parallel PNG encoding with bounded memory: images are queued to a pool of
-/// worker threads that encode and write them atomically (temporary name, then
-/// rename), so a sequence of any length streams through a fixed number of
-/// in-flight frames.
-#include <condition_variable>
-#include <deque>
-#include <exception>
+/// Parallel PNG encoding with bounded memory: images are queued to a
+/// ThreadPool whose workers encode and write them atomically (temporary name,
+/// then rename), so a sequence of any length streams through a fixed number
+/// of in-flight frames.
+#include <atomic>
 #include <filesystem>
-#include <mutex>
-#include <thread>
-#include <vector>
 
 #include <opencv2/core.hpp>
+
+#include "core/thread_pool.hpp"
 
 namespace lct::synth {
 
@@ -20,7 +17,6 @@ class PngWriterPool {
   /// threads >= 1 encoder threads; at most max_queued images wait at once
   /// (submit blocks beyond that).
   PngWriterPool(int threads, int max_queued);
-  ~PngWriterPool();
   PngWriterPool(const PngWriterPool&) = delete;
   PngWriterPool& operator=(const PngWriterPool&) = delete;
 
@@ -35,24 +31,10 @@ class PngWriterPool {
   double busy_seconds() const;
 
  private:
-  struct Job {
-    std::filesystem::path path;
-    cv::Mat image;
-  };
-  void worker();
-  void rethrow_if_failed();
+  void write(const std::filesystem::path& path, const cv::Mat& image);
 
-  mutable std::mutex mutex_;
-  std::condition_variable has_work_;
-  std::condition_variable has_room_;
-  std::condition_variable idle_;
-  std::deque<Job> queue_;
-  std::vector<std::thread> threads_;
-  std::exception_ptr error_;
-  int max_queued_;
-  int active_ = 0;
-  bool stopping_ = false;
-  double busy_seconds_ = 0.0;
+  std::atomic<double> busy_seconds_{0.0};
+  ThreadPool pool_;  ///< last member: joined (every queued image written) first
 };
 
 }  // namespace lct::synth

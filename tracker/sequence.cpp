@@ -71,17 +71,12 @@ Sequence::Sequence(const SequenceOptions& options) : options_(options) {
   load_calibration();
   load_model();
   load_init();
-  start_workers(options_.prefetch_threads);
+  start_prefetch();
 }
 
 Sequence::~Sequence() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
-  }
-  cv_space_.notify_all();
-  cv_ready_.notify_all();
-  for (auto& t : workers_) t.join();
+  stop_ = true;  // queued frames are skipped, frames being decoded finish
+  pool_.reset();
 }
 
 void Sequence::find_images() {
@@ -204,32 +199,33 @@ cv::Mat Sequence::decode(const fs::path& file, std::string* error) const {
   return img;
 }
 
-void Sequence::start_workers(int threads) {
-  for (int i = 0; i < threads; ++i) workers_.emplace_back([this] { worker(); });
+void Sequence::start_prefetch() {
+  pool_ = std::make_unique<ThreadPool>(options_.prefetch_threads);
+  for (int index = 0; index < std::min(num_frames_, options_.prefetch_depth); ++index)
+    pool_->submit([this, index] { prefetch(index); });
 }
 
-void Sequence::worker() {
-  for (;;) {
-    int index;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      cv_space_.wait(lock, [&] { return stop_ || next_claim_ < std::min(num_frames_, next_consume_ + options_.prefetch_depth); });
-      if (stop_ || next_claim_ >= num_frames_) return;
-      index = next_claim_++;
-    }
-    SequenceFrame frame;
-    frame.index = index;
+void Sequence::prefetch(int index) {
+  if (stop_) return;
+  SequenceFrame frame;
+  frame.index = index;
+  std::exception_ptr failure;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
     std::string error;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int c = 0; c < num_cameras() && error.empty(); ++c) frame.images.push_back(decode(image_files_[c][index], &error));
-    frame.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (!error.empty()) errors_[index] = error;
-      ready_[index] = std::move(frame);
-    }
-    cv_ready_.notify_all();
+    for (int c = 0; c < num_cameras() && error.empty(); ++c)
+      frame.images.push_back(decode(image_files_[c][index], &error));
+    if (!error.empty()) failure = std::make_exception_ptr(InputError(error));
+  } catch (...) {
+    failure = std::current_exception();
   }
+  frame.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (failure) errors_[index] = failure;
+    ready_[index] = std::move(frame);
+  }
+  cv_ready_.notify_all();
 }
 
 bool Sequence::next(SequenceFrame* frame) {
@@ -238,12 +234,13 @@ bool Sequence::next(SequenceFrame* frame) {
   const int index = next_consume_;
   cv_ready_.wait(lock, [&] { return ready_.count(index) != 0; });
   auto err = errors_.find(index);
-  if (err != errors_.end()) throw InputError(err->second);
+  if (err != errors_.end()) std::rethrow_exception(err->second);
   *frame = std::move(ready_[index]);
   ready_.erase(index);
   ++next_consume_;
   lock.unlock();
-  cv_space_.notify_all();
+  const int ahead = index + options_.prefetch_depth;
+  if (ahead < num_frames_) pool_->submit([this, ahead] { prefetch(ahead); });
   return true;
 }
 

@@ -3,17 +3,19 @@
 /// "Contract": calib.yaml or OpenCV stereo_calib intrinsics.yml +
 /// extrinsics.yml, init.json, scenario.json or a `--model` file, one image
 /// folder per camera) opened and validated up front, and the frames decoded
-/// ahead of the tracking thread by a bounded prefetch pool.
+/// ahead of the tracking thread by a bounded prefetch on a ThreadPool.
 ///
 /// The reader never opens gt.json nor mask*/: the tracker must not see ground
 /// truth. Bad input throws lct::InputError naming the file (exit code 2).
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -21,6 +23,7 @@
 #include "core/camera.hpp"
 #include "core/mechanism.hpp"
 #include "core/mesh.hpp"
+#include "core/thread_pool.hpp"
 #include "scenarios/calib_io.hpp"
 #include "scenarios/scenario.hpp"
 
@@ -86,8 +89,8 @@ class Sequence {
   void find_images();
   void load_model();
   void load_init();
-  void start_workers(int threads);
-  void worker();
+  void start_prefetch();
+  void prefetch(int index);
   cv::Mat decode(const std::filesystem::path& file, std::string* error) const;
 
   SequenceOptions options_;
@@ -100,16 +103,15 @@ class Sequence {
   bool needs_undistortion_ = false;
   std::vector<cv::Mat> map1_, map2_;
 
-  // Prefetch: workers claim frame indices in order and stay at most
-  // prefetch_depth frames ahead of the consumer.
+  // Prefetch: frames are queued in order, and frame i + prefetch_depth only
+  // when frame i is consumed, so at most prefetch_depth frames are ahead.
   std::mutex mutex_;
-  std::condition_variable cv_ready_, cv_space_;
+  std::condition_variable cv_ready_;
   std::map<int, SequenceFrame> ready_;
-  std::map<int, std::string> errors_;
-  int next_claim_ = 0;
+  std::map<int, std::exception_ptr> errors_;  ///< why a frame could not be decoded
   int next_consume_ = 0;
-  bool stop_ = false;
-  std::vector<std::thread> workers_;
+  std::atomic<bool> stop_{false};
+  std::unique_ptr<ThreadPool> pool_;  ///< last member: joined before the state its tasks use goes
 };
 
 }  // namespace lct

@@ -5,7 +5,7 @@ add_executable(core_tests
   kinematics_test.cpp
   mechanism_test.cpp
 )
-foreach(extra constraints_test.cpp dof_test.cpp assembly_test.cpp pose_solver_test.cpp)
+foreach(extra constraints_test.cpp dof_test.cpp assembly_test.cpp pose_solver_test.cpp thread_pool_test.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra})
     target_sources(core_tests PRIVATE ${extra})
   endif()
