@@ -31,11 +31,16 @@ find_package(TinyGLTF REQUIRED)
 configure_file(${CMAKE_SOURCE_DIR}/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/lctrack/version.hpp @ONLY)
 
 # Each module folder owns its CMakeLists.txt; arrows only point down this list.
-foreach(module core scenarios render synth tracker apps)
+foreach(module core scenarios render synth tracker eval apps)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# Scene generators shared by the tests and the benchmarks (lctrack_test_scenes).
+if(LCTRACK_BUILD_TESTS OR LCTRACK_BUILD_BENCH)
+  add_subdirectory(tests/scenes)
+endif()
 
 if(LCTRACK_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)

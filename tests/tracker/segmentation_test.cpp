@@ -10,7 +10,8 @@
 #include <string>
 
 #include "core/error.hpp"
-#include "tests/tracker/synthetic_scene.hpp"
+#include "tests/scenes/synthetic_scene.hpp"
+#include "tracker/debug.hpp"
 #include "tracker/image_ops.hpp"
 
 namespace {

@@ -11,7 +11,7 @@
 #include "scenarios/ground_truth.hpp"
 #include "scenarios/state_io.hpp"
 #include "scenarios/track_extras.hpp"
-#include "tests/tracking/test_sequences.hpp"
+#include "tests/tracker/test_sequences.hpp"
 #include "tracker/modality.hpp"
 #include "tracker/tracker.hpp"
 
@@ -91,7 +91,7 @@ TrackRunSummary run_track(const fs::path& seq, const fs::path& out, nlohmann::js
 }
 
 TEST_CASE("a toy second modality added through the interface alone: its point lands on its ray; without it the track is as before",
-          "[tracker][tracking][modality]") {
+          "[tracker][modality]") {
   const Scenario sc = test::piston_scenario(320, 240);
   const fs::path dir = test::scratch("modality_toy");
   test::SequenceSpec spec;
@@ -143,7 +143,7 @@ TEST_CASE("a toy second modality added through the interface alone: its point la
   CHECK(untimed(dir / "with" / "track.json") != b);
 }
 
-TEST_CASE("an unknown modality name is an input error naming the registered ones", "[tracker][tracking][modality]") {
+TEST_CASE("an unknown modality name is an input error naming the registered ones", "[tracker][modality]") {
   const Scenario sc = test::piston_scenario(160, 120);
   const fs::path dir = test::scratch("modality_unknown");
   test::SequenceSpec spec;
@@ -165,7 +165,7 @@ std::string read_text(const fs::path& p) {
 
 TEST_CASE("lctrack track: a bad tracker option exits 2 naming the file (or the flag) and the JSON path; "
           "every frame's termination is in track.json and eval counts them",
-          "[tracker][tracking][bad_input]") {
+          "[tracker][bad_input]") {
   const fs::path dir = test::scratch("options_cli");
   const fs::path scenario = fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json";
   const fs::path seq = dir / "seq";
