@@ -48,7 +48,7 @@ Vec3 residual_derivative(const Constraint& c, const ConstraintGeometry& g, const
 
 void check_data(const Mechanism& model, const ChainData& data, const char* where) {
   if (static_cast<int>(data.T_world_link.size()) != model.num_links()) {
-    throw InputError(std::string(where) + ": ChainData has " +
+    throw std::logic_error(std::string(where) + ": ChainData has " +
                      std::to_string(data.T_world_link.size()) + " links, mechanism '" +
                      model.name + "' has " + std::to_string(model.num_links()));
   }
@@ -59,7 +59,7 @@ void check_data(const Mechanism& model, const ChainData& data, const char* where
 void constraint_residual(const Mechanism& model, const ChainData& data, Eigen::Ref<VecX> r) {
   check_data(model, data, "constraint_residual");
   if (r.size() != constraint_rows(model)) {
-    throw InputError("constraint_residual: r has " + std::to_string(r.size()) +
+    throw std::logic_error("constraint_residual: r has " + std::to_string(r.size()) +
                      " rows, expected " + std::to_string(constraint_rows(model)) +
                      " (3 per constraint)");
   }
@@ -75,7 +75,7 @@ void constraint_jacobian(const Mechanism& model, const ChainData& data, Eigen::R
   check_data(model, data, "constraint_jacobian");
   const int n = model.num_joints();
   if (J.rows() != constraint_rows(model) || J.cols() != 6 + n) {
-    throw InputError("constraint_jacobian: J is " + std::to_string(J.rows()) + "x" +
+    throw std::logic_error("constraint_jacobian: J is " + std::to_string(J.rows()) + "x" +
                      std::to_string(J.cols()) + ", expected " +
                      std::to_string(constraint_rows(model)) + "x" + std::to_string(6 + n));
   }

@@ -15,13 +15,13 @@ inline int constraint_rows(const Mechanism& model) {
   return 3 * static_cast<int>(model.constraints.size());
 }
 
-/// Stacked residuals r (constraint_rows × 1, m). Throws InputError when r has
-/// the wrong size. No allocation.
+/// Stacked residuals r (constraint_rows × 1, m). Throws std::logic_error when r
+/// has the wrong size. No allocation.
 void constraint_residual(const Mechanism& model, const ChainData& data, Eigen::Ref<VecX> r);
 
 /// d r / d χ (constraint_rows × (6 + n)) for χ = (δξ_base, δθ) as in
 /// point_jacobian: both the constrained point and the line (or second point)
-/// move with their links. Throws InputError on a size mismatch. No allocation.
+/// move with their links. Throws std::logic_error on a size mismatch. No allocation.
 void constraint_jacobian(const Mechanism& model, const ChainData& data, Eigen::Ref<MatX> J);
 
 /// The constraint deviation of DESIGN.md (m): the largest distance of a

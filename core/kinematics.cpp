@@ -32,7 +32,7 @@ void forward_kinematics(const Mechanism& model, const State& state, ChainData& d
   const int n_links = model.num_links();
   const int n_joints = model.num_joints();
   if (state.theta.size() != n_joints) {
-    throw InputError("forward_kinematics: state.theta has " + std::to_string(state.theta.size()) +
+    throw std::logic_error("forward_kinematics: state.theta has " + std::to_string(state.theta.size()) +
                      " values, mechanism '" + model.name + "' has " + std::to_string(n_joints) +
                      " joints");
   }
@@ -45,7 +45,7 @@ void forward_kinematics(const Mechanism& model, const State& state, ChainData& d
                      "' has non-finite values");
   }
   if (static_cast<int>(data.T_world_link.size()) != n_links || data.num_joints != n_joints) {
-    throw InputError("forward_kinematics: ChainData was made for another mechanism (" +
+    throw std::logic_error("forward_kinematics: ChainData was made for another mechanism (" +
                      std::to_string(data.T_world_link.size()) + " links, expected " +
                      std::to_string(n_links) + "); call make_chain_data");
   }
@@ -67,11 +67,11 @@ void point_jacobian(const Mechanism& model, const ChainData& data, int link, con
                     Eigen::Ref<MatX> J) {
   const int n_joints = model.num_joints();
   if (link < 0 || link >= model.num_links()) {
-    throw InputError("point_jacobian: link index " + std::to_string(link) +
+    throw std::logic_error("point_jacobian: link index " + std::to_string(link) +
                      " is outside 0.." + std::to_string(model.num_links() - 1));
   }
   if (J.rows() != 3 || J.cols() != 6 + n_joints) {
-    throw InputError("point_jacobian: J is " + std::to_string(J.rows()) + "x" +
+    throw std::logic_error("point_jacobian: J is " + std::to_string(J.rows()) + "x" +
                      std::to_string(J.cols()) + ", expected 3x" + std::to_string(6 + n_joints));
   }
   assert(data.num_joints == n_joints);
@@ -87,7 +87,7 @@ void point_jacobian(const Mechanism& model, const ChainData& data, int link, con
 State retract(const State& state, const VecX& delta_chi) {
   const Eigen::Index n = state.theta.size();
   if (delta_chi.size() != 6 + n) {
-    throw InputError("retract: delta_chi has " + std::to_string(delta_chi.size()) +
+    throw std::logic_error("retract: delta_chi has " + std::to_string(delta_chi.size()) +
                      " values, expected 6 + " + std::to_string(n) + " (base twist, joints)");
   }
   if (!delta_chi.allFinite()) throw InputError("retract: delta_chi has non-finite values");

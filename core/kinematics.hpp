@@ -44,8 +44,9 @@ ChainData make_chain_data(const Mechanism& model);
 
 /// Eq. 4: T_world_link[k] = T_world_base · Π_{j root→k} exp(θ_j ξ_j^) ·
 /// T_base_link_zero[k], for every link, plus the world twists of the joints.
-/// Throws InputError when θ has the wrong size or non-finite values, or the
-/// data was made for another model size. No allocation.
+/// Throws InputError when θ or the base pose has non-finite values;
+/// std::logic_error when θ has the wrong size or the data was made for
+/// another model size (programming errors). No allocation.
 void forward_kinematics(const Mechanism& model, const State& state, ChainData& data);
 
 /// J (3 × (6 + n)) = d p_world / d χ for a point p_world (m) fixed to `link`,
@@ -53,14 +54,15 @@ void forward_kinematics(const Mechanism& model, const State& state, ChainData& d
 /// the base is perturbed on the LEFT in the world frame, T_world_base ←
 /// exp_se3(δξ) · T_world_base, so its columns are [−p^  I] (rotation first);
 /// the column of joint j is ω_j × p + v_j with ξ_j,world, and zero when j is
-/// not on the path root→link. Units: m/rad, m/m. Throws InputError on a bad
-/// link index or J size. No allocation.
+/// not on the path root→link. Units: m/rad, m/m. Throws std::logic_error on a
+/// bad link index or J size. No allocation.
 void point_jacobian(const Mechanism& model, const ChainData& data, int link, const Vec3& p_world,
                     Eigen::Ref<MatX> J);
 
 /// The update that point_jacobian differentiates: T_world_base ←
 /// exp_se3(δξ) · T_world_base, θ ← θ + δθ for delta_chi = (δξ, δθ) of size
-/// 6 + n. Throws InputError on a size mismatch or non-finite values.
+/// 6 + n. Throws std::logic_error on a size mismatch, InputError on
+/// non-finite values.
 State retract(const State& state, const VecX& delta_chi);
 
 }  // namespace lct

@@ -448,7 +448,7 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
                             const RenderRequest& request, RenderOutput& out) {
   validate_camera(camera, context->max_width(), context->max_height());
   if (T_world_link.size() != links.size()) {
-    throw InputError("render: got " + std::to_string(T_world_link.size()) +
+    throw std::logic_error("render: got " + std::to_string(T_world_link.size()) +
                      " link poses, expected one per link (" + std::to_string(links.size()) + ")");
   }
   const cv::Rect image_rect(0, 0, camera.width, camera.height);
@@ -674,14 +674,14 @@ int Renderer::add_static_mesh(const TriMesh& mesh, const SE3& T_world_mesh, int 
 
 void Renderer::set_static_mesh_pose(int handle, const SE3& T_world_mesh) {
   if (handle < 0 || handle >= static_cast<int>(impl_->statics.size())) {
-    throw InputError("render: unknown static mesh handle " + std::to_string(handle));
+    throw std::logic_error("render: unknown static mesh handle " + std::to_string(handle));
   }
   impl_->statics[handle].T_world_mesh = T_world_mesh;
 }
 
 void Renderer::set_static_mesh_visible(int handle, bool visible) {
   if (handle < 0 || handle >= static_cast<int>(impl_->statics.size())) {
-    throw InputError("render: unknown static mesh handle " + std::to_string(handle));
+    throw std::logic_error("render: unknown static mesh handle " + std::to_string(handle));
   }
   impl_->statics[handle].visible = visible;
 }

@@ -131,8 +131,9 @@ class Renderer {
 
   /// Renders the links at the poses T_world_link (one per link, hidden links
   /// included but not drawn) and the visible static meshes for one camera.
-  /// Throws lct::InputError on a pose count mismatch, a camera larger than
-  /// the context or with a bad K, or a roi outside the image.
+  /// Throws std::logic_error on a pose count mismatch (a bug), lct::InputError
+  /// on a camera larger than the context or with a bad K, or a roi outside
+  /// the image.
   RenderOutput render(const PinholeCamera& camera, const std::vector<SE3>& T_world_link,
                       const RenderRequest& request = {});
   /// The same into `out`, reusing its buffers when their size and type fit

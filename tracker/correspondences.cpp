@@ -21,7 +21,7 @@ CorrespondenceFinder::CorrespondenceFinder(const CorrespondenceOptions& options)
 
 void CorrespondenceFinder::find(const ModelProjection& model, const cv::Mat& segmented_mask,
                                 const PinholeCamera& camera, std::vector<ContourCorrespondence>* out) {
-  if (out == nullptr) throw InputError("CorrespondenceFinder::find: out must not be null");
+  if (out == nullptr) throw std::logic_error("CorrespondenceFinder::find: out must not be null");
   const cv::Size size = model.roi.size();
   std::ostringstream err;
   if (model.roi.empty()) err << "model.roi is empty";
@@ -36,7 +36,7 @@ void CorrespondenceFinder::find(const ModelProjection& model, const cv::Mat& seg
   else if (segmented_mask.type() != CV_8UC1 || segmented_mask.size() != size)
     err << "segmented_mask must be CV_8UC1 of the roi size " << size << ", got type " << segmented_mask.type()
         << " size " << segmented_mask.size();
-  if (!err.str().empty()) throw InputError("CorrespondenceFinder::find: " + err.str());
+  if (!err.str().empty()) throw std::logic_error("CorrespondenceFinder::find: " + err.str());
 
   out->clear();
   const cv::Point origin(0, 0);
@@ -97,7 +97,7 @@ Correspondence to_solver(const ContourCorrespondence& c) {
 }
 
 void append_to_solver(const std::vector<ContourCorrespondence>& contour, std::vector<Correspondence>* out) {
-  if (out == nullptr) throw InputError("append_to_solver: out must not be null");
+  if (out == nullptr) throw std::logic_error("append_to_solver: out must not be null");
   out->reserve(out->size() + contour.size());
   for (const ContourCorrespondence& c : contour) out->push_back(to_solver(c));
 }

@@ -58,7 +58,7 @@ class CorrespondenceFinder {
   /// nearest), drops pairs farther than max_distance_px, and writes one
   /// correspondence per remaining pair into *out (cleared first).
   /// `segmented_mask` is CV_8UC1 of model.roi.size() (SegmentationResult::mask).
-  /// Throws lct::InputError on bad types or sizes.
+  /// Throws std::logic_error on bad types or sizes (the caller's bug).
   void find(const ModelProjection& model, const cv::Mat& segmented_mask, const PinholeCamera& camera,
             std::vector<ContourCorrespondence>* out);
 

@@ -13,7 +13,7 @@ void check_optional(const cv::Mat& m, const cv::Size& size, const char* what) {
   if (!m.empty() && (m.type() != CV_8UC1 || m.size() != size)) {
     std::ostringstream s;
     s << what << " must be empty or CV_8UC1 of size " << size << ", got type " << m.type() << " size " << m.size();
-    throw InputError(s.str());
+    throw std::logic_error(s.str());
   }
 }
 
@@ -44,22 +44,22 @@ void boundary(const cv::Mat& labels, const cv::Mat& exclude, const cv::Point& of
 
 void mask_contour(const cv::Mat& mask, const cv::Mat& exclude, const cv::Point& offset,
                   std::vector<cv::Point>* out) {
-  if (out == nullptr) throw InputError("mask_contour: out must not be null");
-  if (mask.type() != CV_8UC1) throw InputError("mask_contour: mask must be CV_8UC1");
+  if (out == nullptr) throw std::logic_error("mask_contour: out must not be null");
+  if (mask.type() != CV_8UC1) throw std::logic_error("mask_contour: mask must be CV_8UC1");
   check_optional(exclude, mask.size(), "mask_contour: exclude");
   boundary<uchar>(mask, exclude, offset, out);
 }
 
 void model_contour(const cv::Mat& link_id, const cv::Mat& occluded, const cv::Point& offset,
                    std::vector<cv::Point>* out) {
-  if (out == nullptr) throw InputError("model_contour: out must not be null");
-  if (link_id.type() != CV_16UC1) throw InputError("model_contour: link_id must be CV_16UC1");
+  if (out == nullptr) throw std::logic_error("model_contour: out must not be null");
+  if (link_id.type() != CV_16UC1) throw std::logic_error("model_contour: link_id must be CV_16UC1");
   check_optional(occluded, link_id.size(), "model_contour: occluded");
   boundary<uint16_t>(link_id, occluded, offset, out);
 }
 
 cv::Mat foreground_mask(const cv::Mat& link_id) {
-  if (link_id.type() != CV_16UC1) throw InputError("foreground_mask: link_id must be CV_16UC1");
+  if (link_id.type() != CV_16UC1) throw std::logic_error("foreground_mask: link_id must be CV_16UC1");
   cv::Mat mask;
   cv::compare(link_id, 0, mask, cv::CMP_NE);
   return mask;
@@ -70,7 +70,7 @@ double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask) {
     std::ostringstream s;
     s << "silhouette_iou: expected two CV_8UC1 masks of equal size, got types " << a_mask.type() << ", "
       << b_mask.type() << " sizes " << a_mask.size() << ", " << b_mask.size();
-    throw InputError(s.str());
+    throw std::logic_error(s.str());
   }
   long inter = 0, uni = 0;
   for (int y = 0; y < a_mask.rows; ++y) {

@@ -88,23 +88,23 @@ SegmentationResult Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& p
 void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
                         SegmentationResult* result, const cv::Mat& ignore, int iterations) {
   const int steps = iterations >= 0 ? iterations : options_.iterations;
-  if (result == nullptr) throw InputError("Segmenter::segment: result must not be null");
+  if (result == nullptr) throw std::logic_error("Segmenter::segment: result must not be null");
   if (image_bgr.empty() || image_bgr.type() != CV_8UC3)
-    throw InputError("Segmenter::segment: image must be a non-empty CV_8UC3 (BGR) image");
+    throw std::logic_error("Segmenter::segment: image must be a non-empty CV_8UC3 (BGR) image");
   if (roi.empty() || (roi & cv::Rect(0, 0, image_bgr.cols, image_bgr.rows)) != roi) {
     std::ostringstream s;
     s << "Segmenter::segment: roi " << roi << " must be non-empty and inside the " << image_bgr.cols << "x"
       << image_bgr.rows << " image";
-    throw InputError(s.str());
+    throw std::logic_error(s.str());
   }
   if (phi0.type() != CV_32FC1 || phi0.size() != roi.size()) {
     std::ostringstream s;
     s << "Segmenter::segment: phi0 must be CV_32FC1 of the roi size " << roi.size() << ", got type "
       << phi0.type() << " size " << phi0.size();
-    throw InputError(s.str());
+    throw std::logic_error(s.str());
   }
   if (!ignore.empty() && (ignore.type() != CV_8UC1 || ignore.size() != roi.size()))
-    throw InputError("Segmenter::segment: ignore mask must be empty or CV_8UC1 of the roi size");
+    throw std::logic_error("Segmenter::segment: ignore mask must be empty or CV_8UC1 of the roi size");
   if (!cv::checkRange(phi0)) throw InputError("Segmenter::segment: phi0 contains NaN or infinite values");
 
   result->roi = roi;

@@ -87,8 +87,9 @@ class Segmenter {
   /// the projected model silhouette, > 0 inside). `ignore` (empty, or CV_8UC1
   /// of roi.size()) marks pixels where a known static occluder hides the
   /// object: they carry no data term and do not enter the densities.
-  /// Writes into *result, reusing its buffers. Throws lct::InputError on bad
-  /// types, sizes, a ROI outside the image or a non-finite Φ0.
+  /// Writes into *result, reusing its buffers. Throws std::logic_error on
+  /// bad types, sizes or a ROI outside the image (the caller's bug),
+  /// lct::InputError on a non-finite Φ0.
   /// `iterations` ≥ 0 overrides options().iterations for this call (the
   /// tracker's later rounds of a frame start near the answer: fewer steps).
   void segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,

@@ -1,6 +1,8 @@
 #include "core/constraints.hpp"
 
 #include <catch2/catch.hpp>
+
+#include "tests/throws_bug.hpp"
 #include <random>
 
 #include "core/error.hpp"
@@ -116,7 +118,7 @@ TEST_CASE("constraint functions reject wrong output sizes", "[constraints][bad_i
   s.theta = VecX::Zero(3);
   forward_kinematics(model, s, data);
   VecX r(5);
-  CHECK_THROWS_AS(constraint_residual(model, data, r), InputError);
+  CHECK_THROWS_BUG(constraint_residual(model, data, r));
   CHECK_THROWS_WITH(constraint_residual(model, data, r), Contains("r has 5 rows, expected 6"));
   MatX J(6, 8);
   CHECK_THROWS_WITH(constraint_jacobian(model, data, J), Contains("J is 6x8, expected 6x9"));

@@ -1,6 +1,8 @@
 #include "core/kinematics.hpp"
 
 #include <catch2/catch.hpp>
+
+#include "tests/throws_bug.hpp"
 #include <random>
 #include <vector>
 
@@ -132,7 +134,7 @@ TEST_CASE("kinematics reject mismatched sizes and non-finite values", "[kinemati
   ChainData data = make_chain_data(model);
   State s;
   s.theta = VecX::Zero(3);
-  CHECK_THROWS_AS(forward_kinematics(model, s, data), InputError);
+  CHECK_THROWS_BUG(forward_kinematics(model, s, data));
   CHECK_THROWS_WITH(forward_kinematics(model, s, data),
                     Contains("state.theta has 3 values") && Contains("4 joints"));
   s.theta = VecX::Zero(4);

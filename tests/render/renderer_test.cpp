@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include "tests/throws_bug.hpp"
+
 #include <cmath>
 #include <random>
 
@@ -358,7 +360,7 @@ TEST_CASE("static meshes: labels, poses, visibility and texture orientation", "[
   renderer.set_static_mesh_visible(handle, false);
   const RenderOutput hidden = renderer.render(camera, T_world_link, request);
   CHECK(cv::countNonZero(hidden.ids == 9) == 0);
-  CHECK_THROWS_AS(renderer.set_static_mesh_pose(handle + 1, SE3::Identity()), InputError);
+  CHECK_THROWS_BUG(renderer.set_static_mesh_pose(handle + 1, SE3::Identity()));
 }
 
 TEST_CASE("a region of interest render equals the crop of the full render", "[render]") {
@@ -408,7 +410,7 @@ TEST_CASE("bad render input is rejected with a clear error", "[render]") {
   renderer.set_links(tracked_links({make_box({0.1f, 0.1f, 0.1f})}));
   const PinholeCamera small = make_camera(320, 240, 300.0, 160.0, 120.0, SE3::Identity());
   const std::vector<SE3> one{pose(Mat3::Identity(), Vec3(0, 0, 1))};
-  CHECK_THROWS_AS(renderer.render(small, {}, {}), InputError);
+  CHECK_THROWS_BUG(renderer.render(small, {}, {}));
   const PinholeCamera big = make_camera(640, 480, 300.0, 320.0, 240.0, SE3::Identity());
   CHECK_THROWS_WITH(renderer.render(big, one, {}), Catch::Contains("context size"));
   PinholeCamera bad_k = small;

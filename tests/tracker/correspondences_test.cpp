@@ -2,6 +2,8 @@
 #include "tracker/correspondences.hpp"
 
 #include <catch2/catch.hpp>
+
+#include "tests/throws_bug.hpp"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -218,7 +220,7 @@ TEST_CASE("silhouette_iou and debug images", "[tracker][correspondences]") {
   b(cv::Rect(10, 0, 20, 10)).setTo(1);
   CHECK(lct::silhouette_iou(a, b) == Approx(100.0 / 300.0));
   CHECK(lct::silhouette_iou(a, cv::Mat::zeros(50, 50, CV_8UC1)) == 0.0);
-  CHECK_THROWS_AS(lct::silhouette_iou(a, cv::Mat::zeros(5, 5, CV_8UC1)), lct::InputError);
+  CHECK_THROWS_BUG(lct::silhouette_iou(a, cv::Mat::zeros(5, 5, CV_8UC1)));
 
   const lct::PinholeCamera cam = make_camera();
   const lct::ModelProjection model = make_model();

@@ -2,6 +2,8 @@
 #include "tracker/segmentation.hpp"
 
 #include <catch2/catch.hpp>
+
+#include "tests/throws_bug.hpp"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -240,17 +242,18 @@ TEST_CASE("ignored pixels carry no data term", "[tracker][segmentation]") {
   CHECK(cv::countNonZero(got_held) < 0.1 * n_missed);
 }
 
-TEST_CASE("bad segmentation input throws InputError", "[tracker][segmentation]") {
+TEST_CASE("bad segmentation input: wrong types and sizes are bugs, a non-finite prior is bad input",
+          "[tracker][segmentation]") {
   const Scene s = make_scene(0.6, 0.0, {0.0, 0.0}, 3u);
   const cv::Mat phi0 = lct::signed_distance(s.prior(s.roi));
   lct::Segmenter seg;
   cv::Mat gray;
   cv::cvtColor(s.image, gray, cv::COLOR_BGR2GRAY);
-  CHECK_THROWS_AS(seg.segment(gray, phi0, s.roi), lct::InputError);
-  CHECK_THROWS_AS(seg.segment(s.image, phi0, cv::Rect(600, 400, 100, 100)), lct::InputError);
-  CHECK_THROWS_AS(seg.segment(s.image, phi0(cv::Rect(0, 0, 10, 10)).clone(), s.roi), lct::InputError);
+  CHECK_THROWS_BUG(seg.segment(gray, phi0, s.roi));
+  CHECK_THROWS_BUG(seg.segment(s.image, phi0, cv::Rect(600, 400, 100, 100)));
+  CHECK_THROWS_BUG(seg.segment(s.image, phi0(cv::Rect(0, 0, 10, 10)).clone(), s.roi));
   cv::Mat bad = phi0.clone();
   bad.at<float>(3, 3) = std::numeric_limits<float>::quiet_NaN();
   CHECK_THROWS_AS(seg.segment(s.image, bad, s.roi), lct::InputError);
-  CHECK_THROWS_AS(seg.segment(s.image, phi0, s.roi, cv::Mat::zeros(5, 5, CV_8UC1)), lct::InputError);
+  CHECK_THROWS_BUG(seg.segment(s.image, phi0, s.roi, cv::Mat::zeros(5, 5, CV_8UC1)));
 }
