@@ -81,7 +81,7 @@ int run_track(const TrackCliOptions& opt) {
   run.sequence.prefetch_depth = std::max(4, 2 * opt.decode_threads);
   run.out_dir = opt.out;
   run.overrides = overrides_of(opt);
-  run.overrides_source = "command line (--constraints, --weight, --compare-hard, --threads, --outer-iterations, --seg-iterations, --set)";
+  run.overrides_source = "command line";
   run.debug_dir = opt.debug_dir;
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (tty) {

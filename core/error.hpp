@@ -1,6 +1,7 @@
 #pragma once
 /// Bad input or configuration (tier 2 of STYLE.md): the message names the
 /// file, the field and what was expected. The CLI turns it into exit code 2.
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -22,5 +23,12 @@ struct OptionError {
   /// "key: expected ..." as one line.
   std::string message() const { return key + ": " + expected; }
 };
+
+/// The is_valid(why) of an options struct from its check(): false and
+/// *why = "<type>.<key>: expected ..." (when why is not null) on an error.
+inline bool valid_or_explain(const std::optional<OptionError>& error, const char* type, std::string* why) {
+  if (error && why) *why = std::string(type) + "." + error->message();
+  return !error;
+}
 
 }  // namespace lct

@@ -95,11 +95,7 @@ std::optional<OptionError> SolverOptions::check() const {
   return std::nullopt;
 }
 
-bool SolverOptions::is_valid(std::string* why) const {
-  const std::optional<OptionError> e = check();
-  if (e && why) *why = "SolverOptions." + e->message();
-  return !e;
-}
+bool SolverOptions::is_valid(std::string* why) const { return valid_or_explain(check(), "SolverOptions", why); }
 
 std::string SolverSummary::brief_report() const {
   std::ostringstream os;

@@ -1,5 +1,6 @@
 #include "scenarios/tracker_options.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -145,10 +146,14 @@ struct KeyCollector {
 
 template <class Visit, class O>
 void read_object(const jr::Context& ctx, const json& j, const std::string& path, O& o, Visit visit,
-                 std::vector<std::string> extra_keys = {}) {
+                 UnknownKeys unknown, std::vector<std::string> extra_keys = {}) {
   std::vector<std::string> keys = std::move(extra_keys);
   visit(o, KeyCollector{keys});
   jr::expect_object(ctx, j, path, keys);
+  if (unknown == UnknownKeys::kReject)
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (std::find(keys.begin(), keys.end(), it.key()) == keys.end())
+        jr::fail(ctx, jr::join(path, it.key()), "not a tracker option (scenarios/README.md, \"Tracker options\", lists them)");
   visit(o, Reader{ctx, j, path});
 }
 
@@ -205,11 +210,7 @@ std::optional<OptionError> SegmentationOptions::check() const {
   return std::nullopt;
 }
 
-bool SegmentationOptions::is_valid(std::string* why) const {
-  const std::optional<OptionError> e = check();
-  if (e && why) *why = "SegmentationOptions." + e->message();
-  return !e;
-}
+bool SegmentationOptions::is_valid(std::string* why) const { return valid_or_explain(check(), "SegmentationOptions", why); }
 
 std::optional<OptionError> CorrespondenceOptions::check() const {
   if (!(max_distance_px > 0.0) || !std::isfinite(max_distance_px))
@@ -220,11 +221,7 @@ std::optional<OptionError> CorrespondenceOptions::check() const {
   return std::nullopt;
 }
 
-bool CorrespondenceOptions::is_valid(std::string* why) const {
-  const std::optional<OptionError> e = check();
-  if (e && why) *why = "CorrespondenceOptions." + e->message();
-  return !e;
-}
+bool CorrespondenceOptions::is_valid(std::string* why) const { return valid_or_explain(check(), "CorrespondenceOptions", why); }
 
 SolverOptions default_tracker_solver_options() {
   SolverOptions o;
@@ -256,19 +253,20 @@ std::optional<OptionError> TrackerOptions::check() const {
 }
 
 TrackerOptions parse_tracker_options(const json& j, const std::string& file, const std::string& path,
-                                     const TrackerOptions& base, std::vector<std::string>* warnings) {
+                                     const TrackerOptions& base, std::vector<std::string>* warnings,
+                                     UnknownKeys unknown) {
   const jr::Context ctx{file, warnings};
   TrackerOptions o = base;
-  read_object(ctx, j, path, o, [](auto& t, auto&& v) { visit_tracker(t, v); },
+  read_object(ctx, j, path, o, [](auto& t, auto&& v) { visit_tracker(t, v); }, unknown,
               {"solver", "segmentation", "correspondences"});
   if (const json* s = jr::optional(j, "solver"))
-    read_object(ctx, *s, jr::join(path, "solver"), o.solver, [](auto& t, auto&& v) { visit_solver(t, v); });
+    read_object(ctx, *s, jr::join(path, "solver"), o.solver, [](auto& t, auto&& v) { visit_solver(t, v); }, unknown);
   if (const json* s = jr::optional(j, "segmentation"))
     read_object(ctx, *s, jr::join(path, "segmentation"), o.segmentation,
-                [](auto& t, auto&& v) { visit_segmentation(t, v); });
+                [](auto& t, auto&& v) { visit_segmentation(t, v); }, unknown);
   if (const json* s = jr::optional(j, "correspondences"))
     read_object(ctx, *s, jr::join(path, "correspondences"), o.correspondences,
-                [](auto& t, auto&& v) { visit_correspondences(t, v); });
+                [](auto& t, auto&& v) { visit_correspondences(t, v); }, unknown);
   if (const std::optional<OptionError> e = o.check()) jr::fail(ctx, jr::join(path, e->key), e->expected);
   return o;
 }

@@ -107,14 +107,19 @@ struct TrackerOptions {
   std::optional<OptionError> check() const;
 };
 
+/// What an unknown key is: a warning (a file, which may come from a newer
+/// lctrack) or an error (a command line, where it is a typo).
+enum class UnknownKeys { kWarn, kReject };
+
 /// Reads a "tracker" object at JSON path `path` of `file` over `base` (keys
 /// absent from `j` keep base's value) and validates the result. Unknown keys
-/// are appended to *warnings (when not null) with their JSON paths. Throws
-/// InputError "FILE: PATH.KEY ...: expected ..." for a wrong type or a value
-/// out of range.
+/// are appended to *warnings (when not null) with their JSON paths, or
+/// rejected. Throws InputError "FILE: PATH.KEY: expected ..." for a wrong
+/// type or a value out of range.
 TrackerOptions parse_tracker_options(const nlohmann::json& j, const std::string& file, const std::string& path,
                                      const TrackerOptions& base = TrackerOptions(),
-                                     std::vector<std::string>* warnings = nullptr);
+                                     std::vector<std::string>* warnings = nullptr,
+                                     UnknownKeys unknown = UnknownKeys::kWarn);
 
 /// The tree as a "tracker" object with every key (the inverse of parse_tracker_options).
 nlohmann::ordered_json tracker_options_json(const TrackerOptions& options);

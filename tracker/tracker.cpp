@@ -391,7 +391,8 @@ void check_output_dir(const std::filesystem::path& dir) {
 }  // namespace
 
 TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptions& run) {
-  return parse_tracker_options(run.overrides, run.overrides_source, "tracker", sequence.scenario().tracker);
+  return parse_tracker_options(run.overrides, run.overrides_source, "tracker", sequence.scenario().tracker, nullptr,
+                               UnknownKeys::kReject);
 }
 
 TrackRunSummary track_sequence(const TrackRunOptions& run) {

@@ -166,7 +166,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& options);
 
 /// The tracker options `track_sequence` uses: the sequence's scenario
 /// options with run.overrides read over them (errors name
-/// run.overrides_source and the JSON path).
+/// run.overrides_source and the JSON path; an unknown key is an error).
 TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptions& run);
 
 }  // namespace lct

@@ -192,6 +192,11 @@ TEST_CASE("lctrack track: a bad tracker option exits 2 naming the file (or the f
                 dir / "set.err") == 2);
   CHECK_THAT(read_text(dir / "set.err"), Contains("command line") && Contains("tracker.segmentation.window_px") &&
                                              Contains("odd integer"));
+  // A misspelt key on the command line is an error, not a silent no-op.
+  CHECK(run_cli("track --sequence " + seq.string() + " --out " + (dir / "x").string() +
+                    " --set segmentaton.iterations=3",
+                dir / "typo.err") == 2);
+  CHECK_THAT(read_text(dir / "typo.err"), Contains("tracker.segmentaton: not a tracker option"));
 
   // The same option in the sequence's own scenario.json.
   nlohmann::json sj = nlohmann::json::parse(std::ifstream(seq / "scenario.json"), nullptr, true, true);
