@@ -2,6 +2,7 @@
 /// Bad input or configuration (tier 2 of STYLE.md): the message names the
 /// file, the field and what was expected. The CLI turns it into exit code 2.
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -23,6 +24,13 @@ struct OptionError {
   /// "key: expected ..." as one line.
   std::string message() const { return key + ": " + expected; }
 };
+
+/// An OptionError "expected <expected>, got <value>" for `key`.
+inline OptionError option_error(const std::string& key, double value, const std::string& expected) {
+  std::ostringstream os;
+  os << "expected " << expected << ", got " << value;
+  return OptionError{key, os.str()};
+}
 
 /// The is_valid(why) of an options struct from its check(): false and
 /// *why = "<type>.<key>: expected ..." (when why is not null) on an error.

@@ -74,11 +74,7 @@ double robust_weight(RobustLoss loss, double s, double k) {
 }
 
 std::optional<OptionError> SolverOptions::check() const {
-  const auto bad = [](const char* key, double value, const std::string& expected) {
-    std::ostringstream os;
-    os << "expected " << expected << ", got " << value;
-    return OptionError{key, os.str()};
-  };
+  const auto bad = option_error;
   if (!(std::isfinite(constraint_weight) && constraint_weight > 0.0))
     return bad("constraint_weight", constraint_weight, "a finite value > 0");
   if (max_iterations < 1) return bad("max_iterations", max_iterations, "an integer >= 1");
@@ -147,10 +143,11 @@ void PointOnRayBlock::set(const Mechanism& model, const std::vector<Corresponden
       fail(".link = " + std::to_string(c.link) + " is outside 0.." + std::to_string(links - 1));
     // A non-finite number is data, not a bug: the solve reports it (kNonFinite).
     if (non_finite_.empty()) {
-      const std::string at = "correspondences[" + std::to_string(i) + "]";
-      if (!c.p_link.allFinite()) non_finite_ = at + ".p_link";
-      else if (!c.ray_world.n.allFinite() || !c.ray_world.m.allFinite()) non_finite_ = at + ".ray_world";
-      else if (!std::isfinite(c.weight)) non_finite_ = at + ".weight";
+      const char* field = !c.p_link.allFinite()                                        ? ".p_link"
+                          : !c.ray_world.n.allFinite() || !c.ray_world.m.allFinite() ? ".ray_world"
+                          : !std::isfinite(c.weight)                                 ? ".weight"
+                                                                                     : nullptr;
+      if (field) non_finite_ = "correspondences[" + std::to_string(i) + "]" + field;
     }
     if (c.ray_world.n.allFinite() && std::abs(c.ray_world.n.squaredNorm() - 1.0) > 2e-6)
       fail(".ray_world.n: expected a unit direction, |n| = " + std::to_string(c.ray_world.n.norm()));
@@ -223,6 +220,7 @@ PoseSolver::PoseSolver(const Mechanism& model)
   c_.resize(rows);
   A_.resize(dim, dim);
   scaled_.resize(dim, dim);
+  eigen_ = Eigen::SelfAdjointEigenSolver<MatX>(dim);
   delta_.resize(dim);
   delta_full_.resize(dim);
 }
@@ -284,15 +282,16 @@ bool PoseSolver::rank_deficient(const Eigen::Ref<const MatX>& H) {
   const Eigen::Index m = H.rows();
   const double max_diag = H.diagonal().maxCoeff();
   if (!(max_diag > 0.0)) return true;
-  auto S = scaled_.topLeftCorner(m, m);
   for (Eigen::Index i = 0; i < m; ++i) {
     if (!(H(i, i) > 1e-14 * max_diag)) return true;  // a direction no row touches
   }
-  const VecX d = H.diagonal().cwiseSqrt().cwiseInverse();
-  S = d.asDiagonal() * H * d.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<MatX> eig(S, Eigen::EigenvaluesOnly);
-  if (eig.info() != Eigen::Success) return true;
-  return eig.eigenvalues().minCoeff() <= 1e-12 * eig.eigenvalues().maxCoeff();
+  // Scratch of the solver's size: after the first solve of a given size nothing is allocated.
+  if (scaled_.rows() != m) scaled_.resize(m, m);
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index i = 0; i < m; ++i) scaled_(i, j) = H(i, j) / std::sqrt(H(i, i) * H(j, j));
+  eigen_.compute(scaled_, Eigen::EigenvaluesOnly);
+  if (eigen_.info() != Eigen::Success) return true;
+  return eigen_.eigenvalues().minCoeff() <= 1e-12 * eigen_.eigenvalues().maxCoeff();
 }
 
 void PoseSolver::apply_step(const State& from, const VecX& delta_active, int offset,
@@ -357,7 +356,7 @@ SolverSummary PoseSolver::solve(const SolverOptions& options, const std::vector<
   for (const ResidualBlock* b : blocks) rows += b ? b->num_rows() : 0;
   summary.num_residual_rows = rows;
   for (const ResidualBlock* b : blocks)
-    if (b == &rays_) summary.num_correspondences = rays_.num_rows() / 3;
+    if (dynamic_cast<const PointOnRayBlock*>(b)) summary.num_correspondences += b->num_rows() / 3;
   const State start = state;
   // A non-finite start, residual or step leaves the start state and says so.
   const auto non_finite = [&](const std::string& what) {
@@ -421,6 +420,7 @@ SolverSummary PoseSolver::solve(const SolverOptions& options, const std::vector<
   Eigen::JacobiSVD<MatX> svd;
   MatX Z, Hz;
   VecX delta0, gz, y;
+  bool undetermined = false;  // the rows leave a direction of χ free (checked at the start)
   while (restored && summary.iterations < options.max_iterations) {
     ++summary.iterations;
     build_normal_equations(options, blocks, soft);
@@ -440,23 +440,13 @@ SolverSummary PoseSolver::solve(const SolverOptions& options, const std::vector<
       Z = svd.matrixV().rightCols(m - rank);
       delta0 = -svd.solve(c_);
       Hz.noalias() = Z.transpose() * H_a * Z;
-      if (summary.iterations == 1 && Hz.rows() > 0 && rank_deficient(Hz)) {
-        state = start;
-        summary.termination_type = TerminationType::kRankDeficient;
-        summary.termination = "the rows do not determine the state on the constraint manifold (singular reduced normal matrix)";
-        break;
-      }
+      if (summary.iterations == 1) undetermined = Hz.rows() > 0 && rank_deficient(Hz);
       gz.noalias() = Z.transpose() * (g_a + H_a * delta0);
       add_damping(Hz, lambda);
       y = -Hz.ldlt().solve(gz);
       delta = delta0 + Z * y;
     } else {
-      if (summary.iterations == 1 && rank_deficient(H_a)) {
-        state = start;
-        summary.termination_type = TerminationType::kRankDeficient;
-        summary.termination = "the rows do not determine the state (singular normal matrix)";
-        break;
-      }
+      if (summary.iterations == 1) undetermined = rank_deficient(H_a);
       A_.topLeftCorner(m, m) = H_a;
       add_damping(A_.topLeftCorner(m, m), lambda);
       delta = -A_.topLeftCorner(m, m).ldlt().solve(g_a);
@@ -502,9 +492,15 @@ SolverSummary PoseSolver::solve(const SolverOptions& options, const std::vector<
   }
   forward_kinematics(model_, state, data_);
   summary.converged = summary.termination_type == TerminationType::kConverged;
-  summary.usable = restored && summary.termination_type != TerminationType::kRankDeficient &&
-                   summary.termination_type != TerminationType::kNonFinite &&
+  summary.usable = restored && summary.termination_type != TerminationType::kNonFinite &&
                    state.theta.allFinite() && state.T_world_base.matrix().allFinite();
+  // The damped steps held the undetermined directions at their start values:
+  // the state is usable, but the data did not determine all of it.
+  if (undetermined && summary.termination_type != TerminationType::kNonFinite) {
+    summary.termination_type = TerminationType::kRankDeficient;
+    summary.termination = "the rows do not determine every direction of the state (singular normal matrix at the "
+                          "start); the damped steps held those at the start: " + summary.termination;
+  }
   summary.final_cost = cost(options, blocks, data_, soft, false);
   summary.final_lambda = lambda;
   summary.constraint_deviation_m = constraint_deviation(model_, data_);

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
 #include "core/mechanism.hpp"
@@ -92,7 +94,11 @@ enum class TerminationType {
   kNoProgress,     ///< no step lowers the cost (λ beyond lm_max_lambda)
   kNothingToSolve, ///< no residual rows and no constraint rows
   kConstraintsOnly,///< no residual rows: the constraints were restored only
-  kRankDeficient,  ///< the rows do not determine χ (singular normal matrix at the start): state unchanged
+  /// The rows leave some direction of χ undetermined (the Jacobi-scaled
+  /// normal matrix at the start is singular, e.g. a joint no row sees with
+  /// the constraints off); the damped steps held it at its start value.
+  /// Usable; `converged` still says whether the rest converged.
+  kRankDeficient,
   kNonFinite       ///< a non-finite start state, residual, cost or step: state unchanged
 };
 
@@ -114,10 +120,10 @@ struct SolverSummary {
   double constraint_deviation_m = 0.0;  ///< DESIGN.md definition, at the returned state
 
   /// Ceres' IsSolutionUsable(): the returned state is finite and the best
-  /// the solver found from a determined system (converged, iterations used
-  /// up, or no further decrease). False for kRankDeficient, kNonFinite,
-  /// kNothingToSolve and a constraint restoration that stalled; the state is
-  /// then the start state.
+  /// the solver found (converged, iterations used up, no further decrease,
+  /// rank-deficient). False for kNonFinite (the start state is returned),
+  /// kNothingToSolve, and a constraint restoration that stalled (hard mode,
+  /// or constraints only; the state is then partly restored).
   bool usable = false;
 
   /// One line, e.g. "converged: 6 iterations, cost 1.2e-06 -> 3.4e-09 m², constraint 1e-12 m".
@@ -258,6 +264,7 @@ class PoseSolver {
   VecX c_;       // constraint rows
   MatX A_;       // active normal matrix with damping
   MatX scaled_;  // rank check scratch
+  Eigen::SelfAdjointEigenSolver<MatX> eigen_;
   VecX delta_;   // active step
   VecX delta_full_;
 };

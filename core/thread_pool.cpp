@@ -8,9 +8,9 @@
 namespace lct {
 
 ThreadPool::ThreadPool(int workers, int max_queued) {
-  if (workers < 0) throw std::invalid_argument("ThreadPool: expected workers >= 0, got " + std::to_string(workers));
+  if (workers < 0) throw std::logic_error("ThreadPool: expected workers >= 0, got " + std::to_string(workers));
   if (max_queued < 0)
-    throw std::invalid_argument("ThreadPool: expected max_queued >= 0, got " + std::to_string(max_queued));
+    throw std::logic_error("ThreadPool: expected max_queued >= 0, got " + std::to_string(max_queued));
   max_queued_ = static_cast<std::size_t>(max_queued);
   queue_.resize(std::max<std::size_t>(max_queued_, 8));
   threads_.reserve(static_cast<std::size_t>(workers));

@@ -8,7 +8,7 @@ namespace lct::render {
 
 std::vector<LinkModel> link_models(const Mechanism& mechanism, const std::vector<TriMesh>& link_meshes) {
   if (static_cast<int>(link_meshes.size()) != mechanism.num_links()) {
-    throw InputError("render: expected one mesh per link of mechanism '" + mechanism.name + "' (" +
+    throw std::logic_error("render: expected one mesh per link of mechanism '" + mechanism.name + "' (" +
                      std::to_string(mechanism.num_links()) + "), got " + std::to_string(link_meshes.size()));
   }
   std::vector<LinkModel> models(link_meshes.size());

@@ -28,6 +28,8 @@ class FrameExtras {
   void set(const std::string& key, bool value) { values_[key] = value; }
   void set(const std::string& key, std::vector<double> value) { values_[key] = std::move(value); }
   void set(const std::string& key, std::string value) { values_[key] = std::move(value); }
+  /// A string literal is a string (without this it would convert to bool).
+  void set(const std::string& key, const char* value) { values_[key] = std::string(value); }
   /// The number / flag / array under key, or nothing when absent or of another type.
   std::optional<double> number(const std::string& key) const;
   std::optional<bool> flag(const std::string& key) const;

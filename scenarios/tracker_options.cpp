@@ -14,11 +14,7 @@ namespace jr = json_read;
 using json = nlohmann::json;
 using ojson = nlohmann::ordered_json;
 
-OptionError bad(const std::string& key, double value, const std::string& expected) {
-  std::ostringstream os;
-  os << "expected " << expected << ", got " << value;
-  return OptionError{key, os.str()};
-}
+constexpr auto bad = option_error;
 
 std::optional<OptionError> prefixed(const std::string& prefix, std::optional<OptionError> e) {
   if (e) e->key = prefix + "." + e->key;

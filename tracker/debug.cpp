@@ -61,7 +61,7 @@ cv::Mat draw_overlay(const cv::Mat& image_bgr, const std::vector<cv::Point>& seg
   cv::Mat out;
   if (image_bgr.type() == CV_8UC3) out = image_bgr.clone();
   else if (image_bgr.type() == CV_8UC1) cv::cvtColor(image_bgr, out, cv::COLOR_GRAY2BGR);
-  else throw InputError("draw_overlay: image must be CV_8UC3 or CV_8UC1");
+  else throw std::logic_error("draw_overlay: image must be CV_8UC3 or CV_8UC1");
   const cv::Rect frame(0, 0, out.cols, out.rows);
   for (const ContourCorrespondence& c : correspondences) {
     cv::line(out, cv::Point(cvRound(c.model_px.x()), cvRound(c.model_px.y())),

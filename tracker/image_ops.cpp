@@ -86,8 +86,8 @@ double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask) {
 }
 
 cv::Mat phi_heatmap(const cv::Mat& phi, double range_px) {
-  if (phi.type() != CV_32FC1) throw InputError("phi_heatmap: phi must be CV_32FC1");
-  if (!(range_px > 0.0)) throw InputError("phi_heatmap: range_px must be > 0");
+  if (phi.type() != CV_32FC1) throw std::logic_error("phi_heatmap: phi must be CV_32FC1");
+  if (!(range_px > 0.0)) throw std::logic_error("phi_heatmap: range_px must be > 0");
   cv::Mat out(phi.size(), CV_8UC3);
   const float inv = static_cast<float>(1.0 / range_px);
   for (int y = 0; y < phi.rows; ++y) {

@@ -45,7 +45,7 @@ inline float curvature(const float* phi, int w, int h, int x, int y) {
 
 cv::Mat signed_distance(const cv::Mat& mask) {
   if (mask.empty() || mask.type() != CV_8UC1) {
-    throw InputError("signed_distance: expected a non-empty CV_8UC1 mask, got type " +
+    throw std::logic_error("signed_distance: expected a non-empty CV_8UC1 mask, got type " +
                      std::to_string(mask.type()) + (mask.empty() ? " (empty)" : ""));
   }
   cv::Mat inside = mask != 0;

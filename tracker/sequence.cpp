@@ -63,7 +63,7 @@ bool has_distortion(const std::vector<double>& d) {
 
 Sequence::Sequence(const SequenceOptions& options) : options_(options) {
   if (options_.prefetch_threads < 1)
-    throw InputError("--threads: expected at least 1 decoding thread, got " + std::to_string(options_.prefetch_threads));
+    throw InputError("--decode-threads: expected at least 1 decoding thread, got " + std::to_string(options_.prefetch_threads));
   if (options_.prefetch_depth < 1) throw InputError("sequence prefetch depth: expected ≥ 1");
   if (!fs::is_directory(options_.dir))
     throw InputError(options_.dir.string() + ": expected a sequence directory");

@@ -224,6 +224,17 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   };
   std::vector<CameraJob> jobs(num_cams);
   for (CameraJob& job : jobs) job.prepared.assign(modalities_.size(), 0);
+  // The jobs point into `jobs` and at run_job: if anything below throws
+  // while some are queued or running, they must end before those go.
+  struct WaitOnExit {
+    ThreadPool& pool;
+    ~WaitOnExit() {
+      try {
+        pool.wait();
+      } catch (...) {  // the first error is already on its way out
+      }
+    }
+  };
   const std::thread::id tracking_thread = std::this_thread::get_id();
   const auto run_job = [this, tracking_thread](CameraJob& job) {
     const bool on_worker = std::this_thread::get_id() != tracking_thread;
@@ -233,6 +244,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
     job.worker_cpu_ms = on_worker ? thread_cpu_ms() - cpu0 : 0.0;
   };
 
+  const WaitOnExit wait_on_exit{*pool_};
   bool solved = false;
   bool usable = true;
   bool converged = false;  // the last solve moved the model by at most convergence_px
@@ -314,12 +326,16 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
     State soft = last_start;
     const SolverSummary s = solver_.solve(soft_opts, blocks_, soft);
     const SolverSummary h = hard_solver_.solve(hard_opts, blocks_, hard);
-    double worst = 0.0;
-    if (s.usable && h.usable)
+    // NaN (null in track.json, skipped by eval) when either solve failed:
+    // no comparison was made.
+    double worst = std::numeric_limits<double>::quiet_NaN();
+    if (s.usable && h.usable) {
+      worst = 0.0;
       for (int j = 0; j < mechanism_.num_joints(); ++j)
         if (mechanism_.joints[j].type == JointType::kRevolute)
           worst = std::max(worst, std::abs(soft.theta[j] - hard.theta[j]) * 180.0 / M_PI);
-    result.soft_hard_deg = std::isfinite(worst) ? worst : 0.0;
+    }
+    result.soft_hard_deg = worst;
   }
 
   // Agreement of the solved model with each camera's observations (after a
@@ -391,8 +407,21 @@ void check_output_dir(const std::filesystem::path& dir) {
 }  // namespace
 
 TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptions& run) {
-  return parse_tracker_options(run.overrides, run.overrides_source, "tracker", sequence.scenario().tracker, nullptr,
-                               UnknownKeys::kReject);
+  const TrackerOptions options = parse_tracker_options(run.overrides, run.overrides_source, "tracker",
+                                                       sequence.scenario().tracker, nullptr, UnknownKeys::kReject);
+  // Modality names are known to the tracker's registry, not to the
+  // scenario reader: checked here, naming where the list came from.
+  const std::vector<std::string> known = registered_modalities();
+  for (std::size_t i = 0; i < options.modalities.size(); ++i) {
+    if (std::find(known.begin(), known.end(), options.modalities[i]) != known.end()) continue;
+    std::string names;
+    for (const std::string& n : known) names += (names.empty() ? "" : ", ") + n;
+    std::string source = run.overrides.contains("modalities") ? run.overrides_source : sequence.scenario().source.string();
+    if (source.empty()) source = "tracker options";
+    throw InputError(source + ": tracker.modalities[" + std::to_string(i) + "]: unknown modality \"" +
+                     options.modalities[i] + "\" (registered: " + names + ")");
+  }
+  return options;
 }
 
 TrackRunSummary track_sequence(const TrackRunOptions& run) {

@@ -51,9 +51,13 @@ struct TrackResult {
   std::vector<double> silhouette_iou; ///< per camera: the lowest agreement of the modalities (silhouette IoU)
   bool lost = false;
   /// The last solve's termination (SolverSummary; kNothingToSolve when no
-  /// round had anything to solve) and whether its solution was usable.
+  /// round had anything to solve). When that solve was not usable the
+  /// state is the previous round's (or, with no usable round, the previous
+  /// frame's).
   TerminationType termination = TerminationType::kNothingToSolve;
-  double soft_hard_deg = 0.0;         ///< with compare_hard: max |θ_soft − θ_hard| over revolute joints
+  /// With compare_hard: max |θ_soft − θ_hard| over revolute joints; NaN when
+  /// either solve was not usable.
+  double soft_hard_deg = 0.0;
   TrackTiming timing;
 };
 
@@ -75,8 +79,9 @@ class Tracker {
 
   /// Tracks one frame from the undistorted images (one per camera, CV_8UC3,
   /// the cameras' size). Frame 0 (the first call) starts from init with the
-  /// extra iterations. An unusable frame (no solve, or a solve whose
-  /// summary is not usable) is lost and keeps the previous state.
+  /// extra iterations. A round whose solve is not usable
+  /// (SolverSummary::usable) ends the frame with the previous round's state;
+  /// a frame with no usable solve is lost and keeps the previous state.
   TrackResult track(const std::vector<cv::Mat>& images);
 
   const TrackerOptions& options() const { return options_; }

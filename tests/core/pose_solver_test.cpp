@@ -413,7 +413,8 @@ TEST_CASE("a heavily weighted block lands its point on its ray; the block's norm
   CHECK((system.link(1).H - system.link(1).H.transpose()).cwiseAbs().maxCoeff() < 1e-9);
 }
 
-TEST_CASE("rows that leave a joint undetermined are rank-deficient and not usable", "[pose_solver]") {
+TEST_CASE("rows that leave joints undetermined are rank-deficient: those joints are held, the rest solved",
+          "[pose_solver]") {
   const Mechanism chain = test::three_joint_chain();
   std::mt19937 rng(5);
   State truth;
@@ -423,21 +424,28 @@ TEST_CASE("rows that leave a joint undetermined are rank-deficient and not usabl
   const std::vector<Correspondence> corrs = stereo_correspondences(chain, truth, {1}, 12, 0.0, rng);
   SolverOptions o;
   o.fix_base = true;
+  o.max_iterations = 100;
   State s = truth;
   s.theta[0] += 0.05;
+  s.theta[1] -= 0.03;
+  s.theta[2] += 0.07;
   const State before = s;
   const SolverSummary summary = solve_pose(o, chain, corrs, s);
   INFO(summary.brief_report());
   CHECK(summary.termination_type == TerminationType::kRankDeficient);
-  CHECK_FALSE(summary.usable);
-  CHECK(s.theta == before.theta);
   CHECK(std::string(termination_name(summary.termination_type)) == "rank_deficient");
+  CHECK(summary.usable);
+  CHECK(summary.converged);
+  CHECK(std::abs(s.theta[0] - truth.theta[0]) < 1e-8);        // determined by link 1's rows
+  CHECK(std::abs(s.theta[1] - before.theta[1]) < 1e-9);       // held
+  CHECK(std::abs(s.theta[2] - before.theta[2]) < 1e-9);
 
-  // Every link observed: determined and usable.
+  // Every link observed: determined.
   const std::vector<Correspondence> all = stereo_correspondences(chain, truth, {1, 2, 3}, 12, 0.0, rng);
   State t = before;
   const SolverSummary ok = solve_pose(o, chain, all, t);
   INFO(ok.brief_report());
+  CHECK(ok.termination_type == TerminationType::kConverged);
   CHECK(ok.usable);
   CHECK((t.theta - truth.theta).cwiseAbs().maxCoeff() < 1e-8);
 }

@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/throws_bug.hpp"
+
 #include <opencv2/core.hpp>
 
 #include "core/error.hpp"
@@ -49,7 +51,7 @@ TEST_CASE("link_models copies every role and gives hidden links and empty meshes
 
 TEST_CASE("link_models wants one mesh per link", "[render]") {
   const Mechanism m = four_links();
-  CHECK_THROWS_AS(link_models(m, std::vector<TriMesh>(3)), InputError);
+  CHECK_THROWS_BUG(link_models(m, std::vector<TriMesh>(3)));
   CHECK_THROWS_WITH(link_models(m, std::vector<TriMesh>(5)),
                     Contains("one mesh per link of mechanism 'row' (4), got 5"));
 }

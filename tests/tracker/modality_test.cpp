@@ -150,7 +150,8 @@ TEST_CASE("an unknown modality name is an input error naming the registered ones
   spec.frames = 2;
   test::write_sequence(dir / "seq", sc, spec);
   CHECK_THROWS_WITH(run_track(dir / "seq", dir / "out", {{"modalities", {"silhouette", "sonar"}}}),
-                    Contains("tracker.modalities") && Contains("\"sonar\"") && Contains("silhouette"));
+                    Contains("command line: tracker.modalities[1]: unknown modality \"sonar\"") &&
+                        Contains("silhouette"));
 }
 
 int run_cli(const std::string& args, const fs::path& err) {

@@ -77,7 +77,7 @@ TEST_CASE("signed_distance: +-0.5 at the boundary, exact distances, degenerate m
   cv::minMaxLoc(empty, &lo, &hi);
   CHECK(hi == Approx(-30.0));
   CHECK(lo == Approx(-30.0));
-  CHECK_THROWS_AS(lct::signed_distance(cv::Mat::zeros(10, 10, CV_32FC1)), lct::InputError);
+  CHECK_THROWS_BUG(lct::signed_distance(cv::Mat::zeros(10, 10, CV_32FC1)));
 }
 
 TEST_CASE("SegmentationOptions::is_valid names the bad option", "[tracker][segmentation]") {
