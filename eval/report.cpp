@@ -86,6 +86,11 @@ nlohmann::ordered_json figures_json(const TrackFigures& t) {
   j["evaluated_frames"] = t.evaluated_frames;
   j["lost_frames"] = t.lost_frames;
   j["ground_truth"] = t.has_ground_truth;
+  if (t.loss_detection) {
+    const TrackFigures::LossDetection& d = *t.loss_detection;
+    j["lost_flag"] = {{"off_5deg_frames", d.off_frames}, {"off_5deg_flagged", d.off_flagged},
+                      {"within_2deg_frames", d.good_frames}, {"within_2deg_flagged", d.good_flagged}};
+  }
   if (t.joint_angle_error_deg) {
     nlohmann::ordered_json e = rms_max_json(*t.joint_angle_error_deg);
     nlohmann::ordered_json per = nlohmann::ordered_json::object();
@@ -285,6 +290,24 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
   }
 
   for (int f = 1; f < n_frames; ++f) t.lost_frames += s.lost[f] ? 1 : 0;
+  bool any_revolute = false;
+  for (const Joint& joint : mechanism.joints) any_revolute = any_revolute || joint.type == JointType::kRevolute;
+  if (gt && any_revolute) {
+    TrackFigures::LossDetection d;
+    for (int f = 1; f < n_frames; ++f) {
+      double worst = 0.0;
+      for (int j = 0; j < n_joints; ++j)
+        if (mechanism.joints[j].type == JointType::kRevolute) worst = std::max(worst, std::abs(s.joint_error[f][j]));
+      if (worst > TrackFigures::kLossOffDeg) {
+        ++d.off_frames;
+        d.off_flagged += s.lost[f] ? 1 : 0;
+      } else if (worst <= TrackFigures::kLossGoodDeg) {
+        ++d.good_frames;
+        d.good_flagged += s.lost[f] ? 1 : 0;
+      }
+    }
+    t.loss_detection = d;
+  }
   t.constraint_deviation_mm =
       compute_stats(std::vector<double>(s.constraint_deviation_mm.begin() + std::min(1, n_frames), s.constraint_deviation_mm.end()));
 
@@ -386,6 +409,11 @@ std::string report_summary(const Report& report) {
   const auto block = [&o](const std::string& title, const TrackFigures& t) {
     o << title << ": " << t.frames << " frames (" << t.evaluated_frames << " evaluated, frame 0 given), " << t.lost_frames
       << " lost" << (t.has_ground_truth ? "" : ", no ground truth") << "\n";
+    if (t.loss_detection) {
+      const TrackFigures::LossDetection& d = *t.loss_detection;
+      o << "  lost flag             " << d.off_flagged << " of " << d.off_frames << " frames off by > 5 deg flagged, "
+        << d.good_flagged << " of " << d.good_frames << " within 2 deg flagged\n";
+    }
     if (t.joint_angle_error_deg) {
       o << "  joint angle error     rms " << fmt("%8.4f", t.joint_angle_error_deg->rms) << " deg   max "
         << fmt("%8.4f", t.joint_angle_error_deg->max) << " deg\n";

@@ -52,6 +52,18 @@ struct TrackFigures {
   int lost_frames = 0;       ///< lost among the evaluated frames
   bool has_ground_truth = false;
 
+  /// How honest the lost flag is (with ground truth and a revolute joint):
+  /// among the evaluated frames, those whose largest revolute joint error
+  /// exceeds kLossOffDeg and how many of them are flagged lost, and those
+  /// within kLossGoodDeg and how many of them are flagged (false alarms).
+  struct LossDetection {
+    int off_frames = 0, off_flagged = 0;
+    int good_frames = 0, good_flagged = 0;
+  };
+  static constexpr double kLossOffDeg = 5.0;
+  static constexpr double kLossGoodDeg = 2.0;
+  std::optional<LossDetection> loss_detection;
+
   /// Over revolute joints (absent without gt or without revolute joints).
   std::optional<RmsMax> joint_angle_error_deg;
   std::vector<std::pair<std::string, RmsMax>> joint_angle_per_joint_deg;  ///< in the model's joint order

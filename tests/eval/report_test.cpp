@@ -128,6 +128,28 @@ TEST_CASE("lost frames stay in the statistics and are counted (frame 0 not)", "[
   const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt);
   CHECK(t.lost_frames == 1);
   CHECK(t.joint_angle_error_deg->max == Approx(4.0));  // the lost frame's error is in
+  // Frame 2 is 4 deg off (neither off by > 5 nor within 2): the flag's
+  // honesty counts frames 1 and 3, exact and not flagged.
+  REQUIRE(t.loss_detection);
+  CHECK(t.loss_detection->off_frames == 0);
+  CHECK(t.loss_detection->good_frames == 2);
+  CHECK(t.loss_detection->good_flagged == 0);
+
+  // A frame 8 deg off and not flagged, one 1 deg off and flagged.
+  track.frames[1] = frame_at(m, 1, deg(10.0 + 8.0), 0.002);
+  track.frames[3] = frame_at(m, 3, deg(30.0 + 1.0), 0.002);
+  track.frames[3].extras.set("lost", true);
+  const TrackFigures u = evaluate_track(m, track, &gt, std::nullopt);
+  REQUIRE(u.loss_detection);
+  CHECK(u.loss_detection->off_frames == 1);
+  CHECK(u.loss_detection->off_flagged == 0);
+  CHECK(u.loss_detection->good_frames == 1);
+  CHECK(u.loss_detection->good_flagged == 1);
+  Report report;
+  report.track = u;
+  const nlohmann::ordered_json j = report_to_json(report);
+  CHECK(j["lost_flag"]["off_5deg_frames"] == 1);
+  CHECK(j["lost_flag"]["within_2deg_flagged"] == 1);
 }
 
 TEST_CASE("constraint deviation is recomputed from the state, not read from the file", "[report]") {
