@@ -214,7 +214,8 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   const int rounds = options_.outer_iterations + (frame_ == 0 ? options_.first_frame_extra_iterations : 0);
   const SolverOptions& solve_opts = options_.solver;
 
-  // One job per observed camera and round: every modality's observe().
+  // One job per observed camera and round: the observe() of every modality
+  // that prepared the camera.
   struct CameraJob {
     CameraView view;
     ObserveTiming timing;
