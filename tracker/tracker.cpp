@@ -4,7 +4,6 @@
 #include <limits>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
