@@ -1,56 +1,93 @@
 #!/usr/bin/env bash
-# Reproducers of silent track loss (the loss issue): for each, synth a
-# sequence, track it with the defaults, eval it against the truth, and print
-# eval's "lost flag" line (frames off by > 5 deg at some joint and how many
-# of them track.json flags lost; frames within 2 deg and how many are
-# flagged). The tracker never sees gt.json.
-#   bench/loss_reproducers.sh [BUILD_DIR]      (default: build)
-# 1. swing:      the piston preset piston-swing (the crank swings +-120 deg
-#                every 24 frames, up to 31 deg per frame, with reversals).
-# 2. distortion: a 640x480 piston synthesized with barrel distortion, tracked
-#                with a calib.yaml whose distortion was zeroed.
-# 3. rough init: the piston with init.json's crank 60 deg off (the other
-#                joints left where they were).
-# Measured at the commit that added this script (load 3):
-#   swing:      0 lost; 0 of 31 frames off by > 5 deg flagged (rms 38.6 deg)
-#   distortion: 0 lost; 0 frames off by > 5 deg (rms 0.70 deg): with k1 = -0.8
-#               the centred piston stays within 2 deg; this case does not
-#               reproduce the loss issue's 4.6 deg on this mechanism
-#   rough init: 0 lost; 0 of 23 frames off by > 5 deg flagged (rms 51.4 deg)
+# The lost flag's honesty (the loss issue): synth sequences, track each with
+# the defaults, eval against the truth (the tracker never sees gt.json), and
+# print eval's "lost flag" line: frames off by > 5 deg at some joint and how
+# many of them track.json flags lost; frames within 2 deg and how many are
+# flagged. Totals per set at the end.
+#   bench/loss_reproducers.sh [BUILD_DIR] [calibration|heldout|all]   (default: build all)
+# calibration: the sequences the lost_* defaults were chosen on
+#   (scenarios/tracker_options.hpp), with the four CI gates (ctest -L gate,
+#   their track.json's lost count): piston-swing (seed 7, 640x480) and the
+#   same at seed 11, 320x240.
+# heldout: sequences never used to choose them:
+#   swing23    piston-swing, seed 23
+#   c3swing    crank3-swing, seed 4, 320x240
+#   c3init     crank3 in clutter, init.json's crank 45 deg off (seed 8)
+#   pinit      the piston in clutter, init.json's crank 60 deg off (seed 5)
+#   distortion the 640x480 piston with barrel distortion, tracked with the
+#              distortion zeroed in calib.yaml
+#   piston, fourbar, pantograph-free: ordinary tracking (seeds 13, 6, 9)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
+which=${2:-all}
 L="$build/apps/lctrack"
-scenario=scenarios/piston/scenario.json
 work=$(mktemp -d /tmp/lctrack-loss.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+dress=(--background clutter --distractors 2 --noise 3)
 
-report() {  # NAME SEQ: track with the defaults, eval, print the figures
-  "$L" track --sequence "$2" --out "$work/$1-track" > "$work/$1-track.txt"
-  "$L" eval --sequence "$2" --track "$work/$1-track/track.json" --out "$work/$1-report.json" > "$work/$1-eval.txt"
-  echo "== $1: $(head -1 "$work/$1-track.txt" | cut -d'(' -f1)"
-  grep -E "lost flag|joint angle" "$work/$1-eval.txt" | head -3
+report() {  # SET NAME: track $work/NAME with the defaults, eval, print and total the figures
+  "$L" track --sequence "$work/$2" --out "$work/$2-track" > "$work/$2-track.txt"
+  "$L" eval --sequence "$work/$2" --track "$work/$2-track/track.json" --out "$work/$2-report.json" > "$work/$2-eval.txt"
+  local line
+  line=$(grep "lost flag" "$work/$2-eval.txt")
+  printf '%-12s %-11s %s | %s\n' "$1" "$2" "$(echo "$line" | sed 's/^ *lost flag *//')" \
+    "$(grep -E "^ *joint angle error" "$work/$2-eval.txt" | sed 's/^ *joint angle error *//')"
+  echo "$1 $line" >> "$work/totals.txt"
 }
 
-"$L" synth --scenario "$scenario" --preset piston-swing --out "$work/swing" > /dev/null
-report swing "$work/swing"
+offset_crank() {  # SEQ DEG: the first joint of init.json's frame 0 (the crank, radians) + DEG
+  awk -v deg="$2" '!done && /"joints": \[[-0-9.eE]/ {
+         match($0, /\[[^,]*/); v = substr($0, RSTART + 1, RLENGTH - 1) + deg * 3.141592653589793 / 180
+         sub(/\[[^,]*/, "[" sprintf("%.17g", v)); done = 1 }
+       { print }' "$1/init.json" > "$1/init.json.tmp"
+  mv "$1/init.json.tmp" "$1/init.json"
+}
 
-"$L" synth --scenario "$scenario" --out "$work/dist" --frames 48 --background clutter --distractors 2 --noise 3 \
-  --distortion=-0.8,0.5,0,0,0 > /dev/null
-# Zero every camera's distortion in calib.yaml (D_i's data, which may span lines).
-awk '/^D_[0-9]+:/ { in_d = 1 }
-     in_d && /data:/ { print "   data: [ 0., 0., 0., 0., 0. ]"; skip = ($0 !~ /\]/); in_d = 0; next }
-     skip { if ($0 ~ /\]/) skip = 0; next }
-     { print }' "$work/dist/calib.yaml" > "$work/calib.yaml"
-mv "$work/calib.yaml" "$work/dist/calib.yaml"
-report distortion "$work/dist"
+synth() { "$L" synth "$@" > /dev/null; }
+piston=scenarios/piston/scenario.json
+crank3=scenarios/crank3/scenario.json
 
-"$L" synth --scenario "$scenario" --out "$work/init" --frames 48 --background clutter --distractors 2 --noise 3 > /dev/null
-# The first "joints" array of a frame is [crank, rod, piston] in radians: crank + 60 deg.
-awk '!done && /"joints": \[[-0-9.eE]/ {
-       match($0, /\[[^,]*/); v = substr($0, RSTART + 1, RLENGTH - 1) + 60 * 3.141592653589793 / 180
-       sub(/\[[^,]*/, "[" sprintf("%.17g", v)); done = 1 }
-     { print }' "$work/init/init.json" > "$work/init.json"
-mv "$work/init.json" "$work/init/init.json"
-report rough-init "$work/init"
+if [[ $which == calibration || $which == all ]]; then
+  synth --scenario $piston --preset piston-swing --out "$work/swing"
+  report calibration swing
+  synth --scenario $piston --preset piston-swing --seed 11 --size 320x240 --out "$work/swing320"
+  report calibration swing320
+fi
+
+if [[ $which == heldout || $which == all ]]; then
+  synth --scenario $piston --preset piston-swing --seed 23 --out "$work/swing23"
+  report heldout swing23
+  synth --scenario $crank3 --preset crank3-swing --seed 4 --size 320x240 --out "$work/c3swing"
+  report heldout c3swing
+  synth --scenario $crank3 --out "$work/c3init" --frames 48 --seed 8 "${dress[@]}"
+  offset_crank "$work/c3init" 45
+  report heldout c3init
+  synth --scenario $piston --out "$work/pinit" --frames 48 --seed 5 "${dress[@]}"
+  offset_crank "$work/pinit" 60
+  report heldout pinit
+  synth --scenario $piston --out "$work/distortion" --frames 48 "${dress[@]}" --distortion=-0.8,0.5,0,0,0
+  # Zero every camera's distortion in calib.yaml (D_i's data, which may span lines).
+  awk '/^D_[0-9]+:/ { in_d = 1 }
+       in_d && /data:/ { print "   data: [ 0., 0., 0., 0., 0. ]"; skip = ($0 !~ /\]/); in_d = 0; next }
+       skip { if ($0 ~ /\]/) skip = 0; next }
+       { print }' "$work/distortion/calib.yaml" > "$work/calib.yaml"
+  mv "$work/calib.yaml" "$work/distortion/calib.yaml"
+  report heldout distortion
+  synth --scenario $piston --out "$work/piston" --frames 60 --seed 13 "${dress[@]}"
+  report heldout piston
+  synth --scenario scenarios/fourbar/scenario.json --out "$work/fourbar" --frames 60 --seed 6 --size 320x240 \
+    --background clutter --noise 3
+  report heldout fourbar
+  synth --scenario scenarios/pantograph/scenario.json --preset pantograph-free --out "$work/pantograph" --frames 60 \
+    --seed 9 --size 320x240 --background clutter --noise 3
+  report heldout pantograph
+fi
+
+# "lost flag  A of B frames off by > 5 deg flagged, C of D within 2 deg flagged"
+awk '{ set = $1; for (i = 1; i <= NF; ++i) if ($i == "of") { n++; if (n % 2 == 1) { a[set] += $(i - 1); b[set] += $(i + 1) }
+                                                                 else { c[set] += $(i - 1); d[set] += $(i + 1) } } }
+     END { for (s in a) printf "%-12s total: %d of %d frames off by > 5 deg flagged (%.0f%%), %d of %d within 2 deg flagged (%.1f%%)\n",
+                           s, a[s], b[s], b[s] ? 100 * a[s] / b[s] : 0, c[s], d[s], d[s] ? 100 * c[s] / d[s] : 0 }' \
+  "$work/totals.txt"

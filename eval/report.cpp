@@ -85,6 +85,7 @@ nlohmann::ordered_json figures_json(const TrackFigures& t) {
   j["frames"] = t.frames;
   j["evaluated_frames"] = t.evaluated_frames;
   j["lost_frames"] = t.lost_frames;
+  j["recovered"] = t.recovered;
   j["ground_truth"] = t.has_ground_truth;
   if (t.loss_detection) {
     const TrackFigures::LossDetection& d = *t.loss_detection;
@@ -116,6 +117,7 @@ nlohmann::ordered_json figures_json(const TrackFigures& t) {
   if (t.soft_hard_max_deg) j["soft_hard_deg"] = {{"max", *t.soft_hard_max_deg}};
   if (t.timing_ms) j["timing_ms"] = stats_json(*t.timing_ms, {"median", "p95"});
   if (t.silhouette_iou) j["silhouette_iou"] = stats_json(*t.silhouette_iou, {"mean", "min", "median"});
+  if (t.confidence) j["confidence"] = stats_json(*t.confidence, {"mean", "min", "median"});
   if (t.residual_px) j["residual_px"] = stats_json(*t.residual_px, {"mean", "median", "max"});
   if (t.correspondences) j["correspondences"] = stats_json(*t.correspondences, {"mean", "min", "median"});
   if (!t.terminations.empty()) {
@@ -193,6 +195,8 @@ void add_extra_figures(const std::vector<TrackFrameInfo>& info, TrackFigures& t)
   if (present) t.timing_ms = compute_stats(time);
   const std::vector<double> iou = finite_field(info, &TrackFrameInfo::silhouette_iou, false, &present);
   if (present) t.silhouette_iou = compute_stats(iou);
+  const std::vector<double> confidence = finite_field(info, &TrackFrameInfo::confidence, false, &present);
+  if (present) t.confidence = compute_stats(confidence);
   const std::vector<double> res = finite_field(info, &TrackFrameInfo::residual_px, false, &present);
   if (present) t.residual_px = compute_stats(res);
   const std::vector<double> corr = finite_field(info, &TrackFrameInfo::correspondences, true, &present);
@@ -289,7 +293,10 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
     }
   }
 
-  for (int f = 1; f < n_frames; ++f) t.lost_frames += s.lost[f] ? 1 : 0;
+  for (int f = 1; f < n_frames; ++f) {
+    t.lost_frames += s.lost[f] ? 1 : 0;
+    t.recovered += (!s.lost[f] && s.lost[f - 1]) ? 1 : 0;
+  }
   bool any_revolute = false;
   for (const Joint& joint : mechanism.joints) any_revolute = any_revolute || joint.type == JointType::kRevolute;
   if (gt && any_revolute) {
@@ -408,7 +415,7 @@ std::string report_summary(const Report& report) {
   std::ostringstream o;
   const auto block = [&o](const std::string& title, const TrackFigures& t) {
     o << title << ": " << t.frames << " frames (" << t.evaluated_frames << " evaluated, frame 0 given), " << t.lost_frames
-      << " lost" << (t.has_ground_truth ? "" : ", no ground truth") << "\n";
+      << " lost, " << t.recovered << " recovered" << (t.has_ground_truth ? "" : ", no ground truth") << "\n";
     if (t.loss_detection) {
       const TrackFigures::LossDetection& d = *t.loss_detection;
       o << "  lost flag             " << d.off_flagged << " of " << d.off_frames << " frames off by > 5 deg flagged, "
@@ -446,6 +453,10 @@ std::string report_summary(const Report& report) {
     if (t.silhouette_iou) {
       o << "  silhouette IoU        mean " << fmt("%6.3f", t.silhouette_iou->mean) << "   min "
         << fmt("%6.3f", t.silhouette_iou->min) << "\n";
+    }
+    if (t.confidence) {
+      o << "  confidence            mean " << fmt("%6.3f", t.confidence->mean) << "   min " << fmt("%6.3f", t.confidence->min)
+        << "   (lost below 0.5)\n";
     }
     if (t.residual_px) {
       o << "  residual              mean " << fmt("%6.3f", t.residual_px->mean) << " px   max " << fmt("%6.3f", t.residual_px->max)

@@ -50,6 +50,7 @@ struct TrackFigures {
   int frames = 0;            ///< frames in the track
   int evaluated_frames = 0;  ///< frames entering the statistics (all but frame 0)
   int lost_frames = 0;       ///< lost among the evaluated frames
+  int recovered = 0;         ///< evaluated frames not lost right after a lost frame (frame 0 included)
   bool has_ground_truth = false;
 
   /// How honest the lost flag is (with ground truth and a revolute joint):
@@ -78,7 +79,8 @@ struct TrackFigures {
   Stats constraint_deviation_mm;  ///< over the per-frame maxima
   std::optional<double> soft_hard_max_deg;
   std::optional<Stats> timing_ms;
-  std::optional<Stats> silhouette_iou;  ///< over frames and cameras
+  std::optional<Stats> silhouette_iou;
+  std::optional<Stats> confidence;  ///< the tracker's per-frame confidence (lost below 0.5)
   std::optional<Stats> residual_px;
   std::optional<Stats> correspondences;  ///< per frame, summed over cameras
   /// Frames by the termination of their last solve (track.json "termination").

@@ -14,6 +14,9 @@ void visit_track_info(Info& i, V&& v) {
   v("correspondences", i.correspondences);
   v("residual_px", i.residual_px);
   v("silhouette_iou", i.silhouette_iou);
+  v("silhouette_gap_px", i.silhouette_gap_px);
+  v("gap_limit_px", i.gap_limit_px);
+  v("confidence", i.confidence);
   v("lost", i.lost);
   v("termination", i.termination);
   v("soft_hard_deg", i.soft_hard_deg);

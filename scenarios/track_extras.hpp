@@ -21,6 +21,10 @@ struct TrackFrameInfo {
   std::optional<std::vector<double>> correspondences;  ///< per camera, residuals of the last round
   std::optional<double> residual_px;     ///< rms image distance of the final correspondences (NaN: none)
   std::optional<std::vector<double>> silhouette_iou;   ///< per camera
+  /// Per camera: mean unconfirmed gap of the solved model against the
+  /// segmentation, px, and the limit above which the frame is lost.
+  std::optional<std::vector<double>> silhouette_gap_px, gap_limit_px;
+  std::optional<double> confidence;      ///< [0, 1]; lost exactly when < 0.5
   std::optional<bool> lost;
   /// The last solve's termination (core termination_name: "converged",
   /// "max_iterations", "no_progress", "nothing_to_solve", "constraints_only",

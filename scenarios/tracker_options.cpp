@@ -81,6 +81,12 @@ void visit_tracker(O& o, V&& v) {
   v("first_frame_extra_iterations", o.first_frame_extra_iterations);
   v("constant_velocity", o.constant_velocity);
   v("lost_iou", o.lost_iou);
+  v("lost_gap_px", o.lost_gap_px);
+  v("lost_gap_ratio", o.lost_gap_ratio);
+  v("lost_gap_floor_px", o.lost_gap_floor_px);
+  v("lost_baseline_frames", o.lost_baseline_frames);
+  v("lost_baseline_min_frames", o.lost_baseline_min_frames);
+  v("lost_baseline_quantile", o.lost_baseline_quantile);
   v("compare_hard", o.compare_hard);
   v("roi_margin_px", o.roi_margin_px);
 }
@@ -242,6 +248,16 @@ std::optional<OptionError> TrackerOptions::check() const {
   if (first_frame_extra_iterations < 0)
     return bad("first_frame_extra_iterations", first_frame_extra_iterations, "an integer >= 0");
   if (!(lost_iou >= 0.0 && lost_iou <= 1.0)) return bad("lost_iou", lost_iou, "an IoU in [0, 1]");
+  if (!(lost_gap_px > 0.0) || !std::isfinite(lost_gap_px)) return bad("lost_gap_px", lost_gap_px, "a finite value > 0 px");
+  if (!(lost_gap_ratio == 0.0 || lost_gap_ratio >= 1.0) || !std::isfinite(lost_gap_ratio))
+    return bad("lost_gap_ratio", lost_gap_ratio, "0 (no relative limit) or a finite ratio >= 1");
+  if (!(lost_gap_floor_px >= 0.0) || !std::isfinite(lost_gap_floor_px))
+    return bad("lost_gap_floor_px", lost_gap_floor_px, "a finite value >= 0 px");
+  if (lost_baseline_frames < 1) return bad("lost_baseline_frames", lost_baseline_frames, "an integer >= 1");
+  if (lost_baseline_min_frames < 1 || lost_baseline_min_frames > lost_baseline_frames)
+    return bad("lost_baseline_min_frames", lost_baseline_min_frames, "an integer in [1, lost_baseline_frames]");
+  if (!(lost_baseline_quantile >= 0.0 && lost_baseline_quantile <= 1.0))
+    return bad("lost_baseline_quantile", lost_baseline_quantile, "a quantile in [0, 1]");
   if (roi_margin_px < 0) return bad("roi_margin_px", roi_margin_px, "an integer >= 0 px");
   if (std::optional<OptionError> e = prefixed("segmentation", segmentation.check())) return e;
   if (std::optional<OptionError> e = prefixed("correspondences", correspondences.check())) return e;

@@ -97,7 +97,25 @@ struct TrackerOptions {
   int threads = 2;
   int first_frame_extra_iterations = 10;  ///< outer rounds added on frame 0 (init.json only roughly right), ≥ 0
   bool constant_velocity = true;  ///< predict θ (and a free base) with the last frame-to-frame motion; false: start from the last state
-  double lost_iou = 0.5;          ///< a frame is lost when some camera's silhouette IoU is below, in [0, 1]
+  /// The lost flag and confidence (tracker/tracker.hpp TrackResult). A
+  /// frame is lost when no round gave a usable solve or had residuals, when
+  /// some camera was not observed, when some camera's silhouette IoU is
+  /// below lost_iou, or when some camera's unconfirmed gap (the model's
+  /// pixels the segmentation does not confirm per contour pixel) exceeds its
+  /// limit: lost_gap_px, or, once lost_baseline_min_frames frames were kept,
+  /// the smaller lost_gap_ratio × the camera's baseline (the
+  /// lost_baseline_quantile of the gaps of the last lost_baseline_frames
+  /// frames not lost: a low quantile, so that a run of poor frames that
+  /// stayed under the limits does not raise it), though never below
+  /// lost_gap_floor_px. Calibrated on the CI gates and the piston-swing
+  /// preset (BENCHMARKS.md, "Lost flag").
+  double lost_iou = 0.5;          ///< in [0, 1]
+  double lost_gap_px = 0.8;       ///< absolute gap limit, px, > 0
+  double lost_gap_ratio = 4.0;    ///< relative limit over the baseline, ≥ 1; 0: none
+  double lost_gap_floor_px = 0.2; ///< the relative limit is never below this, px, ≥ 0
+  int lost_baseline_frames = 25;  ///< frames the baseline is taken over, ≥ 1
+  double lost_baseline_quantile = 0.25;  ///< in [0, 1]
+  int lost_baseline_min_frames = 1;  ///< kept frames before the relative limit applies (1: from frame 1, frame 0 the baseline), in [1, lost_baseline_frames]
   bool compare_hard = false;      ///< also solve the final correspondences in hard mode (soft_hard_deg)
   int roi_margin_px = 24;         ///< margin of the render / segmentation ROI around the projected model, px, ≥ 0
   SegmentationOptions segmentation;        ///< the silhouette modality's level set (eq. 8-9)

@@ -85,6 +85,31 @@ double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask) {
   return uni == 0 ? 0.0 : static_cast<double>(inter) / static_cast<double>(uni);
 }
 
+double unconfirmed_gap_px(const cv::Mat& model_mask, const cv::Mat& observed_mask) {
+  if (model_mask.type() != CV_8UC1 || observed_mask.type() != CV_8UC1 || model_mask.size() != observed_mask.size()) {
+    std::ostringstream s;
+    s << "unconfirmed_gap_px: expected two CV_8UC1 masks of equal size, got types " << model_mask.type() << ", "
+      << observed_mask.type() << " sizes " << model_mask.size() << ", " << observed_mask.size();
+    throw std::logic_error(s.str());
+  }
+  long unconfirmed = 0, contour = 0;
+  const int w = model_mask.cols, h = model_mask.rows;
+  for (int y = 0; y < h; ++y) {
+    const uchar* m = model_mask.ptr<uchar>(y);
+    const uchar* up = y > 0 ? model_mask.ptr<uchar>(y - 1) : nullptr;
+    const uchar* down = y + 1 < h ? model_mask.ptr<uchar>(y + 1) : nullptr;
+    const uchar* o = observed_mask.ptr<uchar>(y);
+    for (int x = 0; x < w; ++x) {
+      if (m[x] == 0) continue;
+      unconfirmed += o[x] == 0;
+      const bool edge = x == 0 || x + 1 == w || !up || !down || m[x - 1] == 0 || m[x + 1] == 0 || up[x] == 0 ||
+                        down[x] == 0;
+      contour += edge;
+    }
+  }
+  return contour == 0 ? 0.0 : static_cast<double>(unconfirmed) / static_cast<double>(contour);
+}
+
 cv::Mat phi_heatmap(const cv::Mat& phi, double range_px) {
   if (phi.type() != CV_32FC1) throw std::logic_error("phi_heatmap: phi must be CV_32FC1");
   if (!(range_px > 0.0)) throw std::logic_error("phi_heatmap: range_px must be > 0");

@@ -32,6 +32,16 @@ cv::Mat foreground_mask(const cv::Mat& link_id);
 /// inside). 0 when both are empty, so an object out of view counts as lost.
 double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask);
 
+/// Mean one-sided gap between a model silhouette and what the image
+/// shows, px: the number of pixels inside `model_mask` but outside
+/// `observed_mask` divided by the model's contour length (inside pixels of
+/// model_mask with a 4-neighbour outside it; the mask border counts as
+/// outside). A model shifted by d px against an observed square of side s
+/// gives d s / (4 s − 4) ≈ d / 4. Both CV_8UC1 of one size (nonzero =
+/// inside); 0 when the model is empty. Unlike the IoU it grows only where
+/// the model claims pixels that the observation does not confirm.
+double unconfirmed_gap_px(const cv::Mat& model_mask, const cv::Mat& observed_mask);
+
 /// Colour map of Φ (CV_32FC1, px): blue outside (Φ ≤ 0) through white at the
 /// zero level to red inside, saturated at ±range_px; pixels where Φ changes
 /// sign towards the right or lower neighbour are black. CV_8UC3.

@@ -80,6 +80,20 @@ struct SolveInput {
 /// `roi` (ids only), for agreement(); valid until the next call.
 using FinalRender = std::function<const render::RenderOutput&(int camera, const cv::Rect& roi)>;
 
+/// A modality's verdict on one camera at the frame's solved state (the
+/// lost flag's evidence). Each term is in [0, 1], 1 = full agreement.
+struct CameraAgreement {
+  /// IoU of the solved model's silhouette with the observation, [0, 1]
+  /// (track.json silhouette_iou). The observation is pulled towards the
+  /// model, so it stays high for a thin link far off: the gap below is the
+  /// sharper evidence.
+  double iou = 0.0;
+  /// How far, on average along the model's contour, the model claims pixels
+  /// that the observation does not confirm, px (unconfirmed_gap_px; track.json
+  /// silhouette_gap_px). Compared with TrackerOptions' lost_gap_* limits.
+  double gap_px = 0.0;
+};
+
 /// Time of a modality's observe(), ms (summed into track.json's split).
 struct ObserveTiming {
   double segment_ms = 0.0;    ///< segmentation (or other per-pixel image processing)
@@ -111,13 +125,13 @@ class Modality {
   /// Image distance of this round's observations at the configuration in
   /// `data`, summed squares (px²) and count, for residual_px; none by default.
   virtual void image_residuals(const ChainData& /*data*/, double* /*sum_px2*/, int* /*count*/) const {}
-  /// After the frame's last round: agreement in [0, 1] of the model at the
-  /// solved state with camera `camera`'s observation (the silhouette's IoU),
-  /// or nothing when this modality gives no verdict. `converged`: the last
-  /// solve moved the model by at most convergence_px, so the round's render
-  /// may stand for the solved state. The frame is lost when some camera's
-  /// agreement is below TrackerOptions::lost_iou.
-  virtual std::optional<double> agreement(int camera, bool converged, const FinalRender& render_final) = 0;
+  /// After the frame's last round: agreement of the model at the solved
+  /// state with camera `camera`'s observation, or nothing when this
+  /// modality gives no verdict. `converged`: the last solve moved the model
+  /// by at most convergence_px, so the round's render may stand for the
+  /// solved state. The tracker turns the worst agreement over modalities
+  /// into the frame's confidence and lost flag (TrackerOptions lost_*).
+  virtual std::optional<CameraAgreement> agreement(int camera, bool converged, const FinalRender& render_final) = 0;
 };
 
 /// What a modality factory is given.

@@ -67,11 +67,18 @@ void SilhouetteModality::image_residuals(const ChainData& data, double* sum_px2,
   }
 }
 
-std::optional<double> SilhouetteModality::agreement(int camera, bool converged, const FinalRender& render_final) {
+std::optional<CameraAgreement> SilhouetteModality::agreement(int camera, bool converged,
+                                                             const FinalRender& render_final) {
   CameraStage& stage = stages_[camera];
-  if (!prepared_[camera]) return 0.0;
-  if (converged) return stage.projection_iou();
-  return stage.iou_with(render_final(camera, stage.roi()));
+  CameraAgreement a;
+  if (!prepared_[camera]) return a;  // the tracker counts an unobserved camera as lost anyway
+  if (converged) {
+    a.iou = stage.projection_iou();
+  } else {
+    a.iou = stage.iou_with(render_final(camera, stage.roi()));
+  }
+  a.gap_px = stage.unconfirmed_gap(converged);
+  return a;
 }
 
 }  // namespace lct

@@ -2,8 +2,8 @@
 /// The silhouette modality, the reference paper's image side: per camera a
 /// local-Gaussian level-set segmentation with the projected model as shape
 /// prior (eq. 8-9), then pairs of model and segmented contour points, each a
-/// point-on-ray row of eq. 7 (sect. 2.4). Its agreement is the IoU of the
-/// solved model's silhouette with the segmentation.
+/// point-on-ray row of eq. 7 (sect. 2.4). Its agreement compares the solved
+/// model's silhouette with the last segmentation: IoU and unconfirmed gap.
 #include <vector>
 
 #include "tracker/modality.hpp"
@@ -24,7 +24,7 @@ class SilhouetteModality final : public Modality {
   void add_residuals(int camera, SolveInput& input) override;
   int observations(int camera) const override { return static_cast<int>(corrs_[camera].size()); }
   void image_residuals(const ChainData& data, double* sum_px2, int* count) const override;
-  std::optional<double> agreement(int camera, bool converged, const FinalRender& render_final) override;
+  std::optional<CameraAgreement> agreement(int camera, bool converged, const FinalRender& render_final) override;
 
   /// Debug output (tracker/debug.hpp): camera c's stage, whether it was
   /// segmented in the last round, and the correspondences of the last solve.

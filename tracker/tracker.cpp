@@ -90,6 +90,10 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
   tracked_renders_.resize(cameras_.size());
   tracked_cache_.resize(cameras_.size());
   tracked_cache_frame_.assign(cameras_.size(), -1);
+  gap_history_.assign(cameras_.size(), std::vector<double>(options_.lost_baseline_frames, 0.0));
+  gap_count_.assign(cameras_.size(), 0);
+  gap_next_.assign(cameras_.size(), 0);
+  gap_scratch_.reserve(options_.lost_baseline_frames);
   const int workers = std::min(options_.threads, static_cast<int>(cameras_.size())) - 1;
   pool_ = std::make_unique<ThreadPool>(std::max(workers, 0));
 }
@@ -190,6 +194,19 @@ double Tracker::residual_px(const State& state) {
   return n > 0 ? std::sqrt(sum / n) : 0.0;
 }
 
+double Tracker::gap_limit(int camera) {
+  double limit = options_.lost_gap_px;
+  if (options_.lost_gap_ratio > 0.0 && gap_count_[camera] >= options_.lost_baseline_min_frames) {
+    const std::vector<double>& h = gap_history_[camera];
+    gap_scratch_.assign(h.begin(), h.begin() + gap_count_[camera]);
+    const auto k = static_cast<std::size_t>(options_.lost_baseline_quantile * static_cast<double>(gap_scratch_.size() - 1));
+    std::nth_element(gap_scratch_.begin(), gap_scratch_.begin() + k, gap_scratch_.end());
+    const double baseline = gap_scratch_[k];
+    limit = std::min(limit, std::max(options_.lost_gap_floor_px, options_.lost_gap_ratio * baseline));
+  }
+  return limit;
+}
+
 State Tracker::predict() const {
   if (!options_.constant_velocity || !has_previous_) return current_;
   State p = current_;
@@ -208,6 +225,8 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   TrackResult result;
   result.correspondences.assign(num_cams, 0);
   result.silhouette_iou.assign(num_cams, 0.0);
+  result.silhouette_gap_px.assign(num_cams, 0.0);
+  result.gap_limit_px.assign(num_cams, 0.0);
   State state = predict();
   State last_start = state;
   const int rounds = options_.outer_iterations + (frame_ == 0 ? options_.first_frame_extra_iterations : 0);
@@ -349,28 +368,57 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
     result.timing.render_ms += ms_since(t);
     return renders_[c];
   };
-  bool low_agreement = false;
+  // Confidence: 0 for the failures that leave nothing to judge, else the
+  // worst camera's gap against its limit, capped by a low IoU.
+  const bool failed = !solved || !any_rows;
+  double confidence = failed ? 0.0 : 1.0;
+  bool gross = failed;  // lost beyond the gap rule: no velocity from this frame
   for (int c = 0; c < num_cams; ++c) {
+    result.gap_limit_px[c] = gap_limit(c);
     if (!jobs[c].observed) {
-      low_agreement = true;
+      confidence = 0.0;
+      gross = true;
       continue;
     }
-    std::optional<double> worst;
+    std::optional<CameraAgreement> worst;
     for (const auto& m : modalities_) {
-      const std::optional<double> a = m->agreement(c, converged, render_final);
-      if (a && (!worst || *a < *worst)) worst = a;
+      const std::optional<CameraAgreement> a = m->agreement(c, converged, render_final);
+      if (!a) continue;
+      if (!worst) worst = a;
+      worst->iou = std::min(worst->iou, a->iou);
+      worst->gap_px = std::max(worst->gap_px, a->gap_px);
     }
-    if (worst) result.silhouette_iou[c] = *worst;
-    if (worst && *worst < options_.lost_iou) low_agreement = true;
+    if (!worst) continue;
+    result.silhouette_iou[c] = worst->iou;
+    result.silhouette_gap_px[c] = worst->gap_px;
+    const double ratio = worst->gap_px / result.gap_limit_px[c];
+    double camera_confidence = 1.0 / (1.0 + ratio * ratio);
+    if (worst->iou < options_.lost_iou) {
+      camera_confidence = std::min(camera_confidence, 0.5 * worst->iou / options_.lost_iou);
+      gross = true;
+    }
+    confidence = std::min(confidence, camera_confidence);
   }
   result.residual_px = solved ? residual_px(state) : 0.0;
-  result.lost = !solved || low_agreement || !any_rows;
+  result.confidence = confidence;
+  result.lost = !(confidence >= 0.5);
+  if (!result.lost) {
+    for (int c = 0; c < num_cams; ++c) {
+      gap_history_[c][gap_next_[c]] = result.silhouette_gap_px[c];
+      gap_next_[c] = (gap_next_[c] + 1) % options_.lost_baseline_frames;
+      gap_count_[c] = std::min(gap_count_[c] + 1, options_.lost_baseline_frames);
+    }
+  }
   result.state = state;
 
   previous_ = current_;
   // No velocity from or across a lost frame: the next one starts from the state.
-  has_previous_ = frame_ > 0 && !result.lost && !last_lost_;
-  last_lost_ = result.lost;
+  // No velocity from or across a grossly lost frame (nothing solved or
+  // observed, or the silhouette mostly missed): its state says nothing of
+  // the motion. A frame lost by its gap alone is near the object, and on
+  // fast motion its velocity is the best guess of where the object went.
+  has_previous_ = frame_ > 0 && !gross && !last_gross_;
+  last_gross_ = gross;
   current_ = state;
   ++frame_;
   result.timing.total_ms = ms_since(t_start);
@@ -439,6 +487,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   double decode_total = 0.0;
   SequenceFrame frame;
   std::vector<cv::Mat> undistorted(seq.num_cameras());
+  bool previous_lost = false;
   while (seq.next(&frame)) {
     decode_total += frame.decode_ms;
     const auto t0 = Clock::now();
@@ -458,6 +507,9 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     info.correspondences = std::vector<double>(r.correspondences.begin(), r.correspondences.end());
     info.residual_px = r.residual_px;
     info.silhouette_iou = r.silhouette_iou;
+    info.silhouette_gap_px = r.silhouette_gap_px;
+    info.gap_limit_px = r.gap_limit_px;
+    info.confidence = r.confidence;
     info.lost = r.lost;
     info.termination = termination_name(r.termination);
     if (options.compare_hard) info.soft_hard_deg = r.soft_hard_deg;
@@ -478,6 +530,8 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     t_solve.push_back(r.timing.solve_ms);
     t_undistort.push_back(undistort_ms);
     summary.lost_frames += r.lost ? 1 : 0;
+    summary.recovered += (!r.lost && previous_lost) ? 1 : 0;
+    previous_lost = r.lost;
     ++summary.frames;
 
     if (!run.debug_dir.empty() && silhouette)

@@ -48,7 +48,14 @@ struct TrackResult {
   int solver_iterations = 0;          ///< LM iterations summed over them
   std::vector<int> correspondences;   ///< per camera, residuals of the last round (every modality)
   double residual_px = 0.0;           ///< rms image distance of the final correspondences after the solve
-  std::vector<double> silhouette_iou; ///< per camera: the lowest agreement of the modalities (silhouette IoU)
+  std::vector<double> silhouette_iou; ///< per camera: the lowest IoU of the modalities (CameraAgreement::iou)
+  std::vector<double> silhouette_gap_px; ///< per camera: the largest unconfirmed gap of the modalities, px
+  std::vector<double> gap_limit_px;   ///< per camera: the gap above which the frame is lost (TrackerOptions lost_gap_*)
+  /// In [0, 1]: 1 / (1 + (gap / limit)²) of the worst camera, capped at
+  /// 0.5 · IoU / lost_iou when the IoU is below lost_iou, and 0 when no
+  /// round solved, a round had no residuals or a camera was not observed.
+  /// lost is exactly confidence < 0.5.
+  double confidence = 0.0;
   bool lost = false;
   /// The last solve's termination (SolverSummary; kNothingToSolve when no
   /// round had anything to solve). When that solve was not usable the
@@ -106,6 +113,9 @@ class Tracker {
   /// b over the cameras (points behind a camera skipped).
   double max_motion_px(const State& a, const State& b);
   State predict() const;
+  /// Camera c's gap limit: lost_gap_px, or the relative limit over the
+  /// baseline once it has lost_baseline_min_frames frames.
+  double gap_limit(int camera);
 
   Mechanism mechanism_;
   std::vector<PinholeCamera> cameras_;
@@ -125,7 +135,12 @@ class Tracker {
   PointOnRayBlock ray_block_;
   State current_, previous_;
   bool has_previous_ = false;
-  bool last_lost_ = false;
+  bool last_gross_ = false;  ///< the last frame was lost beyond the gap rule
+  /// Per camera, the gaps of the last lost_baseline_frames frames not lost
+  /// (a ring: gap_count_ of them, the next written at gap_next_).
+  std::vector<std::vector<double>> gap_history_;
+  std::vector<int> gap_count_, gap_next_;
+  std::vector<double> gap_scratch_;
   int frame_ = 0;
   ChainData motion_a_, motion_b_;
   std::unique_ptr<ThreadPool> pool_;  ///< threads - 1 workers (the tracking thread takes jobs too); destroyed first
@@ -150,6 +165,8 @@ struct TrackRunSummary {
   StateFile track;               ///< what was written to track.json
   int frames = 0;
   int lost_frames = 0;
+  /// Runs of lost frames that ended: frames tracked (not lost) right after a lost one.
+  int recovered = 0;
   double median_time_ms = 0.0;   ///< of time_ms (fps = 1000 / median)
   TrackTiming median_split;      ///< medians of each part, ms
   /// Median CPU time of a frame's tracking work, ms ("cpu_ms" in track.json):
@@ -162,7 +179,8 @@ struct TrackRunSummary {
 
 /// Tracks a whole sequence and writes OUT/track.json: per frame the state
 /// and TrackFrameInfo (scenarios/track_extras.hpp: time_ms, iterations,
-/// solver_iterations, correspondences, residual_px, silhouette_iou, lost,
+/// solver_iterations, correspondences, residual_px, silhouette_iou,
+/// silhouette_gap_px, gap_limit_px, confidence, lost,
 /// termination, soft_hard_deg with compare_hard, the time split and cpu_ms,
 /// the CPU time of the same work, TrackRunSummary::median_cpu_ms). The
 /// output directory is checked before the first frame. Throws InputError on

@@ -103,6 +103,12 @@ double CameraStage::projection_iou() const {
   return silhouette_iou(s.silhouette, s.seg.mask);
 }
 
+double CameraStage::unconfirmed_gap(bool projection) const {
+  const Impl& s = *impl_;
+  if (!s.segmented) return 0.0;
+  return unconfirmed_gap_px(projection ? s.silhouette : s.iou_fg, s.seg.mask);
+}
+
 const cv::Rect& CameraStage::roi() const { return impl_->projection.roi; }
 bool CameraStage::has_segmentation() const { return impl_->segmented; }
 const cv::Mat& CameraStage::phi() const { return impl_->seg.phi; }

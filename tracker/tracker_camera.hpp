@@ -53,6 +53,11 @@ class CameraStage {
   /// IoU of the current projection's tracked-link silhouette with the last
   /// segmentation (of that projection); 0 when both are empty or none was made.
   double projection_iou() const;
+  /// unconfirmed_gap_px of the solved model's tracked-link silhouette
+  /// against the last segmentation: of the current projection when
+  /// `projection`, else of the render last given to iou_with(). 0 when no
+  /// segmentation was made.
+  double unconfirmed_gap(bool projection) const;
 
   const cv::Rect& roi() const;
   bool has_segmentation() const;

@@ -127,6 +127,7 @@ TEST_CASE("lost frames stay in the statistics and are counted (frame 0 not)", "[
   track.frames[3].extras.set("lost", false);
   const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt);
   CHECK(t.lost_frames == 1);
+  CHECK(t.recovered == 2);  // frame 1 after the lost frame 0, frame 3 after the lost frame 2
   CHECK(t.joint_angle_error_deg->max == Approx(4.0));  // the lost frame's error is in
   // Frame 2 is 4 deg off (neither off by > 5 nor within 2): the flag's
   // honesty counts frames 1 and 3, exact and not flagged.
@@ -150,6 +151,8 @@ TEST_CASE("lost frames stay in the statistics and are counted (frame 0 not)", "[
   const nlohmann::ordered_json j = report_to_json(report);
   CHECK(j["lost_flag"]["off_5deg_frames"] == 1);
   CHECK(j["lost_flag"]["within_2deg_flagged"] == 1);
+  CHECK(u.recovered == 1);  // frame 1 after the lost frame 0; frames 2 and 3 stay lost
+  CHECK(j["recovered"] == 1);
 }
 
 TEST_CASE("constraint deviation is recomputed from the state, not read from the file", "[report]") {
@@ -193,6 +196,7 @@ TEST_CASE("without ground truth only what needs no truth is reported", "[report]
   for (int i = 0; i < 4; ++i) {
     track.frames[i].extras.set("time_ms", 10.0 * (i + 1));
     track.frames[i].extras.set("silhouette_iou", std::vector<double>{0.9, 0.8});
+    track.frames[i].extras.set("confidence", 0.9 - 0.1 * i);
     track.frames[i].extras.set("residual_px", 0.5 * i);
     track.frames[i].extras.set("correspondences", std::vector<double>{100, 50});
     track.frames[i].extras.set("soft_hard_deg", 0.001 * i);
@@ -207,6 +211,8 @@ TEST_CASE("without ground truth only what needs no truth is reported", "[report]
   CHECK(t.timing_ms->median == Approx(30.0));  // frames 1..3: 20, 30, 40
   REQUIRE(t.silhouette_iou);
   CHECK(t.silhouette_iou->min == Approx(0.8));
+  REQUIRE(t.confidence);
+  CHECK(t.confidence->min == Approx(0.6));  // frames 1..3: 0.8, 0.7, 0.6
   REQUIRE(t.correspondences);
   CHECK(t.correspondences->mean == Approx(150.0));
   REQUIRE(t.soft_hard_max_deg);

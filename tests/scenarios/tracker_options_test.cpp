@@ -37,6 +37,12 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   o.first_frame_extra_iterations = 4;
   o.constant_velocity = false;
   o.lost_iou = 0.4;
+  o.lost_gap_px = 1.1;
+  o.lost_gap_ratio = 2.5;
+  o.lost_gap_floor_px = 0.15;
+  o.lost_baseline_frames = 40;
+  o.lost_baseline_quantile = 0.5;
+  o.lost_baseline_min_frames = 3;
   o.compare_hard = true;
   o.roi_margin_px = 30;
   o.segmentation.window_px = 21;
@@ -54,6 +60,9 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   CHECK(back.solver.max_iterations == 17);
   CHECK(back.modalities == o.modalities);
   CHECK(back.segmentation.refine_iterations == 3);
+  CHECK(back.lost_gap_px == 1.1);
+  CHECK(back.lost_baseline_frames == 40);
+  CHECK(back.lost_baseline_min_frames == 3);
   CHECK(back.correspondences.robust == RobustLoss::kTukey);
   // Keys in the file's words: the solver's three legacy keys at the top.
   CHECK(written["constraints"] == "hard");
@@ -88,6 +97,13 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"outer_iterations", 0}}), Contains("tracker.outer_iterations"));
   CHECK_THAT(parse_error(json{{"lost_iou", 1.5}}), Contains("tracker.lost_iou: expected an IoU in [0, 1]"));
   CHECK_THAT(parse_error(json{{"segmentation", {{"band_px", 2}}}}), Contains("tracker.segmentation.band_px"));
+  CHECK_THAT(parse_error(json{{"lost_gap_px", 0}}), Contains("tracker.lost_gap_px: expected a finite value > 0 px"));
+  CHECK_THAT(parse_error(json{{"lost_gap_ratio", 0.5}}), Contains("tracker.lost_gap_ratio: expected 0 (no relative limit)"));
+  CHECK_THAT(parse_error(json{{"lost_gap_floor_px", -1}}), Contains("tracker.lost_gap_floor_px"));
+  CHECK_THAT(parse_error(json{{"lost_baseline_frames", 0}}), Contains("tracker.lost_baseline_frames"));
+  CHECK_THAT(parse_error(json{{"lost_baseline_quantile", 1.5}}), Contains("tracker.lost_baseline_quantile"));
+  CHECK_THAT(parse_error(json{{"lost_baseline_frames", 10}, {"lost_baseline_min_frames", 11}}),
+             Contains("tracker.lost_baseline_min_frames: expected an integer in [1, lost_baseline_frames]"));
   CHECK_THAT(parse_error(json{{"modalities", json::array()}}), Contains("tracker.modalities"));
   CHECK_THAT(parse_error(json{{"modalities", {"silhouette", "silhouette"}}}), Contains("tracker.modalities[1]"));
   CHECK_THAT(parse_error(json{{"threads", "two"}}), Contains("tracker.threads"));

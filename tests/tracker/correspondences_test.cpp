@@ -249,6 +249,25 @@ TEST_CASE("silhouette_iou and debug images", "[tracker][correspondences]") {
          heat.at<cv::Vec3b>(edge - cv::Point(0, 1)) == cv::Vec3b(0, 0, 0)));
 }
 
+TEST_CASE("unconfirmed_gap_px: the model's unconfirmed pixels per contour pixel, one-sided", "[tracker][correspondences]") {
+  cv::Mat model = cv::Mat::zeros(60, 60, CV_8UC1), observed = cv::Mat::zeros(60, 60, CV_8UC1);
+  model(cv::Rect(10, 10, 20, 20)).setTo(255);
+  CHECK(lct::unconfirmed_gap_px(model, model) == 0.0);
+  // Observed 4 px to the right: 4 columns of 20 unconfirmed, contour 4·20 − 4.
+  observed(cv::Rect(14, 10, 20, 20)).setTo(1);
+  CHECK(lct::unconfirmed_gap_px(model, observed) == Approx(80.0 / 76.0));
+  // One-sided: an observation larger than the model (e.g. a segmentation
+  // spilling into the background) confirms every model pixel.
+  observed.setTo(0);
+  observed(cv::Rect(5, 5, 40, 40)).setTo(1);
+  CHECK(lct::unconfirmed_gap_px(model, observed) == 0.0);
+  // An unobserved model: every pixel unconfirmed (area / contour = 400 / 76).
+  CHECK(lct::unconfirmed_gap_px(model, cv::Mat::zeros(60, 60, CV_8UC1)) == Approx(400.0 / 76.0));
+  CHECK(lct::unconfirmed_gap_px(cv::Mat::zeros(60, 60, CV_8UC1), observed) == 0.0);  // empty model
+  CHECK_THROWS_BUG(lct::unconfirmed_gap_px(model, cv::Mat::zeros(5, 5, CV_8UC1)));
+  CHECK_THROWS_BUG(lct::unconfirmed_gap_px(model, cv::Mat::zeros(60, 60, CV_32FC1)));
+}
+
 TEST_CASE("contour correspondences convert to the pose solver's", "[tracker][correspondences]") {
   const lct::PinholeCamera cam = make_camera();
   const lct::ModelProjection model = make_model();

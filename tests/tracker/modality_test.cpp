@@ -44,7 +44,7 @@ class KnownPointModality final : public Modality {
     input.blocks->push_back(&block_);
   }
   int observations(int camera) const override { return camera == camera_ && active_ ? 1 : 0; }
-  std::optional<double> agreement(int, bool, const FinalRender&) override { return std::nullopt; }
+  std::optional<CameraAgreement> agreement(int, bool, const FinalRender&) override { return std::nullopt; }
 
  private:
   struct Block final : ResidualBlock {

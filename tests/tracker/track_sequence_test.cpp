@@ -134,8 +134,57 @@ TEST_CASE("an object leaving the view gives lost frames and valid, finite JSON",
   const StateFile back = read_state_file(dir / "out" / "track.json");  // valid JSON, validated states
   REQUIRE(back.frames.size() == 20);
   CHECK(all_finite(back));
-  CHECK_FALSE(*back.frames[2].extras.flag("lost"));
+  // Frame 1 is still; from frame 2 the base moves 12 px per frame with no
+  // velocity yet to predict it: frame 2's state is ~11 mm and ~15 deg off,
+  // and is flagged (before the confidence, the IoU alone passed it).
+  CHECK_FALSE(*back.frames[1].extras.flag("lost"));
+  CHECK(*back.frames[2].extras.flag("lost"));
   CHECK(*back.frames.back().extras.flag("lost"));
+}
+
+TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost, smooth frames are not",
+          "[tracker][tracking]") {
+  // The images show the crank 40 deg ahead of the scenario's motion from
+  // frame 6 on; the tracker, predicting the smooth motion, is left far off
+  // on frame 6 (the contour moves ~25 px: beyond what one frame's rounds
+  // follow). The confidence judges that wrong state from the images alone.
+  const Scenario sc = test::piston_scenario(320, 240);
+  const auto dir = test::scratch("piston_jump");
+  test::SequenceSpec spec;
+  spec.frames = 8;
+  const int crank = sc.mechanism_model().joint_index("crank");
+  REQUIRE(crank >= 0);
+  spec.image_state = [crank](const Scenario& s, int f) {
+    const State st = ground_truth_state(s, f);
+    if (f < 6) return st;
+    VecX driving(1);
+    driving[0] = st.theta[crank] + 40.0 * M_PI / 180.0;
+    return assemble_from_guess(s.mechanism, s.assembly, st.T_world_base, driving, "test jump");
+  };
+  const std::vector<State> truth = test::write_sequence(dir, sc, spec);
+  TrackRunOptions opt;
+  opt.sequence.dir = dir;
+  opt.out_dir = dir / "out";
+  track_sequence(opt);
+  const StateFile back = read_state_file(dir / "out" / "track.json");
+  REQUIRE(back.frames.size() == 8);
+  for (int f = 0; f < 8; ++f) {
+    INFO("frame " << f);
+    const FrameExtras& x = back.frames[f].extras;
+    const double confidence = *x.number("confidence");
+    CHECK(*x.flag("lost") == (confidence < 0.5));  // the flag is the confidence's verdict
+    CHECK(x.array("silhouette_gap_px")->size() == 2);
+    CHECK(x.array("gap_limit_px")->size() == 2);
+    const double err = std::abs(test::wrap_deg(to_state(back.frames[f]).theta[crank] - truth[f].theta[crank]));
+    if (f < 6) {
+      CHECK(err < 2.0);
+      CHECK(confidence > 0.6);
+    }
+    if (f == 6) {
+      CHECK(err > 10.0);  // the premise: the tracker did not follow the jump
+      CHECK(confidence < 0.3);
+    }
+  }
 }
 
 TEST_CASE("a model projected entirely out of view: every frame lost, the start state kept, no NaN",
