@@ -372,6 +372,18 @@ std::vector<GateCheck> check_gates(const Report& report, const GateThresholds& g
         "not measured: the scenario declares no ground_plane");
   if (gates.max_lost_frames)
     add("lost_frames", "max_lost_frames", false, *gates.max_lost_frames, static_cast<double>(t.lost_frames), "");
+  const auto fraction = [](int part, int whole) -> std::optional<double> {
+    return whole > 0 ? std::optional<double>(static_cast<double>(part) / whole) : std::nullopt;
+  };
+  const std::optional<TrackFigures::LossDetection>& d = t.loss_detection;
+  if (gates.lost_flag_recall_min)
+    add("lost_flag.off_5deg_flagged_fraction", "lost_flag_recall_min", true, *gates.lost_flag_recall_min,
+        d ? fraction(d->off_flagged, d->off_frames) : std::nullopt,
+        "not measured: no frame is off by > 5 deg (or no ground truth)");
+  if (gates.lost_flag_false_alarm_max)
+    add("lost_flag.within_2deg_flagged_fraction", "lost_flag_false_alarm_max", false, *gates.lost_flag_false_alarm_max,
+        d ? fraction(d->good_flagged, d->good_frames) : std::nullopt,
+        "not measured: no frame is within 2 deg (or no ground truth)");
   return out;
 }
 

@@ -112,6 +112,11 @@ struct GateThresholds {
   std::optional<double> off_soft_ratio_min;
   std::optional<double> ground_plane_mean_mm;
   std::optional<int> max_lost_frames;
+  /// The lost flag's honesty (eval's "lost_flag"): the least fraction of the
+  /// frames off by > 5 deg that must be flagged lost, and the largest
+  /// fraction of the frames within 2 deg that may be.
+  std::optional<double> lost_flag_recall_min;
+  std::optional<double> lost_flag_false_alarm_max;
 };
 
 /// A plane in world coordinates: {x : n · (x − p) = 0}.

@@ -16,7 +16,10 @@ void visit_track_info(Info& i, V&& v) {
   v("silhouette_iou", i.silhouette_iou);
   v("silhouette_gap_px", i.silhouette_gap_px);
   v("gap_limit_px", i.gap_limit_px);
+  v("colour_contrast", i.colour_contrast);
   v("confidence", i.confidence);
+  v("redetected", i.redetected);
+  v("hypotheses", i.hypotheses);
   v("lost", i.lost);
   v("termination", i.termination);
   v("soft_hard_deg", i.soft_hard_deg);
@@ -25,7 +28,9 @@ void visit_track_info(Info& i, V&& v) {
   v("time_correspond_ms", i.time_correspond_ms);
   v("time_solve_ms", i.time_solve_ms);
   v("time_undistort_ms", i.time_undistort_ms);
+  v("time_recover_ms", i.time_recover_ms);
   v("cpu_ms", i.cpu_ms);
+  v("cpu_recover_ms", i.cpu_recover_ms);
 }
 
 struct Writer {

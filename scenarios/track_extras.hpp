@@ -24,7 +24,12 @@ struct TrackFrameInfo {
   /// Per camera: mean unconfirmed gap of the solved model against the
   /// segmentation, px, and the limit above which the frame is lost.
   std::optional<std::vector<double>> silhouette_gap_px, gap_limit_px;
+  /// Per camera (TrackResult::colour_contrast); absent until the colours of
+  /// every camera were learned.
+  std::optional<std::vector<double>> colour_contrast;
   std::optional<double> confidence;      ///< [0, 1]; lost exactly when < 0.5
+  std::optional<bool> redetected;        ///< the prediction's track was lost, a re-detection hypothesis's was not
+  std::optional<int> hypotheses;         ///< re-detection hypotheses scored (0: no re-detection ran)
   std::optional<bool> lost;
   /// The last solve's termination (core termination_name: "converged",
   /// "max_iterations", "no_progress", "nothing_to_solve", "constraints_only",
@@ -32,6 +37,8 @@ struct TrackFrameInfo {
   std::optional<std::string> termination;
   std::optional<double> soft_hard_deg;   ///< with --compare-hard
   std::optional<double> time_render_ms, time_segment_ms, time_correspond_ms, time_solve_ms, time_undistort_ms;
+  std::optional<double> time_recover_ms;  ///< re-detection, its renders, rounds and solves included
+  std::optional<double> cpu_recover_ms;   ///< its CPU time (part of cpu_ms)
   /// CPU time of the frame's tracking work on every thread of the tracker
   /// (llvmpipe's own threads only with LP_NUM_THREADS=0), ms.
   std::optional<double> cpu_ms;

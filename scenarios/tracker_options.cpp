@@ -84,9 +84,13 @@ void visit_tracker(O& o, V&& v) {
   v("lost_gap_px", o.lost_gap_px);
   v("lost_gap_ratio", o.lost_gap_ratio);
   v("lost_gap_floor_px", o.lost_gap_floor_px);
+  v("lost_contrast_ratio", o.lost_contrast_ratio);
   v("lost_baseline_frames", o.lost_baseline_frames);
   v("lost_baseline_min_frames", o.lost_baseline_min_frames);
   v("lost_baseline_quantile", o.lost_baseline_quantile);
+  v("recovery", o.recovery);
+  v("recovery_hypotheses", o.recovery_hypotheses);
+  v("recovery_candidates", o.recovery_candidates);
   v("compare_hard", o.compare_hard);
   v("roi_margin_px", o.roi_margin_px);
 }
@@ -253,11 +257,15 @@ std::optional<OptionError> TrackerOptions::check() const {
     return bad("lost_gap_ratio", lost_gap_ratio, "0 (no relative limit) or a finite ratio >= 1");
   if (!(lost_gap_floor_px >= 0.0) || !std::isfinite(lost_gap_floor_px))
     return bad("lost_gap_floor_px", lost_gap_floor_px, "a finite value >= 0 px");
+  if (!(lost_contrast_ratio >= 0.0 && lost_contrast_ratio < 1.0))
+    return bad("lost_contrast_ratio", lost_contrast_ratio, "a ratio in [0, 1)");
   if (lost_baseline_frames < 1) return bad("lost_baseline_frames", lost_baseline_frames, "an integer >= 1");
   if (lost_baseline_min_frames < 1 || lost_baseline_min_frames > lost_baseline_frames)
     return bad("lost_baseline_min_frames", lost_baseline_min_frames, "an integer in [1, lost_baseline_frames]");
   if (!(lost_baseline_quantile >= 0.0 && lost_baseline_quantile <= 1.0))
     return bad("lost_baseline_quantile", lost_baseline_quantile, "a quantile in [0, 1]");
+  if (recovery_hypotheses < 1) return bad("recovery_hypotheses", recovery_hypotheses, "an integer >= 1");
+  if (recovery_candidates < 1) return bad("recovery_candidates", recovery_candidates, "an integer >= 1");
   if (roi_margin_px < 0) return bad("roi_margin_px", roi_margin_px, "an integer >= 0 px");
   if (std::optional<OptionError> e = prefixed("segmentation", segmentation.check())) return e;
   if (std::optional<OptionError> e = prefixed("correspondences", correspondences.check())) return e;

@@ -113,9 +113,25 @@ struct TrackerOptions {
   double lost_gap_px = 0.8;       ///< absolute gap limit, px, > 0
   double lost_gap_ratio = 4.0;    ///< relative limit over the baseline, ≥ 1; 0: none
   double lost_gap_floor_px = 0.2; ///< the relative limit is never below this, px, ≥ 0
+  /// A frame is also lost when some camera's colour contrast (TrackResult)
+  /// falls below this times its median over the baseline frames: the
+  /// segmentation of a featureless region stays at its prior, so an object
+  /// gone from the view leaves the gap at zero, but not the colours. In
+  /// [0, 1); 0: no colour rule.
+  double lost_contrast_ratio = 0.5;
   int lost_baseline_frames = 25;  ///< frames the baseline is taken over, ≥ 1
   double lost_baseline_quantile = 0.25;  ///< in [0, 1]
   int lost_baseline_min_frames = 1;  ///< kept frames before the relative limit applies (1: from frame 1, frame 0 the baseline), in [1, lost_baseline_frames]
+  /// Re-detection after a lost frame (Tracker::enable_recovery): sample the
+  /// driving joints into about recovery_hypotheses assembled states (a grid,
+  /// the same count per driving joint), score them by colour, and track the
+  /// frame again from the best recovery_candidates.
+  /// Off by default: behind the unmodelled hand of the 640×480
+  /// pantograph-plane the gap flags good frames lost, and re-detection then
+  /// replaced right states by wrong confident ones (BENCHMARKS.md).
+  bool recovery = false;
+  int recovery_hypotheses = 36;   ///< ≥ 1
+  int recovery_candidates = 2;    ///< ≥ 1
   bool compare_hard = false;      ///< also solve the final correspondences in hard mode (soft_hard_deg)
   int roi_margin_px = 24;         ///< margin of the render / segmentation ROI around the projected model, px, ≥ 0
   SegmentationOptions segmentation;        ///< the silhouette modality's level set (eq. 8-9)

@@ -10,6 +10,9 @@
 
 #include <time.h>
 
+#include <opencv2/imgproc.hpp>
+
+#include "core/assembly.hpp"
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
 #include "core/thread_pool.hpp"
@@ -31,6 +34,14 @@ bool finite_state(const State& s) {
 }
 
 constexpr std::size_t kRoiPointsPerLink = 600;
+/// The colours of re-detection are learned on every kColourEvery-th
+/// confident frame (one ids render per camera), blended with kColourRate.
+constexpr int kColourEvery = 5;
+constexpr double kColourRate = 0.2;
+/// Re-detection hypotheses are scored on images and renders this many
+/// times smaller, with this ROI margin (px of the small image).
+constexpr int kCoarseFactor = 4;
+constexpr int kCoarseMarginPx = 6;
 
 /// CPU time of the calling thread, ms (excludes time the thread waits for a
 /// core: on a loaded machine this is the work, the wall clock is not).
@@ -94,6 +105,8 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
   gap_count_.assign(cameras_.size(), 0);
   gap_next_.assign(cameras_.size(), 0);
   gap_scratch_.reserve(options_.lost_baseline_frames);
+  colours_.assign(cameras_.size(), ColourModel());
+  contrast_history_.assign(cameras_.size(), std::vector<double>(options_.lost_baseline_frames, 0.0));
   const int workers = std::min(options_.threads, static_cast<int>(cameras_.size())) - 1;
   pool_ = std::make_unique<ThreadPool>(std::max(workers, 0));
 }
@@ -124,7 +137,10 @@ double Tracker::max_motion_px(const State& a, const State& b) {
 }
 
 cv::Rect Tracker::projected_roi(int camera, const State& state, bool* visible) {
-  const PinholeCamera& cam = cameras_[camera];
+  return projected_roi(cameras_[camera], state, options_.roi_margin_px, visible);
+}
+
+cv::Rect Tracker::projected_roi(const PinholeCamera& cam, const State& state, int margin_px, bool* visible) {
   const cv::Size size(cam.width, cam.height);
   forward_kinematics(mechanism_, state, chain_);
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
@@ -150,7 +166,7 @@ cv::Rect Tracker::projected_roi(int camera, const State& state, bool* visible) {
   auto clampd = [&](double v) { return std::clamp(v, -lim, lim); };
   const cv::Rect bbox(cv::Point(static_cast<int>(std::floor(clampd(x0))), static_cast<int>(std::floor(clampd(y0)))),
                       cv::Point(static_cast<int>(std::ceil(clampd(x1))) + 1, static_cast<int>(std::ceil(clampd(y1))) + 1));
-  const cv::Rect roi = expand_roi(bbox, options_.roi_margin_px, size);
+  const cv::Rect roi = expand_roi(bbox, margin_px, size);
   *visible = roi.area() > 0;
   return roi;
 }
@@ -207,6 +223,170 @@ double Tracker::gap_limit(int camera) {
   return limit;
 }
 
+void Tracker::enable_recovery(const AssemblySpec& assembly) {
+  for (int j : assembly.driving_joints)
+    if (j < 0 || j >= mechanism_.num_joints())
+      throw std::logic_error("Tracker::enable_recovery: driving joint " + std::to_string(j) + " out of range");
+  assembly_ = assembly;
+  recovery_ = options_.recovery && !assembly.driving_joints.empty();
+}
+
+const cv::Mat& Tracker::tracked_mask(const cv::Mat& ids) {
+  hyp_mask_.create(ids.size(), CV_8UC1);
+  const int num_links = mechanism_.num_links();
+  for (int y = 0; y < ids.rows; ++y) {
+    const uint16_t* in = ids.ptr<uint16_t>(y);
+    uchar* out = hyp_mask_.ptr<uchar>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      const int k = static_cast<int>(in[x]) - 1;
+      out[x] = (k >= 0 && k < num_links && mechanism_.links[k].role == LinkRole::kTracked) ? 255 : 0;
+    }
+  }
+  return hyp_mask_;
+}
+
+void Tracker::learn_colours(const std::vector<cv::Mat>& images, const State& state) {
+  last_confident_ = state;
+  bool all_ready = true;
+  for (const ColourModel& m : colours_) all_ready = all_ready && m.ready();
+  if (all_ready && ++confident_frames_ < kColourEvery) return;
+  confident_frames_ = 0;
+  RenderNeeds ids_only;
+  ids_only.ids = true;
+  for (int c = 0; c < static_cast<int>(cameras_.size()); ++c) {
+    bool visible = false;
+    const cv::Rect roi = projected_roi(c, state, &visible);
+    if (!visible) continue;
+    render_camera(c, state, roi, ids_only);
+    colours_[c].update(images[c], roi, tracked_mask(renders_[c].ids), kColourRate);
+  }
+}
+
+double Tracker::hypothesis_score(const State& state) {
+  forward_kinematics(mechanism_, state, chain_);
+  render::RenderRequest req;
+  req.color = false;
+  req.ids = true;
+  req.depth = false;
+  req.points = false;
+  req.normals = false;
+  req.tracked_ids_only = false;
+  double score = 0.0;
+  for (std::size_t c = 0; c < coarse_cameras_.size(); ++c) {
+    bool visible = false;
+    const cv::Rect roi = projected_roi(coarse_cameras_[c], state, kCoarseMarginPx, &visible);
+    if (!visible) {
+      score -= 1.0;
+      continue;
+    }
+    req.roi = roi;
+    renderer_.render(coarse_cameras_[c], chain_.T_world_link, req, coarse_render_);
+    score += colours_[c].score(coarse_images_[c], roi, tracked_mask(coarse_render_.ids));
+  }
+  return score;
+}
+
+void Tracker::make_coarse_views(const std::vector<cv::Mat>& images) {
+  const int w = std::max(1, cameras_[0].width / kCoarseFactor), h = std::max(1, cameras_[0].height / kCoarseFactor);
+  coarse_cameras_.resize(cameras_.size());
+  coarse_images_.resize(cameras_.size());
+  for (std::size_t c = 0; c < cameras_.size(); ++c) {
+    PinholeCamera& k = coarse_cameras_[c];
+    k = cameras_[c];
+    const double sx = static_cast<double>(w) / cameras_[c].width, sy = static_cast<double>(h) / cameras_[c].height;
+    // Pixel centres at integers: (u + 0.5) scales with the image.
+    k.K(0, 0) *= sx, k.K(0, 1) *= sx, k.K(1, 1) *= sy;
+    k.K(0, 2) = (k.K(0, 2) + 0.5) * sx - 0.5;
+    k.K(1, 2) = (k.K(1, 2) + 0.5) * sy - 0.5;
+    k.width = w, k.height = h;
+    cv::resize(images[c], coarse_images_[c], cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  }
+}
+
+Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt from_prediction) {
+  for (const ColourModel& m : colours_)
+    if (!m.ready()) return from_prediction;  // nothing learned yet to score with
+  // The grid of driving values: n per driving joint, n^k ≈ recovery_hypotheses.
+  const int k = static_cast<int>(assembly_.driving_joints.size());
+  const int n = std::max(2, static_cast<int>(std::floor(std::pow(options_.recovery_hypotheses, 1.0 / k) + 1e-9)));
+  std::vector<std::vector<double>> values(k);
+  for (int d = 0; d < k; ++d) {
+    const Joint& joint = mechanism_.joints[assembly_.driving_joints[d]];
+    const double last = last_confident_.theta[assembly_.driving_joints[d]];
+    if (std::isfinite(joint.lower) && std::isfinite(joint.upper)) {
+      for (int i = 0; i < n; ++i) values[d].push_back(joint.lower + (joint.upper - joint.lower) * (i + 0.5) / n);
+    } else if (joint.type == JointType::kRevolute) {
+      for (int i = 0; i < n; ++i) values[d].push_back(last + 2.0 * M_PI * i / n);
+    } else {
+      values[d].push_back(last);
+    }
+  }
+  const SE3 base = options_.solver.fix_base ? current_.T_world_base : last_confident_.T_world_base;
+  struct Hypothesis {
+    State state;
+    double score;
+  };
+  std::vector<Hypothesis> hypotheses;
+  make_coarse_views(images);
+  std::vector<int> index(k, 0);
+  VecX driving(k);
+  while (true) {
+    for (int d = 0; d < k; ++d) driving[d] = values[d][index[d]];
+    const AssemblyResult a = assemble(mechanism_, base, assembly_.driving_joints, driving,
+                                      assembly_.initial_guess(driving));
+    if (a.converged) hypotheses.push_back({a.state, hypothesis_score(a.state)});
+    int d = 0;
+    while (d < k && ++index[d] == static_cast<int>(values[d].size())) index[d++] = 0;
+    if (d == k) break;
+  }
+  std::sort(hypotheses.begin(), hypotheses.end(),
+            [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+  const int candidates = std::min<int>(options_.recovery_candidates, static_cast<int>(hypotheses.size()));
+  // Each candidate is up to half a grid step off in its driving joints, like
+  // a rough init: the rounds of frame 0 (they stop once converged),
+  // best-scored first, until one is confident.
+  const int rounds = options_.outer_iterations + options_.first_frame_extra_iterations;
+  TrackTiming spent = from_prediction.result.timing;
+  const auto add_time = [&spent](const TrackTiming& t) {
+    spent.render_ms += t.render_ms, spent.segment_ms += t.segment_ms, spent.correspond_ms += t.correspond_ms;
+    spent.solve_ms += t.solve_ms, spent.worker_cpu_ms += t.worker_cpu_ms;
+  };
+  Attempt best = std::move(from_prediction);
+  bool best_is_last = false;
+  int best_index = -1;
+  for (int i = 0; i < candidates && best.result.lost; ++i) {
+    Attempt a = attempt(images, hypotheses[i].state, rounds);
+    add_time(a.result.timing);
+    best_is_last = a.result.confidence > best.result.confidence;
+    if (best_is_last) {
+      best = std::move(a);
+      best_index = i;
+    }
+  }
+  if (!best_is_last && keep_observations_) {  // the modalities show the last attempt: track the chosen one again
+    Attempt again = attempt(images, best.start, best.rounds);
+    add_time(again.result.timing);
+    best = std::move(again);
+  }
+  best.result.timing = spent;
+  best.result.redetected = best_index >= 0 && !best.result.lost;
+  best.result.hypotheses = static_cast<int>(hypotheses.size());
+  return best;
+}
+
+double Tracker::contrast_baseline(int camera) {
+  if (gap_count_[camera] < options_.lost_baseline_min_frames) return 0.0;
+  gap_scratch_.clear();
+  for (int i = 0; i < gap_count_[camera]; ++i) {
+    const double v = contrast_history_[camera][i];
+    if (std::isfinite(v)) gap_scratch_.push_back(v);
+  }
+  if (gap_scratch_.empty()) return 0.0;
+  const std::size_t mid = gap_scratch_.size() / 2;
+  std::nth_element(gap_scratch_.begin(), gap_scratch_.begin() + mid, gap_scratch_.end());
+  return std::max(gap_scratch_[mid], 0.0);
+}
+
 State Tracker::predict() const {
   if (!options_.constant_velocity || !has_previous_) return current_;
   State p = current_;
@@ -215,22 +395,23 @@ State Tracker::predict() const {
   return p;
 }
 
-TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
-  const auto t_start = Clock::now();
+Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const State& start, int rounds) {
   const int num_cams = static_cast<int>(cameras_.size());
-  if (static_cast<int>(images.size()) != num_cams)
-    throw std::logic_error("Tracker::track: expected " + std::to_string(num_cams) + " images, got " +
-                           std::to_string(images.size()));
-
-  TrackResult result;
+  Attempt out;
+  out.start = start;
+  out.rounds = rounds;
+  TrackResult& result = out.result;
   result.correspondences.assign(num_cams, 0);
   result.silhouette_iou.assign(num_cams, 0.0);
   result.silhouette_gap_px.assign(num_cams, 0.0);
   result.gap_limit_px.assign(num_cams, 0.0);
-  State state = predict();
+  result.colour_contrast.assign(num_cams, std::numeric_limits<double>::quiet_NaN());
+  State state = start;
   State last_start = state;
-  const int rounds = options_.outer_iterations + (frame_ == 0 ? options_.first_frame_extra_iterations : 0);
   const SolverOptions& solve_opts = options_.solver;
+  // The tracked-links cache is per frame and start: a second attempt on the
+  // same frame starts elsewhere.
+  std::fill(tracked_cache_frame_.begin(), tracked_cache_frame_.end(), -1);
 
   // One job per observed camera and round: the observe() of every modality
   // that prepared the camera.
@@ -391,8 +572,22 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
     if (!worst) continue;
     result.silhouette_iou[c] = worst->iou;
     result.silhouette_gap_px[c] = worst->gap_px;
+    // The colours: after agreement() renders_[c] shows the solved state
+    // (or the last round's start, within convergence_px of it).
     const double ratio = worst->gap_px / result.gap_limit_px[c];
     double camera_confidence = 1.0 / (1.0 + ratio * ratio);
+    // The colours: after agreement() renders_[c] shows the solved state
+    // (or the last round's start, within convergence_px of it).
+    if (colours_[c].ready() && !renders_[c].ids.empty()) {
+      const double contrast = colours_[c].score(images[c], renders_[c].roi, tracked_mask(renders_[c].ids));
+      result.colour_contrast[c] = contrast;
+      const double baseline = contrast_baseline(c);
+      if (baseline > 0.0 && options_.lost_contrast_ratio > 0.0) {
+        const double r = std::max(contrast, 0.0) / (options_.lost_contrast_ratio * baseline);
+        camera_confidence = std::min(camera_confidence, r * r * r * r / (1.0 + r * r * r * r));
+        gross = gross || r < 1.0;  // the object's colours are not where the model is
+      }
+    }
     if (worst->iou < options_.lost_iou) {
       camera_confidence = std::min(camera_confidence, 0.5 * worst->iou / options_.lost_iou);
       gross = true;
@@ -402,24 +597,46 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   result.residual_px = solved ? residual_px(state) : 0.0;
   result.confidence = confidence;
   result.lost = !(confidence >= 0.5);
+  result.state = state;
+  out.gross = gross;
+  return out;
+}
+
+TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
+  const auto t_start = Clock::now();
+  const int num_cams = static_cast<int>(cameras_.size());
+  if (static_cast<int>(images.size()) != num_cams)
+    throw std::logic_error("Tracker::track: expected " + std::to_string(num_cams) + " images, got " +
+                           std::to_string(images.size()));
+  const int rounds = options_.outer_iterations + (frame_ == 0 ? options_.first_frame_extra_iterations : 0);
+  Attempt best = attempt(images, predict(), rounds);
+  if (best.result.lost && frame_ > 0 && recovery_) {
+    const auto t = Clock::now();
+    const double cpu0 = thread_cpu_ms(), worker0 = best.result.timing.worker_cpu_ms;
+    best = recover(images, std::move(best));
+    best.result.timing.recover_ms = ms_since(t);
+    best.result.timing.recover_cpu_ms = thread_cpu_ms() - cpu0 + best.result.timing.worker_cpu_ms - worker0;
+  }
+  TrackResult& result = best.result;
   if (!result.lost) {
     for (int c = 0; c < num_cams; ++c) {
       gap_history_[c][gap_next_[c]] = result.silhouette_gap_px[c];
+      contrast_history_[c][gap_next_[c]] = result.colour_contrast[c];
       gap_next_[c] = (gap_next_[c] + 1) % options_.lost_baseline_frames;
       gap_count_[c] = std::min(gap_count_[c] + 1, options_.lost_baseline_frames);
     }
+    learn_colours(images, result.state);
   }
-  result.state = state;
 
   previous_ = current_;
-  // No velocity from or across a lost frame: the next one starts from the state.
   // No velocity from or across a grossly lost frame (nothing solved or
   // observed, or the silhouette mostly missed): its state says nothing of
-  // the motion. A frame lost by its gap alone is near the object, and on
-  // fast motion its velocity is the best guess of where the object went.
-  has_previous_ = frame_ > 0 && !gross && !last_gross_;
-  last_gross_ = gross;
-  current_ = state;
+  // the motion. A re-detected frame is confident, and so is its motion. A frame lost by its gap alone is near
+  // the object, and on fast motion its velocity is the best guess of where
+  // the object went.
+  has_previous_ = frame_ > 0 && !best.gross && !last_gross_;
+  last_gross_ = best.gross;
+  current_ = result.state;
   ++frame_;
   result.timing.total_ms = ms_since(t_start);
   return result;
@@ -480,6 +697,8 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   if (!run.debug_dir.empty()) std::filesystem::create_directories(run.debug_dir);
 
   Tracker tracker(scenario.mechanism, scenario.link_meshes, seq.cameras(), options, seq.init_state());
+  tracker.enable_recovery(scenario.assembly);
+  tracker.keep_observations_of_result(!run.debug_dir.empty());
   const auto* silhouette = dynamic_cast<const SilhouetteModality*>(tracker.modality("silhouette"));
   TrackRunSummary summary;
   summary.track = make_state_file(scenario.mechanism);
@@ -509,7 +728,14 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     info.silhouette_iou = r.silhouette_iou;
     info.silhouette_gap_px = r.silhouette_gap_px;
     info.gap_limit_px = r.gap_limit_px;
+    // Absent until every camera's colours were learned (no NaN in track.json).
+    if (std::all_of(r.colour_contrast.begin(), r.colour_contrast.end(), [](double v) { return std::isfinite(v); }))
+      info.colour_contrast = r.colour_contrast;
     info.confidence = r.confidence;
+    info.redetected = r.redetected;
+    info.hypotheses = r.hypotheses;
+    info.time_recover_ms = r.timing.recover_ms;
+    info.cpu_recover_ms = r.timing.recover_cpu_ms;
     info.lost = r.lost;
     info.termination = termination_name(r.termination);
     if (options.compare_hard) info.soft_hard_deg = r.soft_hard_deg;

@@ -20,9 +20,11 @@
 #include "core/pose_solver.hpp"
 #include "render/renderer.hpp"
 #include "core/mesh.hpp"
+#include "scenarios/mechanism_io.hpp"
 #include "scenarios/scenario.hpp"
 #include "scenarios/state_io.hpp"
 #include "scenarios/tracker_options.hpp"
+#include "tracker/colour_model.hpp"
 #include "tracker/modality.hpp"
 #include "tracker/sequence.hpp"
 
@@ -37,6 +39,8 @@ struct TrackTiming {
   /// modalities (ObserveTiming), whose jobs run in parallel
   /// (TrackerOptions::threads): the split may exceed total_ms.
   double undistort_ms = 0.0, render_ms = 0.0, segment_ms = 0.0, correspond_ms = 0.0, solve_ms = 0.0;
+  double recover_ms = 0.0;  ///< re-detection after a lost prediction (its renders, rounds and solves included)
+  double recover_cpu_ms = 0.0;  ///< its CPU time, on the tracking thread and the workers
   double total_ms = 0.0;  ///< the whole tracking work of the frame (time_ms)
   double worker_cpu_ms = 0.0;  ///< CPU time of the image-side jobs run on worker threads (not the tracking thread)
 };
@@ -51,12 +55,21 @@ struct TrackResult {
   std::vector<double> silhouette_iou; ///< per camera: the lowest IoU of the modalities (CameraAgreement::iou)
   std::vector<double> silhouette_gap_px; ///< per camera: the largest unconfirmed gap of the modalities, px
   std::vector<double> gap_limit_px;   ///< per camera: the gap above which the frame is lost (TrackerOptions lost_gap_*)
+  /// Per camera: mean P(object | colour) inside the solved silhouette minus
+  /// around it, with the colours learned on confident frames (ColourModel);
+  /// NaN before any was learned. The frame is lost below lost_contrast_ratio
+  /// × the median over the baseline frames.
+  std::vector<double> colour_contrast;
   /// In [0, 1]: 1 / (1 + (gap / limit)²) of the worst camera, capped at
   /// 0.5 · IoU / lost_iou when the IoU is below lost_iou, and 0 when no
   /// round solved, a round had no residuals or a camera was not observed.
   /// lost is exactly confidence < 0.5.
   double confidence = 0.0;
   bool lost = false;
+  /// The frame's track from the prediction was lost, and re-detection
+  /// (Tracker::enable_recovery) found a confident state instead.
+  bool redetected = false;
+  int hypotheses = 0;  ///< re-detection hypotheses scored on this frame (0: none ran)
   /// The last solve's termination (SolverSummary; kNothingToSolve when no
   /// round had anything to solve). When that solve was not usable the
   /// state is the previous round's (or, with no usable round, the previous
@@ -91,6 +104,24 @@ class Tracker {
   /// a frame with no usable solve is lost and keeps the previous state.
   TrackResult track(const std::vector<cv::Mat>& images);
 
+  /// Re-detection after a lost frame (TrackerOptions::recovery): samples the
+  /// driving joints of `assembly` (a revolute joint without limits over the
+  /// full turn, from the last confident value; a limited one over its
+  /// range; an unlimited prismatic joint stays), assembles the other joints,
+  /// keeps the base (the last confident pose when it is free), scores every
+  /// hypothesis by how well the colours inside and around its silhouette
+  /// match the object and background colours learned on confident frames
+  /// (ColourModel), and tracks the frame again from the best
+  /// recovery_candidates with the rounds of frame 0. The most confident of
+  /// these and the prediction's track is the frame's result. Without this
+  /// call no re-detection is made.
+  void enable_recovery(const AssemblySpec& assembly);
+
+  /// After track(), the modalities hold the observations of the returned
+  /// state's track (debug output), even when re-detection tried others
+  /// after it (one more track of the frame then). Off by default.
+  void keep_observations_of_result(bool keep) { keep_observations_ = keep; }
+
   const TrackerOptions& options() const { return options_; }
   const Mechanism& mechanism() const { return mechanism_; }
   const std::vector<PinholeCamera>& cameras() const { return cameras_; }
@@ -98,7 +129,29 @@ class Tracker {
   const Modality* modality(const std::string& name) const;
 
  private:
+  /// One track of the frame from `start`: `rounds` outer rounds, then the
+  /// agreement and confidence. gross: lost beyond the gap rule.
+  struct Attempt {
+    TrackResult result;
+    bool gross = false;
+    State start;     ///< where it started
+    int rounds = 0;  ///< with how many rounds at most
+  };
+  Attempt attempt(const std::vector<cv::Mat>& images, const State& start, int rounds);
+  /// Re-detection (enable_recovery) after `from_prediction` was lost.
+  Attempt recover(const std::vector<cv::Mat>& images, Attempt from_prediction);
+  /// Colour score of `state` summed over the cameras (−1 for a camera that
+  /// does not see it), on the coarse views.
+  double hypothesis_score(const State& state);
+  /// The cameras and images kCoarseFactor times smaller, for hypothesis_score.
+  void make_coarse_views(const std::vector<cv::Mat>& images);
+  /// The tracked links' mask of a link-id image, into hyp_mask_.
+  const cv::Mat& tracked_mask(const cv::Mat& ids);
+  /// Blends the colours of a confident frame into colours_ (every
+  /// kColourEvery confident frames).
+  void learn_colours(const std::vector<cv::Mat>& images, const State& state);
   cv::Rect projected_roi(int camera, const State& state, bool* visible);
+  cv::Rect projected_roi(const PinholeCamera& camera, const State& state, int margin_px, bool* visible);
   /// Renders camera `camera` at `state` in `roi` with `needs` into
   /// renders_ (every link). When there is a static occluder and
   /// needs.tracked_ids, tracked_renders_ gets the tracked links' ids alone
@@ -116,6 +169,9 @@ class Tracker {
   /// Camera c's gap limit: lost_gap_px, or the relative limit over the
   /// baseline once it has lost_baseline_min_frames frames.
   double gap_limit(int camera);
+  /// Camera c's baseline colour contrast: the median over the baseline
+  /// frames (0: none yet).
+  double contrast_baseline(int camera);
 
   Mechanism mechanism_;
   std::vector<PinholeCamera> cameras_;
@@ -141,6 +197,18 @@ class Tracker {
   std::vector<std::vector<double>> gap_history_;
   std::vector<int> gap_count_, gap_next_;
   std::vector<double> gap_scratch_;
+  std::vector<std::vector<double>> contrast_history_;  ///< per camera, beside gap_history_ (NaN: none)
+  // Re-detection (enable_recovery).
+  bool recovery_ = false;
+  bool keep_observations_ = false;
+  AssemblySpec assembly_;
+  std::vector<ColourModel> colours_;  ///< per camera
+  int confident_frames_ = 0;          ///< confident frames since the colours were last learned
+  State last_confident_;              ///< the last frame not lost
+  cv::Mat hyp_mask_;
+  std::vector<PinholeCamera> coarse_cameras_;
+  std::vector<cv::Mat> coarse_images_;
+  render::RenderOutput coarse_render_;
   int frame_ = 0;
   ChainData motion_a_, motion_b_;
   std::unique_ptr<ThreadPool> pool_;  ///< threads - 1 workers (the tracking thread takes jobs too); destroyed first

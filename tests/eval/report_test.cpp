@@ -292,6 +292,35 @@ TEST_CASE("gates: each threshold is one check; a wrong track misses, unmeasured 
   CHECK(report_summary(good).find("PASS joint_angle_error_deg.rms") != std::string::npos);
 }
 
+TEST_CASE("gates on the lost flag's honesty: fractions of the off frames flagged and of the good frames flagged",
+          "[report][gate]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 6);
+  StateFile track = gt;
+  // Frames 1-3 are 10 deg off; 1 and 2 are flagged. Frames 4-5 are exact; 5 is flagged.
+  for (int i = 1; i <= 3; ++i) track.frames[i] = frame_at(m, i, deg(10.0 * i + 10.0), 0.002);
+  track.frames[1].extras.set("lost", true);
+  track.frames[2].extras.set("lost", true);
+  track.frames[5].extras.set("lost", true);
+  GateThresholds g;
+  g.lost_flag_recall_min = 0.9;
+  g.lost_flag_false_alarm_max = 0.5;
+  Report r;
+  r.track = evaluate_track(m, track, &gt, std::nullopt);
+  const std::vector<GateCheck> checks = check_gates(r, g);
+  REQUIRE(checks.size() == 2);
+  CHECK(*checks[0].value == Approx(2.0 / 3.0));
+  CHECK_FALSE(checks[0].pass);  // 2 of 3 < 0.9
+  CHECK(*checks[1].value == Approx(0.5));
+  CHECK(checks[1].pass);        // 1 of 2 <= 0.5
+  // Without any frame off by > 5 deg the recall is not measured: a miss.
+  Report exact;
+  exact.track = evaluate_track(m, gt, &gt, std::nullopt);
+  const std::vector<GateCheck> none = check_gates(exact, g);
+  CHECK_FALSE(none[0].pass);
+  CHECK_THAT(none[0].missing_why, Catch::Contains("no frame is off"));
+}
+
 TEST_CASE("off / soft ratio of the mean constraint deviations", "[report]") {
   TrackFigures soft, off;
   soft.evaluated_frames = off.evaluated_frames = 3;

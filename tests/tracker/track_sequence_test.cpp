@@ -185,6 +185,75 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
       CHECK(confidence < 0.3);
     }
   }
+
+  // With re-detection the lost prediction of frame 6 is replaced by a
+  // re-detected, confident and right state.
+  opt.overrides["recovery"] = true;
+  opt.out_dir = dir / "out-recovery";
+  track_sequence(opt);
+  const StateFile rec = read_state_file(dir / "out-recovery" / "track.json");
+  REQUIRE(rec.frames.size() == 8);
+  CHECK(*rec.frames[6].extras.flag("redetected"));
+  CHECK_FALSE(*rec.frames[6].extras.flag("lost"));
+  CHECK(std::abs(test::wrap_deg(to_state(rec.frames[6]).theta[crank] - truth[6].theta[crank])) < 2.0);
+}
+
+TEST_CASE("leave and return: the frames without the object are lost, re-detection resumes within 3 frames at another crank angle",
+          "[tracker][tracking][recovery]") {
+  // Frames 0-9 as the scenario moves; 10-29 the whole engine is 2 m to the
+  // side (out of view); from 30 it is back with the crank 120 deg further.
+  const Scenario sc = test::piston_scenario(640, 480);
+  const auto dir = test::scratch("piston_leave_return");
+  const int crank = sc.mechanism_model().joint_index("crank");
+  REQUIRE(crank >= 0);
+  test::SequenceSpec spec;
+  spec.frames = 40;
+  const auto away = [](int f) { return f >= 10 && f < 30; };
+  spec.image_state = [crank, away](const Scenario& s, int f) {
+    State st = ground_truth_state(s, f);
+    if (away(f)) {
+      st.T_world_base.translation().x() += 2.0;
+      return st;
+    }
+    if (f < 30) return st;
+    VecX driving(1);
+    driving[0] = st.theta[crank] + 120.0 * M_PI / 180.0;
+    return assemble_from_guess(s.mechanism, s.assembly, st.T_world_base, driving, "test return");
+  };
+  const std::vector<State> truth = test::write_sequence(dir, sc, spec);
+  TrackRunOptions opt;
+  opt.sequence.dir = dir;
+  opt.out_dir = dir / "out";
+  opt.overrides["recovery"] = true;
+  const TrackRunSummary summary = track_sequence(opt);
+  const StateFile back = read_state_file(dir / "out" / "track.json");
+  REQUIRE(back.frames.size() == 40);
+  CHECK(all_finite(back));
+  int first_resumed = -1;
+  double sum2 = 0.0;
+  int tracked = 0;
+  for (int f = 1; f < 40; ++f) {
+    INFO("frame " << f);
+    const bool lost = *back.frames[f].extras.flag("lost");
+    if (away(f)) {
+      CHECK(lost);
+      continue;
+    }
+    const double err = std::abs(test::wrap_deg(to_state(back.frames[f]).theta[crank] - truth[f].theta[crank]));
+    if (f >= 30 && first_resumed < 0 && !lost && err < 2.0) first_resumed = f;
+    if (!lost) {
+      sum2 += err * err;
+      ++tracked;
+    }
+    if (f < 10) CHECK_FALSE(lost);
+    if (f >= 30 && !lost) CHECK(err < 5.0);  // no frame off by > 5 deg is left unflagged
+  }
+  CHECK(first_resumed >= 30);
+  CHECK(first_resumed <= 32);  // within 3 frames of the return
+  CHECK(*back.frames[first_resumed].extras.flag("redetected"));
+  REQUIRE(tracked > 0);
+  CHECK(std::sqrt(sum2 / tracked) < 1.0);  // rms over the tracked frames
+  CHECK(summary.recovered == 1);
 }
 
 TEST_CASE("a model projected entirely out of view: every frame lost, the start state kept, no NaN",
