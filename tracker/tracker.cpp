@@ -352,7 +352,7 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
     spent.solve_ms += t.solve_ms, spent.worker_cpu_ms += t.worker_cpu_ms;
   };
   Attempt best = std::move(from_prediction);
-  bool best_is_last = false;
+  bool best_is_last = true;  // the modalities hold the observations of the last attempt
   int best_index = -1;
   for (int i = 0; i < candidates && best.result.lost; ++i) {
     Attempt a = attempt(images, hypotheses[i].state, rounds);
