@@ -255,8 +255,8 @@ std::optional<OptionError> TrackerOptions::check() const {
   if (!(lost_gap_px > 0.0) || !std::isfinite(lost_gap_px)) return bad("lost_gap_px", lost_gap_px, "a finite value > 0 px");
   if (!(lost_gap_ratio == 0.0 || lost_gap_ratio >= 1.0) || !std::isfinite(lost_gap_ratio))
     return bad("lost_gap_ratio", lost_gap_ratio, "0 (no relative limit) or a finite ratio >= 1");
-  if (!(lost_gap_floor_px >= 0.0) || !std::isfinite(lost_gap_floor_px))
-    return bad("lost_gap_floor_px", lost_gap_floor_px, "a finite value >= 0 px");
+  if (!(lost_gap_floor_px > 0.0 && lost_gap_floor_px <= lost_gap_px))
+    return bad("lost_gap_floor_px", lost_gap_floor_px, "a value > 0 px and <= lost_gap_px");
   if (!(lost_contrast_ratio >= 0.0 && lost_contrast_ratio < 1.0))
     return bad("lost_contrast_ratio", lost_contrast_ratio, "a ratio in [0, 1)");
   if (lost_baseline_frames < 1) return bad("lost_baseline_frames", lost_baseline_frames, "an integer >= 1");

@@ -112,7 +112,7 @@ struct TrackerOptions {
   double lost_iou = 0.5;          ///< in [0, 1]
   double lost_gap_px = 0.8;       ///< absolute gap limit, px, > 0
   double lost_gap_ratio = 4.0;    ///< relative limit over the baseline, ≥ 1; 0: none
-  double lost_gap_floor_px = 0.2; ///< the relative limit is never below this, px, ≥ 0
+  double lost_gap_floor_px = 0.2; ///< the relative limit is never below this, px, in (0, lost_gap_px]
   /// A frame is also lost when some camera's colour contrast (TrackResult)
   /// falls below this times its median over the baseline frames: the
   /// segmentation of a featureless region stays at its prior, so an object
@@ -130,7 +130,7 @@ struct TrackerOptions {
   /// pantograph-plane the gap flags good frames lost, and re-detection then
   /// replaced right states by wrong confident ones (BENCHMARKS.md).
   bool recovery = false;
-  int recovery_hypotheses = 36;   ///< ≥ 1
+  int recovery_hypotheses = 36;   ///< ≥ 1 (at least 2 values of each sampled driving joint are tried)
   int recovery_candidates = 2;    ///< ≥ 1
   bool compare_hard = false;      ///< also solve the final correspondences in hard mode (soft_hard_deg)
   int roi_margin_px = 24;         ///< margin of the render / segmentation ROI around the projected model, px, ≥ 0

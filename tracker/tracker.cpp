@@ -188,7 +188,7 @@ void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi,
   if (!needs.tracked_ids || !has_occluders_) return;
   render::RenderOutput& cache = tracked_cache_[camera];
   // Frame 0 starts from a rough init.json and moves far: fresh every round there.
-  if (frame_ == 0 || tracked_cache_frame_[camera] != frame_ || (cache.roi & roi) != roi) {
+  if (frame_ == 0 || fresh_tracked_cache_ || tracked_cache_frame_[camera] != frame_ || (cache.roi & roi) != roi) {
     req.ids = true;
     req.depth = false;
     req.points = false;
@@ -354,6 +354,13 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
   Attempt best = std::move(from_prediction);
   bool best_is_last = true;  // the modalities hold the observations of the last attempt
   int best_index = -1;
+  // Like frame 0, the candidates start far from where they end: the tracked
+  // links' render fresh every round.
+  struct FreshCache {
+    bool& flag;
+    explicit FreshCache(bool& f) : flag(f) { flag = true; }
+    ~FreshCache() { flag = false; }
+  } fresh(fresh_tracked_cache_);
   for (int i = 0; i < candidates && best.result.lost; ++i) {
     Attempt a = attempt(images, hypotheses[i].state, rounds);
     add_time(a.result.timing);
@@ -574,7 +581,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     result.silhouette_gap_px[c] = worst->gap_px;
     // The colours: after agreement() renders_[c] shows the solved state
     // (or the last round's start, within convergence_px of it).
-    const double ratio = worst->gap_px / result.gap_limit_px[c];
+    const double ratio = worst->gap_px / std::max(result.gap_limit_px[c], 1e-9);
     double camera_confidence = 1.0 / (1.0 + ratio * ratio);
     // The colours: after agreement() renders_[c] shows the solved state
     // (or the last round's start, within convergence_px of it).
@@ -631,10 +638,11 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   previous_ = current_;
   // No velocity from or across a grossly lost frame (nothing solved or
   // observed, or the silhouette mostly missed): its state says nothing of
-  // the motion. A re-detected frame is confident, and so is its motion. A frame lost by its gap alone is near
+  // the motion. Nor from a re-detected one: its motion would be measured
+  // from the lost frame before it. A frame lost by its gap alone is near
   // the object, and on fast motion its velocity is the best guess of where
   // the object went.
-  has_previous_ = frame_ > 0 && !best.gross && !last_gross_;
+  has_previous_ = frame_ > 0 && !best.gross && !last_gross_ && !result.redetected;
   last_gross_ = best.gross;
   current_ = result.state;
   ++frame_;

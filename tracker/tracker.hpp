@@ -201,6 +201,7 @@ class Tracker {
   // Re-detection (enable_recovery).
   bool recovery_ = false;
   bool keep_observations_ = false;
+  bool fresh_tracked_cache_ = false;  ///< re-detection's attempts: render the tracked links every round
   AssemblySpec assembly_;
   std::vector<ColourModel> colours_;  ///< per camera
   int confident_frames_ = 0;          ///< confident frames since the colours were last learned

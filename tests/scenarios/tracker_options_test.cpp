@@ -99,7 +99,8 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"segmentation", {{"band_px", 2}}}}), Contains("tracker.segmentation.band_px"));
   CHECK_THAT(parse_error(json{{"lost_gap_px", 0}}), Contains("tracker.lost_gap_px: expected a finite value > 0 px"));
   CHECK_THAT(parse_error(json{{"lost_gap_ratio", 0.5}}), Contains("tracker.lost_gap_ratio: expected 0 (no relative limit)"));
-  CHECK_THAT(parse_error(json{{"lost_gap_floor_px", -1}}), Contains("tracker.lost_gap_floor_px"));
+  CHECK_THAT(parse_error(json{{"lost_gap_floor_px", 0}}), Contains("tracker.lost_gap_floor_px: expected a value > 0 px"));
+  CHECK_THAT(parse_error(json{{"lost_gap_floor_px", 0.9}}), Contains("<= lost_gap_px"));
   CHECK_THAT(parse_error(json{{"lost_baseline_frames", 0}}), Contains("tracker.lost_baseline_frames"));
   CHECK_THAT(parse_error(json{{"lost_baseline_quantile", 1.5}}), Contains("tracker.lost_baseline_quantile"));
   CHECK_THAT(parse_error(json{{"lost_baseline_frames", 10}, {"lost_baseline_min_frames", 11}}),

@@ -248,7 +248,7 @@ TEST_CASE("leave and return: the frames without the object are lost, re-detectio
     if (f < 10) CHECK_FALSE(lost);
     if (f >= 30 && !lost) CHECK(err < 5.0);  // no frame off by > 5 deg is left unflagged
   }
-  CHECK(first_resumed >= 30);
+  REQUIRE(first_resumed >= 30);
   CHECK(first_resumed <= 32);  // within 3 frames of the return
   CHECK(*back.frames[first_resumed].extras.flag("redetected"));
   REQUIRE(tracked > 0);
