@@ -65,13 +65,21 @@ cv::Mat foreground_mask(const cv::Mat& link_id) {
   return mask;
 }
 
+namespace {
+
+/// Throws std::logic_error (the caller's bug) unless a and b are CV_8UC1 masks of one size.
+void check_mask_pair(const char* what, const cv::Mat& a, const cv::Mat& b) {
+  if (a.type() == CV_8UC1 && b.type() == CV_8UC1 && a.size() == b.size()) return;
+  std::ostringstream s;
+  s << what << ": expected two CV_8UC1 masks of equal size, got types " << a.type() << ", " << b.type() << " sizes "
+    << a.size() << ", " << b.size();
+  throw std::logic_error(s.str());
+}
+
+}  // namespace
+
 double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask) {
-  if (a_mask.type() != CV_8UC1 || b_mask.type() != CV_8UC1 || a_mask.size() != b_mask.size()) {
-    std::ostringstream s;
-    s << "silhouette_iou: expected two CV_8UC1 masks of equal size, got types " << a_mask.type() << ", "
-      << b_mask.type() << " sizes " << a_mask.size() << ", " << b_mask.size();
-    throw std::logic_error(s.str());
-  }
+  check_mask_pair("silhouette_iou", a_mask, b_mask);
   long inter = 0, uni = 0;
   for (int y = 0; y < a_mask.rows; ++y) {
     const uchar* a = a_mask.ptr<uchar>(y);
@@ -86,12 +94,7 @@ double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask) {
 }
 
 double unconfirmed_gap_px(const cv::Mat& model_mask, const cv::Mat& observed_mask) {
-  if (model_mask.type() != CV_8UC1 || observed_mask.type() != CV_8UC1 || model_mask.size() != observed_mask.size()) {
-    std::ostringstream s;
-    s << "unconfirmed_gap_px: expected two CV_8UC1 masks of equal size, got types " << model_mask.type() << ", "
-      << observed_mask.type() << " sizes " << model_mask.size() << ", " << observed_mask.size();
-    throw std::logic_error(s.str());
-  }
+  check_mask_pair("unconfirmed_gap_px", model_mask, observed_mask);
   long unconfirmed = 0, contour = 0;
   const int w = model_mask.cols, h = model_mask.rows;
   for (int y = 0; y < h; ++y) {

@@ -210,15 +210,25 @@ double Tracker::residual_px(const State& state) {
   return n > 0 ? std::sqrt(sum / n) : 0.0;
 }
 
+template <class IndexOf>
+std::optional<double> Tracker::baseline_value(const std::vector<double>& history, int count, IndexOf index_of) {
+  gap_scratch_.clear();
+  for (int i = 0; i < count; ++i)
+    if (std::isfinite(history[i])) gap_scratch_.push_back(history[i]);
+  if (gap_scratch_.empty()) return std::nullopt;
+  const std::size_t k = index_of(gap_scratch_.size());
+  std::nth_element(gap_scratch_.begin(), gap_scratch_.begin() + k, gap_scratch_.end());
+  return gap_scratch_[k];
+}
+
 double Tracker::gap_limit(int camera) {
   double limit = options_.lost_gap_px;
   if (options_.lost_gap_ratio > 0.0 && gap_count_[camera] >= options_.lost_baseline_min_frames) {
-    const std::vector<double>& h = gap_history_[camera];
-    gap_scratch_.assign(h.begin(), h.begin() + gap_count_[camera]);
-    const auto k = static_cast<std::size_t>(options_.lost_baseline_quantile * static_cast<double>(gap_scratch_.size() - 1));
-    std::nth_element(gap_scratch_.begin(), gap_scratch_.begin() + k, gap_scratch_.end());
-    const double baseline = gap_scratch_[k];
-    limit = std::min(limit, std::max(options_.lost_gap_floor_px, options_.lost_gap_ratio * baseline));
+    const double q = options_.lost_baseline_quantile;
+    const std::optional<double> baseline = baseline_value(gap_history_[camera], gap_count_[camera], [q](std::size_t n) {
+      return static_cast<std::size_t>(q * static_cast<double>(n - 1));
+    });
+    if (baseline) limit = std::min(limit, std::max(options_.lost_gap_floor_px, options_.lost_gap_ratio * *baseline));
   }
   return limit;
 }
@@ -383,15 +393,9 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
 
 double Tracker::contrast_baseline(int camera) {
   if (gap_count_[camera] < options_.lost_baseline_min_frames) return 0.0;
-  gap_scratch_.clear();
-  for (int i = 0; i < gap_count_[camera]; ++i) {
-    const double v = contrast_history_[camera][i];
-    if (std::isfinite(v)) gap_scratch_.push_back(v);
-  }
-  if (gap_scratch_.empty()) return 0.0;
-  const std::size_t mid = gap_scratch_.size() / 2;
-  std::nth_element(gap_scratch_.begin(), gap_scratch_.begin() + mid, gap_scratch_.end());
-  return std::max(gap_scratch_[mid], 0.0);
+  const std::optional<double> median =
+      baseline_value(contrast_history_[camera], gap_count_[camera], [](std::size_t n) { return n / 2; });
+  return median ? std::max(*median, 0.0) : 0.0;
 }
 
 State Tracker::predict() const {

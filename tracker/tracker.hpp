@@ -169,6 +169,10 @@ class Tracker {
   /// Camera c's gap limit: lost_gap_px, or the relative limit over the
   /// baseline once it has lost_baseline_min_frames frames.
   double gap_limit(int camera);
+  /// The index_of(n)-th smallest of the finite values among the first
+  /// `count` of a baseline ring (n of them; none when n = 0), via gap_scratch_.
+  template <class IndexOf>
+  std::optional<double> baseline_value(const std::vector<double>& history, int count, IndexOf index_of);
   /// Camera c's baseline colour contrast: the median over the baseline
   /// frames (0: none yet).
   double contrast_baseline(int camera);
@@ -196,7 +200,7 @@ class Tracker {
   /// (a ring: gap_count_ of them, the next written at gap_next_).
   std::vector<std::vector<double>> gap_history_;
   std::vector<int> gap_count_, gap_next_;
-  std::vector<double> gap_scratch_;
+  std::vector<double> gap_scratch_;  ///< baseline_value's copy of a ring
   std::vector<std::vector<double>> contrast_history_;  ///< per camera, beside gap_history_ (NaN: none)
   // Re-detection (enable_recovery).
   bool recovery_ = false;
