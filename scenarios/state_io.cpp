@@ -1,5 +1,6 @@
 #include "scenarios/state_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -141,6 +142,71 @@ StateFile read_state_file(const std::filesystem::path& path) {
     f.frames.push_back(std::move(frame));
   }
   return f;
+}
+
+bool InitialState::complete() const {
+  return std::all_of(known.begin(), known.end(), [](bool k) { return k; });
+}
+
+State InitialState::state() const {
+  State s;
+  s.T_world_base = T_world_base;
+  s.theta = joints;
+  return s;
+}
+
+InitialState read_initial_state(const std::filesystem::path& path, const Mechanism& m) {
+  const json root = jr::parse_file(path);
+  const jr::Context ctx{path.string(), nullptr};
+  if (!root.is_object()) jr::fail(ctx, "", std::string("expected an object (\"") + kStateFormat + "\" or \"" + kInitFormat + "\")");
+  const std::string fmt = jr::string(ctx, jr::require(ctx, root, "", "format", std::string("\"") + kStateFormat + "\" or \"" + kInitFormat + "\""), "format");
+  InitialState init;
+  init.joints = VecX::Zero(m.num_joints());
+  init.known.assign(m.num_joints(), false);
+  if (fmt == kStateFormat) {
+    const StateFile file = read_state_file(path);
+    if (file.frames.empty()) jr::fail(ctx, "frames", "expected the frame-0 state, found none");
+    if (static_cast<int>(file.joints.size()) != m.num_joints())
+      jr::fail(ctx, "joints", "expected the " + std::to_string(m.num_joints()) + " joints of mechanism '" + m.name +
+                                  "', got " + std::to_string(file.joints.size()));
+    for (int j = 0; j < m.num_joints(); ++j)
+      if (file.joints[j] != m.joints[j].name)
+        jr::fail(ctx, jr::join("joints", j), "expected '" + m.joints[j].name + "', got '" + file.joints[j] + "'");
+    init.T_world_base = file.frames[0].T_world_base;
+    init.joints = file.frames[0].joints;
+    init.known.assign(m.num_joints(), true);
+    return init;
+  }
+  if (fmt != kInitFormat)
+    jr::fail(ctx, "format", std::string("expected \"") + kStateFormat + "\" or \"" + kInitFormat + "\", got \"" + fmt + "\"");
+  for (auto it = root.begin(); it != root.end(); ++it)
+    if (it.key() != "format" && it.key() != "mechanism" && it.key() != "base" && it.key() != "joints_deg" &&
+        it.key() != "joints_mm")
+      jr::fail(ctx, it.key(), "unknown key (expected format, mechanism, base, joints_deg, joints_mm)");
+  if (const json* name = jr::optional(root, "mechanism")) {
+    const std::string n = jr::string(ctx, *name, "mechanism");
+    if (n != m.name) jr::fail(ctx, "mechanism", "expected '" + m.name + "' (the model's), got '" + n + "'");
+  }
+  init.T_world_base = jr::pose(ctx, jr::require(ctx, root, "", "base", "the base pose ({\"position_m\", \"rpy_deg\"} or {\"matrix\"})"), "base");
+  const auto joints = [&](const char* key, JointType type, double to_si) {
+    const json* obj = jr::optional(root, key);
+    if (!obj) return;
+    if (!obj->is_object()) jr::fail(ctx, key, "expected an object {joint name: value}");
+    for (auto it = obj->begin(); it != obj->end(); ++it) {
+      const std::string p = jr::join(key, it.key());
+      int j = 0;
+      while (j < m.num_joints() && m.joints[j].name != it.key()) ++j;
+      if (j == m.num_joints()) jr::fail(ctx, p, "no joint of that name in mechanism '" + m.name + "'");
+      if (m.joints[j].type != type)
+        jr::fail(ctx, p, std::string("is a ") + (type == JointType::kRevolute ? "prismatic joint: give it in joints_mm"
+                                                                               : "revolute joint: give it in joints_deg"));
+      init.joints[j] = jr::number(ctx, it.value(), p) * to_si;
+      init.known[j] = true;
+    }
+  };
+  joints("joints_deg", JointType::kRevolute, M_PI / 180.0);
+  joints("joints_mm", JointType::kPrismatic, 1e-3);
+  return init;
 }
 
 void write_state_file(const StateFile& f, const std::filesystem::path& path) {

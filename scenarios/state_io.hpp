@@ -16,6 +16,9 @@
 namespace lct {
 
 inline constexpr const char* kStateFormat = "lctrack-state/1";
+/// The minimal init format: the base pose and the joint values that are
+/// known (read_initial_state).
+inline constexpr const char* kInitFormat = "lctrack-init/1";
 
 /// Extra per-frame fields: a number, a flag, an array of numbers or a
 /// string, by key. track.json's fields are typed by TrackFrameInfo
@@ -73,6 +76,29 @@ State to_state(const StateFrame& frame);
 /// pose, one value per joint, a pose for every link), finiteness, rigid
 /// poses. Throws InputError naming the file and the JSON path.
 StateFile read_state_file(const std::filesystem::path& path);
+
+/// Frame 0's start as an init file gives it, in the mechanism's joint order.
+struct InitialState {
+  SE3 T_world_base = SE3::Identity();
+  VecX joints;              ///< per joint of the mechanism (rad or m); 0 where not known
+  std::vector<bool> known;  ///< per joint: the file gives its value
+
+  bool complete() const;
+  /// The base pose and the joints (the unknown ones 0).
+  State state() const;
+};
+
+/// The start for the mechanism from an init file of either format:
+/// - a state file (lctrack-state/1, e.g. a gt.json): its frame 0, every
+///   joint known; its joint names must be the mechanism's, in order;
+/// - the minimal init format (lctrack-init/1):
+///     {"format": "lctrack-init/1", "mechanism": NAME (optional, checked),
+///      "base": POSE ({"position_m", "rpy_deg"} or {"matrix"}),
+///      "joints_deg": {REVOLUTE JOINT: degrees, ...},   (optional)
+///      "joints_mm": {PRISMATIC JOINT: mm, ...}}        (optional)
+///   joints by name, any subset; every other key is an error.
+/// Throws InputError naming the file and the JSON path.
+InitialState read_initial_state(const std::filesystem::path& path, const Mechanism& mechanism);
 
 /// Writes a state file (temporary name, then rename). Numbers round-trip
 /// exactly (17 significant digits).

@@ -88,6 +88,9 @@ void visit_tracker(O& o, V&& v) {
   v("lost_baseline_frames", o.lost_baseline_frames);
   v("lost_baseline_min_frames", o.lost_baseline_min_frames);
   v("lost_baseline_quantile", o.lost_baseline_quantile);
+  v("pyramid_levels", o.pyramid_levels);
+  v("pyramid_rounds", o.pyramid_rounds);
+  v("init_search", o.init_search);
   v("recovery", o.recovery);
   v("recovery_hypotheses", o.recovery_hypotheses);
   v("recovery_candidates", o.recovery_candidates);
@@ -105,21 +108,24 @@ struct Reader {
   void operator()(const char* key, double& out) const { out = jr::number_or(ctx, obj, path, key, out); }
   void operator()(const char* key, int& out) const { out = jr::integer_or(ctx, obj, path, key, out); }
   void operator()(const char* key, bool& out) const { out = jr::boolean_or(ctx, obj, path, key, out); }
-  void operator()(const char* key, RobustLoss& out) const {
+  /// A name read into an enum by `from_name` (nullopt: not a name of it).
+  template <class E, class FromName>
+  void name(const char* key, E& out, FromName from_name, const char* expected) const {
     const json* v = jr::optional(obj, key);
     if (!v) return;
-    const std::string name = jr::string(ctx, *v, jr::join(path, key));
-    const std::optional<RobustLoss> loss = robust_loss_from_name(name);
-    if (!loss) jr::fail(ctx, jr::join(path, key), "expected \"none\", \"huber\" or \"tukey\", got \"" + name + "\"");
-    out = *loss;
+    const std::string n = jr::string(ctx, *v, jr::join(path, key));
+    const std::optional<E> e = from_name(n);
+    if (!e) jr::fail(ctx, jr::join(path, key), std::string("expected ") + expected + ", got \"" + n + "\"");
+    out = *e;
+  }
+  void operator()(const char* key, RobustLoss& out) const {
+    name(key, out, robust_loss_from_name, "\"none\", \"huber\" or \"tukey\"");
   }
   void operator()(const char* key, ConstraintMode& out) const {
-    const json* v = jr::optional(obj, key);
-    if (!v) return;
-    const std::string name = jr::string(ctx, *v, jr::join(path, key));
-    const std::optional<ConstraintMode> mode = constraint_mode_from_name(name);
-    if (!mode) jr::fail(ctx, jr::join(path, key), "expected \"soft\", \"hard\" or \"off\", got \"" + name + "\"");
-    out = *mode;
+    name(key, out, constraint_mode_from_name, "\"soft\", \"hard\" or \"off\"");
+  }
+  void operator()(const char* key, InitSearch& out) const {
+    name(key, out, init_search_from_name, "\"auto\", \"always\" or \"off\"");
   }
   void operator()(const char* key, std::vector<std::string>& out) const {
     const json* v = jr::optional(obj, key);
@@ -138,6 +144,7 @@ struct Writer {
   void operator()(const char* key, bool v) const { out[key] = v; }
   void operator()(const char* key, RobustLoss v) const { out[key] = robust_loss_name(v); }
   void operator()(const char* key, ConstraintMode v) const { out[key] = constraint_mode_name(v); }
+  void operator()(const char* key, InitSearch v) const { out[key] = init_search_name(v); }
   void operator()(const char* key, const std::vector<std::string>& v) const { out[key] = v; }
 };
 
@@ -195,6 +202,22 @@ const char* constraint_mode_name(ConstraintMode mode) {
     case ConstraintMode::kOff: return "off";
   }
   return "soft";
+}
+
+std::optional<InitSearch> init_search_from_name(const std::string& name) {
+  if (name == "auto") return InitSearch::kAuto;
+  if (name == "always") return InitSearch::kAlways;
+  if (name == "off") return InitSearch::kOff;
+  return std::nullopt;
+}
+
+const char* init_search_name(InitSearch search) {
+  switch (search) {
+    case InitSearch::kAuto: return "auto";
+    case InitSearch::kAlways: return "always";
+    case InitSearch::kOff: return "off";
+  }
+  return "auto";
 }
 
 std::optional<OptionError> SegmentationOptions::check() const {
@@ -264,6 +287,8 @@ std::optional<OptionError> TrackerOptions::check() const {
     return bad("lost_baseline_min_frames", lost_baseline_min_frames, "an integer in [1, lost_baseline_frames]");
   if (!(lost_baseline_quantile >= 0.0 && lost_baseline_quantile <= 1.0))
     return bad("lost_baseline_quantile", lost_baseline_quantile, "a quantile in [0, 1]");
+  if (pyramid_levels < 0 || pyramid_levels > 6) return bad("pyramid_levels", pyramid_levels, "an integer in [0, 6]");
+  if (pyramid_rounds < 1) return bad("pyramid_rounds", pyramid_rounds, "an integer >= 1");
   if (recovery_hypotheses < 1) return bad("recovery_hypotheses", recovery_hypotheses, "an integer >= 1");
   if (recovery_candidates < 1) return bad("recovery_candidates", recovery_candidates, "an integer >= 1");
   if (roi_margin_px < 0) return bad("roi_margin_px", roi_margin_px, "an integer >= 0 px");

@@ -19,6 +19,9 @@
 
 namespace lct {
 
+/// When frame 0 searches the driving joints (TrackerOptions::init_search).
+enum class InitSearch { kAuto, kAlways, kOff };
+
 /// Level-set segmentation with a shape prior, eq. 8-9 of the reference paper
 /// (tracker/segmentation.hpp). Defaults are for 8-bit colour images of a few
 /// hundred px; units in each comment.
@@ -122,7 +125,26 @@ struct TrackerOptions {
   int lost_baseline_frames = 25;  ///< frames the baseline is taken over, ≥ 1
   double lost_baseline_quantile = 0.25;  ///< in [0, 1]
   int lost_baseline_min_frames = 1;  ///< kept frames before the relative limit applies (1: from frame 1, frame 0 the baseline), in [1, lost_baseline_frames]
-  /// Re-detection after a lost frame (Tracker::enable_recovery): sample the
+  /// Coarse-to-fine: levels of an image pyramid below the images, each half
+  /// the size of the one above (fewer when a level would be narrower than
+  /// 64 px), ≥ 0. Their rounds (pyramid_rounds per level, coarsest first,
+  /// each stopping once converged) run before the full-size rounds on
+  /// frame 0 and in the searches' candidate tracks: a level's pixels are
+  /// 2^l times larger, so correspondences reach 2^l times as far
+  /// (max_distance_px stays in the level's pixels), which a start far off
+  /// needs. The local window and the ROI margin are scaled to the level.
+  int pyramid_levels = 2;
+  int pyramid_rounds = 4;  ///< ≥ 1
+  /// Frame 0's search for the driving joints (Tracker::set_assembly): the
+  /// same sampling, scoring and candidate tracks as re-detection, scored by
+  /// how well each hypothesis' silhouette separates the colours inside it
+  /// from those around it (nothing is learned yet on frame 0).
+  /// auto: when init.json lacks a driving joint's value, or when frame 0's
+  /// track from init.json is lost; always: on frame 0 always, the most
+  /// confident of the tracks kept; off: never (an init.json without every
+  /// driving joint's value is then an error).
+  InitSearch init_search = InitSearch::kAlways;
+  /// Re-detection after a lost frame (Tracker::set_assembly): sample the
   /// driving joints into about recovery_hypotheses assembled states (a grid,
   /// the same count per driving joint), score them by colour, and track the
   /// frame again from the best recovery_candidates.
@@ -164,5 +186,8 @@ const char* robust_loss_name(RobustLoss loss);
 /// "soft" / "hard" / "off" (scenario files and `track --constraints`); nullopt otherwise.
 std::optional<ConstraintMode> constraint_mode_from_name(const std::string& name);
 const char* constraint_mode_name(ConstraintMode mode);
+/// "auto" / "always" / "off"; nullopt otherwise.
+std::optional<InitSearch> init_search_from_name(const std::string& name);
+const char* init_search_name(InitSearch search);
 
 }  // namespace lct

@@ -1,5 +1,8 @@
 #include "tracker/colour_model.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <stdexcept>
 
 namespace lct {
@@ -79,6 +82,32 @@ double ColourModel::score(const cv::Mat& image_bgr, const cv::Rect& roi, const c
   }
   if (n_in == 0 || n_out == 0) return -1.0;
   return sum_in / n_in - sum_out / n_out;
+}
+
+double ColourModel::separation(const cv::Mat& image_bgr, const cv::Rect& roi, const cv::Mat& inside) {
+  check(image_bgr, roi, inside, "ColourModel::separation");
+  constexpr int kCoarseShift = 5;  // 8 bins per channel: a few hundred pixels fill them
+  constexpr int kCoarseBins = 256 >> kCoarseShift;
+  std::array<float, kCoarseBins * kCoarseBins * kCoarseBins> h_in{}, h_out{};
+  int n_in = 0, n_out = 0;
+  for (int y = 0; y < roi.height; ++y) {
+    const uchar* px = image_bgr.ptr<uchar>(roi.y + y) + 3 * roi.x;
+    const uchar* in = inside.ptr<uchar>(y);
+    for (int x = 0; x < roi.width; ++x, px += 3) {
+      const int b = ((px[0] >> kCoarseShift) * kCoarseBins + (px[1] >> kCoarseShift)) * kCoarseBins + (px[2] >> kCoarseShift);
+      if (in[x]) {
+        h_in[b] += 1.0f;
+        ++n_in;
+      } else {
+        h_out[b] += 1.0f;
+        ++n_out;
+      }
+    }
+  }
+  if (n_in == 0 || n_out == 0) return 0.0;
+  double bc = 0.0;
+  for (std::size_t b = 0; b < h_in.size(); ++b) bc += std::sqrt(static_cast<double>(h_in[b]) * h_out[b]);
+  return std::clamp(1.0 - bc / std::sqrt(static_cast<double>(n_in) * n_out), 0.0, 1.0);
 }
 
 }  // namespace lct

@@ -5,6 +5,8 @@
 /// (inside the tracked silhouette / the rest of its region of interest),
 /// blended over time, and the per-colour posterior
 /// P(object | colour) = h_obj / (h_obj + h_bg) of the normalised histograms.
+/// Before anything is learned (frame 0's search), `separation` scores a
+/// hypothesis by its own split of the colours.
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -26,6 +28,15 @@ class ColourModel {
   /// `inside` minus its mean over the other pixels of `roi`, in [−1, 1];
   /// −1 when either side is empty or the model is not ready.
   double score(const cv::Mat& image_bgr, const cv::Rect& roi, const cv::Mat& inside) const;
+
+  /// How well a silhouette alone splits the colours, with nothing learned:
+  /// 1 − the Bhattacharyya coefficient of the RGB histograms (8 bins per
+  /// channel) of the pixels of `inside` and of the other pixels of `roi`,
+  /// in [0, 1]: 1 when no colour occurs on both sides, 0 when both sides
+  /// have the same colours or either is empty. The silhouette that lies on
+  /// the object has the object's colours inside and the background's
+  /// around it; one that is partly off mixes them on both sides.
+  static double separation(const cv::Mat& image_bgr, const cv::Rect& roi, const cv::Mat& inside);
 
  private:
   static int bin(const uchar* bgr);

@@ -171,17 +171,7 @@ void Sequence::load_model() {
 void Sequence::load_init() {
   const fs::path init = options_.dir / "init.json";
   if (!fs::exists(init)) throw InputError(init.string() + ": missing (the frame-0 state is required)");
-  const StateFile file = read_state_file(init);
-  const Mechanism& m = scenario_.mechanism;
-  if (file.frames.empty()) throw InputError(init.string() + ": frames: expected the frame-0 state, found none");
-  if (static_cast<int>(file.joints.size()) != m.num_joints())
-    throw InputError(init.string() + ": joints: expected " + std::to_string(m.num_joints()) + " joints of mechanism '" +
-                     m.name + "', got " + std::to_string(file.joints.size()));
-  for (int j = 0; j < m.num_joints(); ++j)
-    if (file.joints[j] != m.joints[j].name)
-      throw InputError(init.string() + ": joints[" + std::to_string(j) + "]: expected '" + m.joints[j].name +
-                       "', got '" + file.joints[j] + "'");
-  init_state_ = to_state(file.frames[0]);
+  init_state_ = read_initial_state(init, scenario_.mechanism);
 }
 
 cv::Mat Sequence::decode(const fs::path& file, std::string* error) const {

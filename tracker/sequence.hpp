@@ -26,6 +26,7 @@
 #include "core/thread_pool.hpp"
 #include "scenarios/calib_io.hpp"
 #include "scenarios/scenario.hpp"
+#include "scenarios/state_io.hpp"
 
 namespace lct {
 
@@ -68,8 +69,9 @@ class Sequence {
   const Calibration& calibration() const { return calib_; }
   /// Ideal pinhole cameras (the images are undistorted to them).
   const std::vector<PinholeCamera>& cameras() const { return cameras_; }
-  /// The frame-0 state from init.json.
-  const State& init_state() const { return init_state_; }
+  /// The frame-0 start from init.json (either format: read_initial_state).
+  const InitialState& init_state() const { return init_state_; }
+  std::filesystem::path init_file() const { return options_.dir / "init.json"; }
   /// Image files of camera c, by frame.
   const std::vector<std::filesystem::path>& image_files(int camera) const { return image_files_[camera]; }
   /// True when some camera has non-zero distortion coefficients.
@@ -97,7 +99,7 @@ class Sequence {
   Calibration calib_;
   std::vector<PinholeCamera> cameras_;
   Scenario scenario_;
-  State init_state_;
+  InitialState init_state_;
   std::vector<std::vector<std::filesystem::path>> image_files_;  // [camera][frame]
   int num_frames_ = 0;
   bool needs_undistortion_ = false;

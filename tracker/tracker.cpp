@@ -43,6 +43,25 @@ constexpr double kColourRate = 0.2;
 constexpr int kCoarseFactor = 4;
 constexpr int kCoarseMarginPx = 6;
 
+/// Two tracks of a frame that end within this of each other (px, the
+/// largest image displacement of a model point) found the same state.
+constexpr double kSameStatePx = 2.0;
+
+/// Levels of the pyramid narrower than this are not made (px).
+constexpr int kMinLevelWidthPx = 64;
+
+/// `camera` for its image resized to w × h (pixel centres at integers:
+/// u + 0.5 scales with the image).
+PinholeCamera scaled_camera(const PinholeCamera& camera, int w, int h) {
+  PinholeCamera k = camera;
+  const double sx = static_cast<double>(w) / camera.width, sy = static_cast<double>(h) / camera.height;
+  k.K(0, 0) *= sx, k.K(0, 1) *= sx, k.K(1, 1) *= sy;
+  k.K(0, 2) = (k.K(0, 2) + 0.5) * sx - 0.5;
+  k.K(1, 2) = (k.K(1, 2) + 0.5) * sy - 0.5;
+  k.width = w, k.height = h;
+  return k;
+}
+
 /// CPU time of the calling thread, ms (excludes time the thread waits for a
 /// core: on a loaded machine this is the work, the wall clock is not).
 double thread_cpu_ms() {
@@ -92,10 +111,28 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
   for (int k = 0; k < mechanism_.num_links(); ++k) {
     has_occluders_ = has_occluders_ || (roles[k] == LinkRole::kStaticOccluder && !models[k].meshes.empty());
   }
-  const ModalityContext context{&mechanism_, &cameras_, &options_};
-  for (const std::string& name : options_.modalities) {
-    modalities_.push_back(make_modality(name, context));
-    needs_ |= modalities_.back()->render_needs();
+  // The pyramid: level 0 the images as they are, level l 2^l times
+  // smaller, with the px options that describe the image's content scaled
+  // alike (the local window, the ROI margin); distances such as
+  // max_distance_px stay in the level's own pixels, so a coarse level
+  // reaches 2^l times as far. Levels below kMinLevelWidthPx are left out.
+  int num_levels = 1;
+  while (num_levels <= options_.pyramid_levels && (cameras_[0].width >> num_levels) >= kMinLevelWidthPx) ++num_levels;
+  levels_.resize(num_levels);
+  for (int l = 0; l < num_levels; ++l) {
+    Level& level = levels_[l];
+    level.options = options_;
+    const int f = 1 << l;
+    const int w = cameras_[0].width / f, h = cameras_[0].height / f;
+    for (const PinholeCamera& c : cameras_) level.cameras.push_back(l == 0 ? c : scaled_camera(c, w, h));
+    SegmentationOptions& seg = level.options.segmentation;
+    seg.window_px = std::max(7, seg.window_px / f) | 1;
+    level.options.roi_margin_px = options_.roi_margin_px / f;
+    const ModalityContext context{&mechanism_, &level.cameras, &level.options};
+    for (const std::string& name : options_.modalities) {
+      level.modalities.push_back(make_modality(name, context));
+      if (l == 0) needs_ |= level.modalities.back()->render_needs();
+    }
   }
   renders_.resize(cameras_.size());
   tracked_renders_.resize(cameras_.size());
@@ -114,16 +151,16 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
 Tracker::~Tracker() = default;
 
 const Modality* Tracker::modality(const std::string& name) const {
-  for (const auto& m : modalities_)
+  for (const auto& m : levels_[0].modalities)
     if (m->name() == name) return m.get();
   return nullptr;
 }
 
-double Tracker::max_motion_px(const State& a, const State& b) {
+double Tracker::max_motion_px(const std::vector<PinholeCamera>& cameras, const State& a, const State& b) {
   forward_kinematics(mechanism_, a, motion_a_);
   forward_kinematics(mechanism_, b, motion_b_);
   double worst = 0.0;
-  for (const PinholeCamera& cam : cameras_) {
+  for (const PinholeCamera& cam : cameras) {
     for (int k = 0; k < mechanism_.num_links(); ++k) {
       for (const Vec3& p : roi_points_[k]) {
         const Vec3 pa = cam.to_camera(motion_a_.T_world_link[k] * p);
@@ -171,7 +208,8 @@ cv::Rect Tracker::projected_roi(const PinholeCamera& cam, const State& state, in
   return roi;
 }
 
-void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi, const RenderNeeds& needs) {
+void Tracker::render_camera(const PinholeCamera& pinhole, int camera, const State& state, const cv::Rect& roi,
+                            const RenderNeeds& needs) {
   constexpr int kTrackedCacheMarginPx = 16;
   forward_kinematics(mechanism_, state, chain_);
   render::RenderRequest req;
@@ -182,7 +220,7 @@ void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi,
   req.normals = needs.normals;
   req.tracked_ids_only = false;  // the modalities tell the static occluders from the background
   req.roi = roi;
-  renderer_.render(cameras_[camera], chain_.T_world_link, req, renders_[camera]);
+  renderer_.render(pinhole, chain_.T_world_link, req, renders_[camera]);
   render::RenderOutput& tracked = tracked_renders_[camera];
   tracked.ids.release();
   if (!needs.tracked_ids || !has_occluders_) return;
@@ -194,8 +232,8 @@ void Tracker::render_camera(int camera, const State& state, const cv::Rect& roi,
     req.points = false;
     req.normals = false;
     req.draw_untracked_links = false;
-    req.roi = expand_roi(roi, kTrackedCacheMarginPx, cv::Size(cameras_[camera].width, cameras_[camera].height));
-    renderer_.render(cameras_[camera], chain_.T_world_link, req, cache);
+    req.roi = expand_roi(roi, kTrackedCacheMarginPx, cv::Size(pinhole.width, pinhole.height));
+    renderer_.render(pinhole, chain_.T_world_link, req, cache);
     tracked_cache_frame_[camera] = frame_;
   }
   tracked.roi = roi;
@@ -206,7 +244,7 @@ double Tracker::residual_px(const State& state) {
   forward_kinematics(mechanism_, state, chain_);
   double sum = 0.0;
   int n = 0;
-  for (const auto& m : modalities_) m->image_residuals(chain_, &sum, &n);
+  for (const auto& m : levels_[0].modalities) m->image_residuals(chain_, &sum, &n);
   return n > 0 ? std::sqrt(sum / n) : 0.0;
 }
 
@@ -233,12 +271,51 @@ double Tracker::gap_limit(int camera) {
   return limit;
 }
 
-void Tracker::enable_recovery(const AssemblySpec& assembly) {
+void Tracker::set_assembly(const AssemblySpec& assembly) {
   for (int j : assembly.driving_joints)
     if (j < 0 || j >= mechanism_.num_joints())
-      throw std::logic_error("Tracker::enable_recovery: driving joint " + std::to_string(j) + " out of range");
+      throw std::logic_error("Tracker::set_assembly: driving joint " + std::to_string(j) + " out of range");
   assembly_ = assembly;
   recovery_ = options_.recovery && !assembly.driving_joints.empty();
+}
+
+void Tracker::start_from(const InitialState& init) {
+  if (frame_ != 0) throw std::logic_error("Tracker::start_from: only before the first frame");
+  const int n = mechanism_.num_joints();
+  if (init.joints.size() != n || static_cast<int>(init.known.size()) != n)
+    throw std::logic_error("Tracker::start_from: expected one value and one flag per joint");
+  if (!init.T_world_base.matrix().allFinite() || !init.joints.allFinite())
+    throw InputError("the start state must have finite joint values and a finite base pose");
+  current_.T_world_base = init.T_world_base;
+  current_.theta = init.joints;
+  search_at_start_ = false;
+  if (init.complete()) return;
+  std::vector<char> driving(n, 0);
+  for (int j : assembly_.driving_joints) driving[j] = 1;
+  for (int j = 0; j < n; ++j) {
+    if (init.known[j]) continue;
+    const Joint& joint = mechanism_.joints[j];
+    if (!driving[j] && assembly_.driving_joints.empty())
+      throw InputError("no value for joint '" + joint.name + "', and the mechanism has no \"assembly\" to give it");
+    if (!driving[j]) continue;
+    if (options_.init_search == InitSearch::kOff)
+      throw InputError("no value for driving joint '" + joint.name +
+                       "', and tracker.init_search is \"off\" (give it, or let frame 0 search for it)");
+    if (joint.type == JointType::kPrismatic && !(std::isfinite(joint.lower) && std::isfinite(joint.upper)))
+      throw InputError("no value for prismatic driving joint '" + joint.name +
+                       "', which has no limits to search between: give its value");
+    search_at_start_ = true;
+  }
+  if (search_at_start_) return;  // frame 0's search assembles every hypothesis
+  // Every driving joint known: the others from the assembly.
+  VecX values(static_cast<Eigen::Index>(assembly_.driving_joints.size()));
+  for (std::size_t d = 0; d < assembly_.driving_joints.size(); ++d) values[d] = init.joints[assembly_.driving_joints[d]];
+  VecX guess = assembly_.initial_guess(values);
+  for (int j = 0; j < n; ++j)
+    if (init.known[j]) guess[j] = init.joints[j];
+  const AssemblyResult a = assemble(mechanism_, init.T_world_base, assembly_.driving_joints, values, guess);
+  if (!a.converged) throw InputError("the given joint values do not assemble: " + a.message);
+  for (int j = 0; j < n; ++j) current_.theta[j] = init.known[j] ? init.joints[j] : a.state.theta[j];
 }
 
 const cv::Mat& Tracker::tracked_mask(const cv::Mat& ids) {
@@ -267,7 +344,7 @@ void Tracker::learn_colours(const std::vector<cv::Mat>& images, const State& sta
     bool visible = false;
     const cv::Rect roi = projected_roi(c, state, &visible);
     if (!visible) continue;
-    render_camera(c, state, roi, ids_only);
+    render_camera(cameras_[c], c, state, roi, ids_only);
     colours_[c].update(images[c], roi, tracked_mask(renders_[c].ids), kColourRate);
   }
 }
@@ -291,7 +368,9 @@ double Tracker::hypothesis_score(const State& state) {
     }
     req.roi = roi;
     renderer_.render(coarse_cameras_[c], chain_.T_world_link, req, coarse_render_);
-    score += colours_[c].score(coarse_images_[c], roi, tracked_mask(coarse_render_.ids));
+    const cv::Mat& inside = tracked_mask(coarse_render_.ids);
+    score += colours_[c].ready() ? colours_[c].score(coarse_images_[c], roi, inside)
+                                 : ColourModel::separation(coarse_images_[c], roi, inside);
   }
   return score;
 }
@@ -301,28 +380,21 @@ void Tracker::make_coarse_views(const std::vector<cv::Mat>& images) {
   coarse_cameras_.resize(cameras_.size());
   coarse_images_.resize(cameras_.size());
   for (std::size_t c = 0; c < cameras_.size(); ++c) {
-    PinholeCamera& k = coarse_cameras_[c];
-    k = cameras_[c];
-    const double sx = static_cast<double>(w) / cameras_[c].width, sy = static_cast<double>(h) / cameras_[c].height;
-    // Pixel centres at integers: (u + 0.5) scales with the image.
-    k.K(0, 0) *= sx, k.K(0, 1) *= sx, k.K(1, 1) *= sy;
-    k.K(0, 2) = (k.K(0, 2) + 0.5) * sx - 0.5;
-    k.K(1, 2) = (k.K(1, 2) + 0.5) * sy - 0.5;
-    k.width = w, k.height = h;
+    coarse_cameras_[c] = scaled_camera(cameras_[c], w, h);
     cv::resize(images[c], coarse_images_[c], cv::Size(w, h), 0, 0, cv::INTER_AREA);
   }
 }
 
-Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt from_prediction) {
-  for (const ColourModel& m : colours_)
-    if (!m.ready()) return from_prediction;  // nothing learned yet to score with
+Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt from_prediction, bool try_all) {
+  // Frame 0 searches around init.json; later frames around the last confident one.
+  const State& anchor = frame_ == 0 ? current_ : last_confident_;
   // The grid of driving values: n per driving joint, n^k ≈ recovery_hypotheses.
   const int k = static_cast<int>(assembly_.driving_joints.size());
   const int n = std::max(2, static_cast<int>(std::floor(std::pow(options_.recovery_hypotheses, 1.0 / k) + 1e-9)));
   std::vector<std::vector<double>> values(k);
   for (int d = 0; d < k; ++d) {
     const Joint& joint = mechanism_.joints[assembly_.driving_joints[d]];
-    const double last = last_confident_.theta[assembly_.driving_joints[d]];
+    const double last = anchor.theta[assembly_.driving_joints[d]];
     if (std::isfinite(joint.lower) && std::isfinite(joint.upper)) {
       for (int i = 0; i < n; ++i) values[d].push_back(joint.lower + (joint.upper - joint.lower) * (i + 0.5) / n);
     } else if (joint.type == JointType::kRevolute) {
@@ -331,7 +403,7 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
       values[d].push_back(last);
     }
   }
-  const SE3 base = options_.solver.fix_base ? current_.T_world_base : last_confident_.T_world_base;
+  const SE3 base = options_.solver.fix_base ? current_.T_world_base : anchor.T_world_base;
   struct Hypothesis {
     State state;
     double score;
@@ -357,10 +429,10 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
   // best-scored first, until one is confident.
   const int rounds = options_.outer_iterations + options_.first_frame_extra_iterations;
   TrackTiming spent = from_prediction.result.timing;
-  const auto add_time = [&spent](const TrackTiming& t) {
-    spent.render_ms += t.render_ms, spent.segment_ms += t.segment_ms, spent.correspond_ms += t.correspond_ms;
-    spent.solve_ms += t.solve_ms, spent.worker_cpu_ms += t.worker_cpu_ms;
-  };
+  // A confident track from the prediction (frame 0's from init.json, with
+  // try_all) is replaced only by a candidate that found another state.
+  const bool keep_same = !from_prediction.result.lost;
+  const State from_state = from_prediction.result.state;
   Attempt best = std::move(from_prediction);
   bool best_is_last = true;  // the modalities hold the observations of the last attempt
   int best_index = -1;
@@ -371,18 +443,19 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
     explicit FreshCache(bool& f) : flag(f) { flag = true; }
     ~FreshCache() { flag = false; }
   } fresh(fresh_tracked_cache_);
-  for (int i = 0; i < candidates && best.result.lost; ++i) {
-    Attempt a = attempt(images, hypotheses[i].state, rounds);
-    add_time(a.result.timing);
-    best_is_last = a.result.confidence > best.result.confidence;
+  for (int i = 0; i < candidates && (try_all || best.result.lost); ++i) {
+    Attempt a = attempt(images, hypotheses[i].state, rounds, true);
+    spent += a.result.timing;
+    const bool same = keep_same && max_motion_px(cameras_, a.result.state, from_state) <= kSameStatePx;
+    best_is_last = !same && a.result.confidence > best.result.confidence;
     if (best_is_last) {
       best = std::move(a);
       best_index = i;
     }
   }
   if (!best_is_last && keep_observations_) {  // the modalities show the last attempt: track the chosen one again
-    Attempt again = attempt(images, best.start, best.rounds);
-    add_time(again.result.timing);
+    Attempt again = attempt(images, best.start, best.rounds, best.coarse);
+    spent += again.result.timing;
     best = std::move(again);
   }
   best.result.timing = spent;
@@ -406,22 +479,18 @@ State Tracker::predict() const {
   return p;
 }
 
-Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const State& start, int rounds) {
-  const int num_cams = static_cast<int>(cameras_.size());
-  Attempt out;
-  out.start = start;
-  out.rounds = rounds;
-  TrackResult& result = out.result;
-  result.correspondences.assign(num_cams, 0);
-  result.silhouette_iou.assign(num_cams, 0.0);
-  result.silhouette_gap_px.assign(num_cams, 0.0);
-  result.gap_limit_px.assign(num_cams, 0.0);
-  result.colour_contrast.assign(num_cams, std::numeric_limits<double>::quiet_NaN());
-  State state = start;
-  State last_start = state;
+Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& images, const State& start, int rounds,
+                                    TrackTiming* timing) {
+  const int num_cams = static_cast<int>(level.cameras.size());
+  auto& modalities = level.modalities;
+  Rounds out;
+  out.state = start;
+  out.last_start = start;
+  out.observed.assign(num_cams, 0);
+  State& state = out.state;
   const SolverOptions& solve_opts = options_.solver;
-  // The tracked-links cache is per frame and start: a second attempt on the
-  // same frame starts elsewhere.
+  // The tracked-links cache is per frame, start and level: another run on
+  // the same frame starts elsewhere.
   std::fill(tracked_cache_frame_.begin(), tracked_cache_frame_.end(), -1);
 
   // One job per observed camera and round: the observe() of every modality
@@ -434,7 +503,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     bool observed = false;       ///< some modality did
   };
   std::vector<CameraJob> jobs(num_cams);
-  for (CameraJob& job : jobs) job.prepared.assign(modalities_.size(), 0);
+  for (CameraJob& job : jobs) job.prepared.assign(modalities.size(), 0);
   // The jobs point into `jobs` and at run_job: if anything below throws
   // while some are queued or running, they must end before those go.
   struct WaitOnExit {
@@ -447,23 +516,20 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     }
   };
   const std::thread::id tracking_thread = std::this_thread::get_id();
-  const auto run_job = [this, tracking_thread](CameraJob& job) {
+  const auto run_job = [&modalities, tracking_thread](CameraJob& job) {
     const bool on_worker = std::this_thread::get_id() != tracking_thread;
     const double cpu0 = on_worker ? thread_cpu_ms() : 0.0;
-    for (std::size_t m = 0; m < modalities_.size(); ++m)
-      if (job.prepared[m]) modalities_[m]->observe(job.view, &job.timing);
+    for (std::size_t m = 0; m < modalities.size(); ++m)
+      if (job.prepared[m]) modalities[m]->observe(job.view, &job.timing);
     job.worker_cpu_ms = on_worker ? thread_cpu_ms() - cpu0 : 0.0;
   };
 
   const WaitOnExit wait_on_exit{*pool_};
-  bool solved = false;
   bool usable = true;
-  bool converged = false;  // the last solve moved the model by at most convergence_px
-  bool any_rows = false;   // the last round had residuals
-  for (int it = 0; it < rounds && usable && !converged; ++it) {
+  for (int it = 0; it < rounds && usable && !out.converged; ++it) {
     rows_.clear();
     blocks_.clear();
-    for (const auto& m : modalities_) m->begin_round();
+    for (const auto& m : modalities) m->begin_round();
     // Render every camera on this (the GL) thread; each camera's job starts
     // as soon as its render is done.
     for (int c = 0; c < num_cams; ++c) {
@@ -472,14 +538,14 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
       std::fill(job.prepared.begin(), job.prepared.end(), 0);
       job.timing = ObserveTiming{};
       bool visible = false;
-      const cv::Rect roi = projected_roi(c, state, &visible);
+      const cv::Rect roi = projected_roi(level.cameras[c], state, level.options.roi_margin_px, &visible);
       if (!visible) continue;
       const auto t = Clock::now();
-      render_camera(c, state, roi, needs_);
-      result.timing.render_ms += ms_since(t);
-      job.view = CameraView{c, &cameras_[c], &images[c], &renders_[c], &tracked_renders_[c], it, frame_};
-      for (std::size_t m = 0; m < modalities_.size(); ++m) {
-        job.prepared[m] = modalities_[m]->prepare(job.view) ? 1 : 0;
+      render_camera(level.cameras[c], c, state, roi, needs_);
+      timing->render_ms += ms_since(t);
+      job.view = CameraView{c, &level.cameras[c], &images[c], &renders_[c], &tracked_renders_[c], it, frame_};
+      for (std::size_t m = 0; m < modalities.size(); ++m) {
+        job.prepared[m] = modalities[m]->prepare(job.view) ? 1 : 0;
         job.observed = job.observed || job.prepared[m];
       }
       if (!job.observed) continue;
@@ -488,41 +554,92 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     }
     pool_->wait();
     for (int c = 0; c < num_cams; ++c) {
+      out.observed[c] = jobs[c].observed ? 1 : 0;
       if (!jobs[c].observed) continue;
-      result.timing.segment_ms += jobs[c].timing.segment_ms;
-      result.timing.correspond_ms += jobs[c].timing.correspond_ms;
-      result.timing.worker_cpu_ms += jobs[c].worker_cpu_ms;
+      timing->segment_ms += jobs[c].timing.segment_ms;
+      timing->correspond_ms += jobs[c].timing.correspond_ms;
+      timing->worker_cpu_ms += jobs[c].worker_cpu_ms;
     }
     SolveInput input{&rows_, &blocks_};
     blocks_.push_back(&ray_block_);
     for (int c = 0; c < num_cams; ++c)
-      for (std::size_t m = 0; m < modalities_.size(); ++m)
-        if (jobs[c].prepared[m]) modalities_[m]->add_residuals(c, input);
+      for (std::size_t m = 0; m < modalities.size(); ++m)
+        if (jobs[c].prepared[m]) modalities[m]->add_residuals(c, input);
     ray_block_.set(mechanism_, &rows_, solve_opts.robust_loss, solve_opts.robust_scale_m);
     int rows = 0;
     for (const ResidualBlock* b : blocks_) rows += b->num_rows();
-    any_rows = rows > 0;
-    if (!any_rows) break;
-    last_start = state;
+    out.any_rows = rows > 0;
+    if (!out.any_rows) break;
+    out.last_start = state;
     const auto t = Clock::now();
     const SolverSummary summary = solver_.solve(solve_opts, blocks_, state);
-    result.termination = summary.termination_type;
+    out.termination = summary.termination_type;
     usable = summary.usable;
     if (usable) {
-      result.solver_iterations += summary.iterations;
-      if (options_.convergence_px > 0.0) converged = max_motion_px(last_start, state) <= options_.convergence_px;
+      out.solver_iterations += summary.iterations;
+      if (level.options.convergence_px > 0.0)
+        out.converged = max_motion_px(level.cameras, out.last_start, state) <= level.options.convergence_px;
     }
-    result.timing.solve_ms += ms_since(t);
+    timing->solve_ms += ms_since(t);
     if (!usable) {
-      state = last_start;
-      converged = false;
+      state = out.last_start;
+      out.converged = false;
       break;
     }
-    solved = true;
-    ++result.iterations;
+    out.solved = true;
+    ++out.iterations;
   }
+  return out;
+}
+
+const std::vector<cv::Mat>& Tracker::level_images(Level& level, const std::vector<cv::Mat>& images) {
+  if (level.images_frame != frame_) {
+    level.images.resize(images.size());
+    for (std::size_t c = 0; c < images.size(); ++c)
+      cv::resize(images[c], level.images[c], cv::Size(level.cameras[c].width, level.cameras[c].height), 0, 0,
+                 cv::INTER_AREA);
+    level.images_frame = frame_;
+  }
+  return level.images;
+}
+
+Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse) {
+  const int num_cams = static_cast<int>(cameras_.size());
+  Attempt out;
+  out.start = start;
+  out.rounds = rounds;
+  out.coarse = coarse;
+  TrackResult& result = out.result;
+  result.correspondences.assign(num_cams, 0);
+  result.silhouette_iou.assign(num_cams, 0.0);
+  result.silhouette_gap_px.assign(num_cams, 0.0);
+  result.gap_limit_px.assign(num_cams, 0.0);
+  result.colour_contrast.assign(num_cams, std::numeric_limits<double>::quiet_NaN());
+  // Coarse to fine: each coarser level first moves the start as far as its
+  // capture range (max_distance_px of its own, larger, pixels) allows.
+  State from = start;
+  if (coarse) {
+    for (std::size_t l = levels_.size() - 1; l >= 1; --l) {
+      const Rounds r = run_rounds(levels_[l], level_images(levels_[l], images), from, options_.pyramid_rounds,
+                                  &result.timing);
+      if (r.solved) from = r.state;
+      result.iterations += r.iterations;
+      result.solver_iterations += r.solver_iterations;
+    }
+  }
+  const Rounds fine = run_rounds(levels_[0], images, from, rounds, &result.timing);
+  State state = fine.state;
+  const State& last_start = fine.last_start;
+  const bool solved = fine.solved;
+  const bool converged = fine.converged;
+  const bool any_rows = fine.any_rows;
+  const SolverOptions& solve_opts = options_.solver;
+  result.termination = fine.termination;
+  result.iterations += fine.iterations;
+  result.solver_iterations += fine.solver_iterations;
+  auto& modalities = levels_[0].modalities;
   for (int c = 0; c < num_cams; ++c)
-    for (const auto& m : modalities_) result.correspondences[c] += m->observations(c);
+    for (const auto& m : modalities) result.correspondences[c] += m->observations(c);
   if (!solved) state = current_;  // an unusable frame keeps the previous state
 
   if (solved && options_.compare_hard) {
@@ -556,7 +673,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     const auto t = Clock::now();
     RenderNeeds ids_only;
     ids_only.ids = true;
-    render_camera(c, state, roi, ids_only);
+    render_camera(cameras_[c], c, state, roi, ids_only);
     result.timing.render_ms += ms_since(t);
     return renders_[c];
   };
@@ -567,13 +684,13 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   bool gross = failed;  // lost beyond the gap rule: no velocity from this frame
   for (int c = 0; c < num_cams; ++c) {
     result.gap_limit_px[c] = gap_limit(c);
-    if (!jobs[c].observed) {
+    if (!fine.observed[c]) {
       confidence = 0.0;
       gross = true;
       continue;
     }
     std::optional<CameraAgreement> worst;
-    for (const auto& m : modalities_) {
+    for (const auto& m : modalities) {
       const std::optional<CameraAgreement> a = m->agreement(c, converged, render_final);
       if (!a) continue;
       if (!worst) worst = a;
@@ -583,8 +700,6 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     if (!worst) continue;
     result.silhouette_iou[c] = worst->iou;
     result.silhouette_gap_px[c] = worst->gap_px;
-    // The colours: after agreement() renders_[c] shows the solved state
-    // (or the last round's start, within convergence_px of it).
     const double ratio = worst->gap_px / std::max(result.gap_limit_px[c], 1e-9);
     double camera_confidence = 1.0 / (1.0 + ratio * ratio);
     // The colours: after agreement() renders_[c] shows the solved state
@@ -613,6 +728,23 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   return out;
 }
 
+Tracker::Attempt Tracker::unsolved_attempt() const {
+  const std::size_t num_cams = cameras_.size();
+  Attempt out;
+  out.start = current_;
+  out.gross = true;
+  TrackResult& r = out.result;
+  r.state = current_;
+  r.correspondences.assign(num_cams, 0);
+  r.silhouette_iou.assign(num_cams, 0.0);
+  r.silhouette_gap_px.assign(num_cams, 0.0);
+  r.gap_limit_px.assign(num_cams, options_.lost_gap_px);
+  r.colour_contrast.assign(num_cams, std::numeric_limits<double>::quiet_NaN());
+  r.confidence = 0.0;
+  r.lost = true;
+  return out;
+}
+
 TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   const auto t_start = Clock::now();
   const int num_cams = static_cast<int>(cameras_.size());
@@ -620,11 +752,29 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
     throw std::logic_error("Tracker::track: expected " + std::to_string(num_cams) + " images, got " +
                            std::to_string(images.size()));
   const int rounds = options_.outer_iterations + (frame_ == 0 ? options_.first_frame_extra_iterations : 0);
-  Attempt best = attempt(images, predict(), rounds);
-  if (best.result.lost && frame_ > 0 && recovery_) {
+  // Frame 0 without a driving joint's value has no start to track from:
+  // the search's candidates are its only tracks. A frame 0 lost from
+  // init.json is tracked again coarse to fine, and then searched.
+  Attempt best = frame_ == 0 && search_at_start_ ? unsolved_attempt() : attempt(images, predict(), rounds, false);
+  if (frame_ == 0 && !search_at_start_ && best.result.lost && levels_.size() > 1) {
+    Attempt again = attempt(images, current_, rounds, true);
+    TrackTiming both = best.result.timing;
+    both += again.result.timing;
+    if (again.result.confidence > best.result.confidence) best = std::move(again);
+    best.result.timing = both;
+  }
+  bool search = false;
+  if (frame_ == 0) {
+    search = search_at_start_ || options_.init_search == InitSearch::kAlways ||
+             (options_.init_search == InitSearch::kAuto && best.result.lost);
+    search = search && !assembly_.driving_joints.empty();
+  } else {
+    search = recovery_ && best.result.lost;
+  }
+  if (search) {
     const auto t = Clock::now();
     const double cpu0 = thread_cpu_ms(), worker0 = best.result.timing.worker_cpu_ms;
-    best = recover(images, std::move(best));
+    best = recover(images, std::move(best), frame_ == 0 && options_.init_search == InitSearch::kAlways);
     best.result.timing.recover_ms = ms_since(t);
     best.result.timing.recover_cpu_ms = thread_cpu_ms() - cpu0 + best.result.timing.worker_cpu_ms - worker0;
   }
@@ -708,8 +858,13 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   check_output_dir(run.out_dir);
   if (!run.debug_dir.empty()) std::filesystem::create_directories(run.debug_dir);
 
-  Tracker tracker(scenario.mechanism, scenario.link_meshes, seq.cameras(), options, seq.init_state());
-  tracker.enable_recovery(scenario.assembly);
+  Tracker tracker(scenario.mechanism, scenario.link_meshes, seq.cameras(), options, seq.init_state().state());
+  tracker.set_assembly(scenario.assembly);
+  try {
+    tracker.start_from(seq.init_state());
+  } catch (const InputError& e) {
+    throw InputError(seq.init_file().string() + ": " + e.what());
+  }
   tracker.keep_observations_of_result(!run.debug_dir.empty());
   const auto* silhouette = dynamic_cast<const SilhouetteModality*>(tracker.modality("silhouette"));
   TrackRunSummary summary;

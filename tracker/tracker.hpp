@@ -43,6 +43,14 @@ struct TrackTiming {
   double recover_cpu_ms = 0.0;  ///< its CPU time, on the tracking thread and the workers
   double total_ms = 0.0;  ///< the whole tracking work of the frame (time_ms)
   double worker_cpu_ms = 0.0;  ///< CPU time of the image-side jobs run on worker threads (not the tracking thread)
+
+  /// Adds another track's work of the same frame (render, segment,
+  /// correspond, solve, worker CPU; the frame-level fields are set once).
+  TrackTiming& operator+=(const TrackTiming& o) {
+    render_ms += o.render_ms, segment_ms += o.segment_ms, correspond_ms += o.correspond_ms;
+    solve_ms += o.solve_ms, worker_cpu_ms += o.worker_cpu_ms;
+    return *this;
+  }
 };
 
 /// Result of one frame (track.json's TrackFrameInfo, scenarios/track_extras.hpp).
@@ -67,7 +75,8 @@ struct TrackResult {
   double confidence = 0.0;
   bool lost = false;
   /// The frame's track from the prediction was lost, and re-detection
-  /// (Tracker::enable_recovery) found a confident state instead.
+  /// (Tracker::set_assembly) found a confident state instead; on frame 0,
+  /// the init search did.
   bool redetected = false;
   int hypotheses = 0;  ///< re-detection hypotheses scored on this frame (0: none ran)
   /// The last solve's termination (SolverSummary; kNothingToSolve when no
@@ -104,18 +113,30 @@ class Tracker {
   /// a frame with no usable solve is lost and keeps the previous state.
   TrackResult track(const std::vector<cv::Mat>& images);
 
-  /// Re-detection after a lost frame (TrackerOptions::recovery): samples the
-  /// driving joints of `assembly` (a revolute joint without limits over the
-  /// full turn, from the last confident value; a limited one over its
-  /// range; an unlimited prismatic joint stays), assembles the other joints,
-  /// keeps the base (the last confident pose when it is free), scores every
-  /// hypothesis by how well the colours inside and around its silhouette
-  /// match the object and background colours learned on confident frames
-  /// (ColourModel), and tracks the frame again from the best
-  /// recovery_candidates with the rounds of frame 0. The most confident of
-  /// these and the prediction's track is the frame's result. Without this
-  /// call no re-detection is made.
-  void enable_recovery(const AssemblySpec& assembly);
+  /// The mechanism's assembly, for the two searches over its driving
+  /// joints. Re-detection after a lost frame (TrackerOptions::recovery) and
+  /// frame 0's search (TrackerOptions::init_search) sample the driving
+  /// joints (a revolute joint without limits over the full turn, from the
+  /// last confident value or init's; a limited one over its range; an
+  /// unlimited prismatic joint stays), assemble the other joints, keep the
+  /// base (the last confident pose when it is free; init's on frame 0),
+  /// score every hypothesis by how well the colours inside and around its
+  /// silhouette match the object and background colours learned on
+  /// confident frames (ColourModel; before any are learned, by how well its
+  /// silhouette alone splits the colours: ColourModel::separation), and
+  /// track the frame again from the best recovery_candidates with the
+  /// rounds of frame 0. The most confident of these and the prediction's
+  /// track is the frame's result. Without this call neither search runs.
+  void set_assembly(const AssemblySpec& assembly);
+
+  /// Frame 0's start from an init that may lack joint values (call after
+  /// set_assembly, before the first frame): the known values are kept;
+  /// when every driving joint is known the others are assembled, otherwise
+  /// frame 0 searches the driving joints (TrackerOptions::init_search).
+  /// Throws InputError when a missing value cannot be found that way
+  /// (init_search off, no assembly, an unlimited prismatic driving joint)
+  /// or the given values do not assemble.
+  void start_from(const InitialState& init);
 
   /// After track(), the modalities hold the observations of the returned
   /// state's track (debug output), even when re-detection tried others
@@ -136,10 +157,41 @@ class Tracker {
     bool gross = false;
     State start;     ///< where it started
     int rounds = 0;  ///< with how many rounds at most
+    bool coarse = false;  ///< the pyramid's coarse levels first
   };
-  Attempt attempt(const std::vector<cv::Mat>& images, const State& start, int rounds);
-  /// Re-detection (enable_recovery) after `from_prediction` was lost.
-  Attempt recover(const std::vector<cv::Mat>& images, Attempt from_prediction);
+  /// With `coarse`, the coarse levels' rounds (pyramid_rounds each,
+  /// coarsest first) move the start before the full-size rounds.
+  Attempt attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse);
+  /// One level of the image pyramid (level 0: the images as they are).
+  struct Level {
+    std::vector<PinholeCamera> cameras;  ///< scaled to the level's size
+    TrackerOptions options;              ///< px options scaled to it (the modalities point here)
+    std::vector<std::unique_ptr<Modality>> modalities;
+    std::vector<cv::Mat> images;         ///< this frame's images at the level (coarse levels)
+    int images_frame = -1;               ///< the frame `images` are of
+  };
+  /// What the render-observe-solve rounds of one level did.
+  struct Rounds {
+    State state;             ///< the last usable solve's (or the start)
+    State last_start;        ///< the last solve's start
+    bool solved = false;     ///< some round gave a usable solve
+    bool converged = false;  ///< the last solve moved the model by at most convergence_px
+    bool any_rows = false;   ///< the last round had residuals
+    int iterations = 0, solver_iterations = 0;
+    TerminationType termination = TerminationType::kNothingToSolve;
+    std::vector<char> observed;  ///< per camera: some modality observed it in the last round
+  };
+  Rounds run_rounds(Level& level, const std::vector<cv::Mat>& images, const State& start, int rounds,
+                    TrackTiming* timing);
+  /// The frame's images at a coarse level (resized once per frame).
+  const std::vector<cv::Mat>& level_images(Level& level, const std::vector<cv::Mat>& images);
+  /// The search over the driving joints (set_assembly) after
+  /// `from_prediction` was lost (or on frame 0): candidates until one is
+  /// confident, or every one when try_all.
+  Attempt recover(const std::vector<cv::Mat>& images, Attempt from_prediction, bool try_all);
+  /// A lost attempt with nothing solved at the current state (frame 0 with
+  /// no start to track from).
+  Attempt unsolved_attempt() const;
   /// Colour score of `state` summed over the cameras (−1 for a camera that
   /// does not see it), on the coarse views.
   double hypothesis_score(const State& state);
@@ -152,7 +204,7 @@ class Tracker {
   void learn_colours(const std::vector<cv::Mat>& images, const State& state);
   cv::Rect projected_roi(int camera, const State& state, bool* visible);
   cv::Rect projected_roi(const PinholeCamera& camera, const State& state, int margin_px, bool* visible);
-  /// Renders camera `camera` at `state` in `roi` with `needs` into
+  /// Renders camera `camera` (as `pinhole`: itself or a pyramid level of it) at `state` in `roi` with `needs` into
   /// renders_ (every link). When there is a static occluder and
   /// needs.tracked_ids, tracked_renders_ gets the tracked links' ids alone
   /// in `roi`: cropped from this frame's cached render of them (made once
@@ -160,11 +212,12 @@ class Tracker {
   /// which refines a rough start — so the occluded mask lags the outer
   /// iterations by at most their motion) or re-rendered when roi leaves the
   /// cached region.
-  void render_camera(int camera, const State& state, const cv::Rect& roi, const RenderNeeds& needs);
+  void render_camera(const PinholeCamera& pinhole, int camera, const State& state, const cv::Rect& roi,
+                     const RenderNeeds& needs);
   double residual_px(const State& state);
   /// Largest image displacement (px) of the ROI points between states a and
   /// b over the cameras (points behind a camera skipped).
-  double max_motion_px(const State& a, const State& b);
+  double max_motion_px(const std::vector<PinholeCamera>& cameras, const State& a, const State& b);
   State predict() const;
   /// Camera c's gap limit: lost_gap_px, or the relative limit over the
   /// baseline once it has lost_baseline_min_frames frames.
@@ -180,7 +233,7 @@ class Tracker {
   Mechanism mechanism_;
   std::vector<PinholeCamera> cameras_;
   TrackerOptions options_;
-  std::vector<std::unique_ptr<Modality>> modalities_;
+  std::vector<Level> levels_;          ///< the pyramid, level 0 first (its modalities are the tracker's)
   RenderNeeds needs_;                  ///< union of the modalities' needs
   render::Renderer renderer_;          ///< every link
   bool has_occluders_ = false;
@@ -202,8 +255,9 @@ class Tracker {
   std::vector<int> gap_count_, gap_next_;
   std::vector<double> gap_scratch_;  ///< baseline_value's copy of a ring
   std::vector<std::vector<double>> contrast_history_;  ///< per camera, beside gap_history_ (NaN: none)
-  // Re-detection (enable_recovery).
+  // The searches (set_assembly).
   bool recovery_ = false;
+  bool search_at_start_ = false;  ///< frame 0 lacks a driving joint's value (start_from)
   bool keep_observations_ = false;
   bool fresh_tracked_cache_ = false;  ///< re-detection's attempts: render the tracked links every round
   AssemblySpec assembly_;

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/core.hpp>
@@ -161,4 +162,75 @@ TEST_CASE("OpenCV stereo_calib intrinsics.yml / extrinsics.yml are read with cam
   CHECK(c.cameras[1].D.size() == 14);
   CHECK_THROWS_WITH(read_stereo_calib(dir / "extrinsics.yml", dir / "extrinsics.yml", 640, 480),
                     Catch::Contains("extrinsics.yml: M1: missing"));
+}
+
+TEST_CASE("init files: a whole state file or the minimal format, joints by name, errors naming the field",
+          "[scenarios]") {
+  const Scenario s = load_scenario(test::scenario_path("piston"));
+  const Mechanism& m = s.mechanism;
+  const int crank = s.mechanism_model().joint_index("crank");
+  const int rod = s.mechanism_model().joint_index("rod");
+  REQUIRE(crank >= 0);
+  REQUIRE(rod >= 0);
+  const auto dir = test::scratch("init");
+
+  // A state file (gt.json's frame 0): every joint known.
+  StateFile gt = make_state_file(m);
+  const State truth = ground_truth_state(s, 3);
+  gt.frames.push_back(make_state_frame(m, truth, 0));
+  write_state_file(gt, dir / "gt.json");
+  const InitialState full = read_initial_state(dir / "gt.json", m);
+  CHECK(full.complete());
+  CHECK(full.joints == truth.theta);
+  CHECK(full.T_world_base.matrix() == truth.T_world_base.matrix());
+
+  // The minimal format: the base pose and a subset of the joints, in degrees.
+  test::write_file(dir / "init.json", R"({"format": "lctrack-init/1", "mechanism": "piston",
+    "base": {"position_m": [0.01, 0, 0.048], "rpy_deg": [0, 0, 90]}, "joints_deg": {"crank": 30}})");
+  const InitialState minimal = read_initial_state(dir / "init.json", m);
+  CHECK_FALSE(minimal.complete());
+  CHECK(minimal.known[crank]);
+  CHECK_FALSE(minimal.known[rod]);
+  CHECK(minimal.joints[crank] == Approx(30.0 * M_PI / 180.0).epsilon(1e-15));
+  CHECK(minimal.joints[rod] == 0.0);
+  CHECK(minimal.T_world_base.translation().isApprox(Vec3(0.01, 0, 0.048)));
+  CHECK((minimal.T_world_base.linear() * Vec3::UnitX()).isApprox(Vec3::UnitY(), 1e-12));
+  test::write_file(dir / "bare.json", R"({"format": "lctrack-init/1", "base": {"matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}})");
+  const InitialState bare = read_initial_state(dir / "bare.json", m);
+  CHECK(std::none_of(bare.known.begin(), bare.known.end(), [](bool k) { return k; }));
+
+  const auto error = [&](const std::string& text) {
+    test::write_file(dir / "bad.json", text);
+    try {
+      read_initial_state(dir / "bad.json", m);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const std::string base = R"("base": {"position_m": [0, 0, 0.048]})";
+  CHECK(error(R"({"format": "lctrack-init/1", )" + base + "}") == "(no error)");
+  CHECK_THAT(error(R"({"format": "lctrack-init/1"})"), Catch::Contains("bad.json: base: missing required field"));
+  CHECK_THAT(error(R"({"format": "lctrack-init/1", )" + base + R"(, "joints_deg": {"krank": 3}})"),
+             Catch::Contains("bad.json: joints_deg.krank: no joint of that name in mechanism 'piston'"));
+  CHECK_THAT(error(R"({"format": "lctrack-init/1", )" + base + R"(, "joints_mm": {"crank": 3}})"),
+             Catch::Contains("bad.json: joints_mm.crank: is a revolute joint: give it in joints_deg"));
+  CHECK_THAT(error(R"({"format": "lctrack-init/1", )" + base + R"(, "joint_deg": {"crank": 3}})"),
+             Catch::Contains("bad.json: joint_deg: unknown key"));
+  CHECK_THAT(error(R"({"format": "lctrack-init/1", )" + base + R"(, "joints_deg": {"crank": "3"}})"),
+             Catch::Contains("bad.json: joints_deg.crank: expected a number"));
+  CHECK_THAT(error(R"({"format": "lctrack-init/1", "mechanism": "fourbar", )" + base + "}"),
+             Catch::Contains("bad.json: mechanism: expected 'piston' (the model's), got 'fourbar'"));
+  CHECK_THAT(error(R"({"format": "lctrack-init/2", )" + base + "}"),
+             Catch::Contains("bad.json: format: expected \"lctrack-state/1\" or \"lctrack-init/1\", got \"lctrack-init/2\""));
+  // A state file of another mechanism.
+  StateFile other = gt;
+  other.joints[rod] = "conrod";
+  write_state_file(other, dir / "other.json");
+  try {
+    read_initial_state(dir / "other.json", m);
+    FAIL("no error");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("other.json: joints[" + std::to_string(rod) + "]: expected 'rod', got 'conrod'"));
+  }
 }

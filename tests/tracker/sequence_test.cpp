@@ -41,7 +41,7 @@ TEST_CASE("sequence reader: opens a contract sequence in order without gt.json o
   CHECK(seq.num_cameras() == 2);
   CHECK(seq.image_size() == cv::Size(320, 240));
   CHECK(seq.scenario().mechanism.name == "piston");
-  CHECK(seq.init_state().theta.size() == 3);
+  CHECK(seq.init_state().joints.size() == 3);
   CHECK_FALSE(seq.needs_undistortion());
   SequenceFrame f;
   int expected = 0;

@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "core/constraints.hpp"
 #include "tests/tracker/test_sequences.hpp"
@@ -11,6 +13,8 @@
 
 namespace lct {
 namespace {
+
+void write_text(const std::filesystem::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 struct Run {
   TrackRunSummary summary;
@@ -254,6 +258,66 @@ TEST_CASE("leave and return: the frames without the object are lost, re-detectio
   REQUIRE(tracked > 0);
   CHECK(std::sqrt(sum2 / tracked) < 1.0);  // rms over the tracked frames
   CHECK(summary.recovered == 1);
+}
+
+TEST_CASE("start from far: a minimal init.json with the base alone, or the crank 90 deg off, converges on frame 0",
+          "[tracker][tracking][init]") {
+  const Scenario sc = test::piston_scenario(320, 240);
+  const auto dir = test::scratch("piston_init_far");
+  test::SequenceSpec spec;
+  spec.frames = 5;
+  const std::vector<State> truth = test::write_sequence(dir, sc, spec);
+  const int crank = sc.mechanism_model().joint_index("crank");
+  REQUIRE(crank >= 0);
+  std::ostringstream base;
+  base.precision(17);
+  base << "\"base\": {\"matrix\": [";
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) base << (r + c ? ", " : "") << truth[0].T_world_base.matrix()(r, c);
+  base << "]}";
+  const double crank_deg = truth[0].theta[crank] * 180.0 / M_PI;
+  struct Case {
+    const char* name;
+    std::string joints;  // the init's joints_deg
+    bool searched;       // frame 0's track must come from the search (no init values to track from, or far off)
+  };
+  const std::vector<Case> cases = {
+      {"base alone", "{}", true},
+      {"crank 90 deg off", "{\"crank\": " + std::to_string(crank_deg + 90.0) + "}", true},
+      {"crank 8 deg off, the other joints assembled", "{\"crank\": " + std::to_string(crank_deg + 8.0) + "}", false},
+  };
+  for (const Case& c : cases) {
+    SECTION(c.name) {
+      write_text(dir / "init.json", std::string(R"({"format": "lctrack-init/1", "mechanism": "piston", )") +
+                                              base.str() + ", \"joints_deg\": " + c.joints + "}");
+      TrackRunOptions opt;
+      opt.sequence.dir = dir;
+      opt.out_dir = dir / "out";
+      const TrackRunSummary summary = track_sequence(opt);
+      CHECK(summary.lost_frames == 0);
+      const StateFile back = read_state_file(dir / "out" / "track.json");
+      REQUIRE(back.frames.size() == truth.size());
+      if (c.searched) CHECK(*back.frames[0].extras.flag("redetected"));
+      CHECK(*back.frames[0].extras.number("hypotheses") == 36);  // init_search "always": the search ran
+      for (std::size_t f = 0; f < truth.size(); ++f) {
+        INFO("frame " << f);
+        const State s = to_state(back.frames[f]);
+        for (int j = 0; j < sc.mechanism.num_joints(); ++j)
+          CHECK(std::abs(test::wrap_deg(s.theta[j] - truth[f].theta[j])) < 2.0);
+      }
+    }
+  }
+
+  SECTION("with init_search off, an init without the crank is an error naming init.json") {
+    write_text(dir / "init.json", std::string(R"({"format": "lctrack-init/1", )") + base.str() + "}");
+    TrackRunOptions opt;
+    opt.sequence.dir = dir;
+    opt.out_dir = dir / "out-off";
+    opt.overrides["init_search"] = "off";
+    CHECK_THROWS_WITH(track_sequence(opt),
+                      Catch::Contains("init.json: no value for driving joint 'crank', and tracker.init_search is \"off\""));
+    CHECK_FALSE(std::filesystem::exists(dir / "out-off" / "track.json"));
+  }
 }
 
 TEST_CASE("a model projected entirely out of view: every frame lost, the start state kept, no NaN",
