@@ -140,10 +140,12 @@ struct TrackerOptions {
   /// how well each hypothesis' silhouette separates the colours inside it
   /// from those around it (nothing is learned yet on frame 0).
   /// auto: when init.json lacks a driving joint's value, or when frame 0's
-  /// track from init.json is lost; always: on frame 0 always, the most
-  /// confident of the tracks kept; off: never (an init.json without every
-  /// driving joint's value is then an error).
-  InitSearch init_search = InitSearch::kAlways;
+  /// track from init.json is lost (also coarse to fine), candidates until
+  /// one is confident; always: on frame 0 always, every candidate tracked
+  /// and the most confident kept (on the symmetric pantograph that chose a
+  /// mirrored state: not the default); off: never (an init.json without
+  /// every driving joint's value is then an error).
+  InitSearch init_search = InitSearch::kAuto;
   /// Re-detection after a lost frame (Tracker::set_assembly): sample the
   /// driving joints into about recovery_hypotheses assembled states (a grid,
   /// the same count per driving joint), score them by colour, and track the
