@@ -1,6 +1,9 @@
 #include "scenarios/io_util.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <atomic>
 #include <fstream>
@@ -23,25 +26,52 @@ void commit_temporary(const std::filesystem::path& tmp, const std::filesystem::p
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " +
-                             ec.message());
+    // The rename's error is the one reported: the removal gets its own code.
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
   }
 }
 
+namespace {
+
+/// "cannot <what> <path> (temporary <tmp>): <the OS reason>" for errno `err`.
+std::runtime_error os_error(const std::string& what, const std::filesystem::path& path, const std::filesystem::path& tmp,
+                            int err) {
+  return std::runtime_error("cannot " + what + " " + path.string() + " (temporary " + tmp.filename().string() +
+                            "): " + std::system_category().message(err));
+}
+
+/// Writes all of [data, data + size) to the open descriptor fd; errno on failure.
+bool write_all(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ::ssize_t n = ::write(fd, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
 void write_bytes_atomic(const std::filesystem::path& path, const void* data, std::size_t size) {
   const std::filesystem::path tmp = temporary_path_for(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot open " + tmp.string() + " for writing");
-    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp.string());
-    }
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw os_error("open", path, tmp, errno);
+  // write, then close: either can report a full disk (ENOSPC) or a quota
+  // (EDQUOT); the OS reason is kept and the temporary file removed.
+  const bool written = write_all(fd, static_cast<const char*>(data), size);
+  const int write_errno = errno;
+  const bool closed = ::close(fd) == 0;
+  const int close_errno = errno;
+  if (!written || !closed) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw os_error("write", path, tmp, !written ? write_errno : close_errno);
   }
   commit_temporary(tmp, path);
 }
@@ -49,6 +79,19 @@ void write_bytes_atomic(const std::filesystem::path& path, const void* data, std
 void write_text_atomic(const std::filesystem::path& path, const std::string& text) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
   write_bytes_atomic(path, text.data(), text.size());
+}
+
+void check_output_directory(const std::filesystem::path& dir, const std::string& flag) {
+  for (std::filesystem::path p = dir; !p.empty(); p = p.parent_path()) {
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::status(p, ec);
+    if (std::filesystem::is_directory(st)) return;
+    if (std::filesystem::exists(st)) {
+      throw InputError(flag + ": " + p.string() + ": exists and is not a directory (expected a directory" +
+                       (p == dir ? std::string() : " to create " + dir.string() + " in") + ")");
+    }
+    if (p == p.parent_path()) return;
+  }
 }
 
 std::string read_text_file(const std::filesystem::path& path) {

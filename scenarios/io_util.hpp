@@ -17,12 +17,18 @@ void commit_temporary(const std::filesystem::path& tmp, const std::filesystem::p
 
 /// Writes `size` bytes to `path` through a temporary file beside it and a
 /// rename; the folder must exist. Throws std::runtime_error naming the file
-/// on failure (the temporary file is removed).
+/// and the OS reason (e.g. "No space left on device") on failure; the
+/// temporary file is removed and `path` is left as it was.
 void write_bytes_atomic(const std::filesystem::path& path, const void* data, std::size_t size);
 
 /// Writes `text` to `path` through a temporary file and a rename. Creates the
 /// parent folder. Throws std::runtime_error naming the file on failure.
 void write_text_atomic(const std::filesystem::path& path, const std::string& text);
+
+/// Checks, before anything is written, that `dir` is a directory or can be
+/// created as one: neither `dir` nor any of its existing ancestors is a file.
+/// Throws InputError "<flag>: <path>: exists and is not a directory ..." otherwise.
+void check_output_directory(const std::filesystem::path& dir, const std::string& flag);
 
 /// Reads a whole file. Throws InputError naming the file when it cannot be read.
 std::string read_text_file(const std::filesystem::path& path);
