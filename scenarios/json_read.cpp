@@ -4,13 +4,26 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 
 namespace lct::json_read {
 
+json::parser_callback_t depth_guard(const std::string& source) {
+  return [source](int depth, json::parse_event_t event, json&) {
+    // `depth` is the number of arrays and objects around the one opening.
+    if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+        depth >= limits::kMaxJsonDepth) {
+      throw InputError(source + ": JSON nested too deep: expected at most " + std::to_string(limits::kMaxJsonDepth) +
+                       " levels of arrays and objects");
+    }
+    return true;
+  };
+}
+
 json parse_text(const std::string& text, const std::string& file) {
   try {
-    return json::parse(text, nullptr, true, /*ignore_comments=*/true);
+    return json::parse(text, depth_guard(file), true, /*ignore_comments=*/true);
   } catch (const json::parse_error& e) {
     // e.byte is the 1-based offset of the offending character.
     std::size_t line = 1, column = 1;

@@ -23,8 +23,15 @@ struct Context {
 };
 
 /// Parses text (comments allowed: `//` and `/* */`). A syntax error throws
-/// InputError "<file>:<line>:<column>: malformed JSON: ...".
+/// InputError "<file>:<line>:<column>: malformed JSON: ..."; arrays and
+/// objects nested deeper than limits::kMaxJsonDepth throw InputError naming
+/// the file and the limit.
 json parse_text(const std::string& text, const std::string& file);
+
+/// The parser callback parse_text uses: throws InputError "<source>: ..."
+/// when an array or object opens deeper than limits::kMaxJsonDepth. For
+/// every other parse of outside text (e.g. `track --set` values).
+json::parser_callback_t depth_guard(const std::string& source);
 
 /// Reads and parses a file (see parse_text).
 json parse_file(const std::filesystem::path& path);

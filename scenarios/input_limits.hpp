@@ -1,0 +1,32 @@
+#pragma once
+/// The input limits, in one place: every reader of scenarios/ and every flag
+/// of the command line that sets the same quantity check these numbers, so a
+/// scenario file and `synth --size/--frames/...` accept the same values. A
+/// value beyond a limit is bad input (InputError, exit 2) whose message names
+/// the file (or the flag), the JSON path and the limit. scenarios/README.md
+/// lists them.
+namespace lct::limits {
+
+/// Deepest nesting of JSON arrays and objects in any file read (and in a
+/// `track --set` value): the scenario reader's copies and merge patches
+/// recurse over the document.
+inline constexpr int kMaxJsonDepth = 64;
+
+/// Pixels per image side (cameras[*].image_size, `synth --size`): the
+/// renderer's largest framebuffer (render/osmesa_context.hpp).
+inline constexpr int kMaxImageSide = 4096;
+
+/// Frames of a sequence (motion.frames, `synth --frames`); numbered frame
+/// files (NNNNNN.png) are numbered below it.
+inline constexpr int kMaxFrames = 100000;
+
+/// Moving distractors of a scene (scene.distractors, `synth --distractors`).
+inline constexpr int kMaxDistractors = 64;
+
+/// Gaussian image noise, grey levels (scene.noise_sigma_8bit, `synth --noise`).
+inline constexpr double kMaxNoiseSigma8bit = 128.0;
+
+/// Gaussian blur of the colour images, pixels (scene.blur_sigma_px, `synth --blur`).
+inline constexpr double kMaxBlurSigmaPx = 20.0;
+
+}  // namespace lct::limits
