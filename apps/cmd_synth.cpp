@@ -1,6 +1,7 @@
 /// `lctrack synth`: render a ground-truth stereo sequence of a scenario.
 #include <unistd.h>
 
+#include <charconv>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -40,13 +41,24 @@ std::vector<double> parse_numbers(const std::string& flag, const std::string& te
   return out;
 }
 
+/// "A<sep>B" with A and B decimal ints; false for anything else, including a
+/// number out of int's range (where sscanf's %d would be undefined).
+bool parse_int_pair(const std::string& text, const char* seps, int* a, int* b) {
+  const std::size_t at = text.find_first_of(seps);
+  if (at == std::string::npos) return false;
+  const auto whole = [](const char* first, const char* last, int* out) {
+    const auto [end, ec] = std::from_chars(first, last, *out);
+    return ec == std::errc() && end == last && first != last;
+  };
+  return whole(text.data(), text.data() + at, a) && whole(text.data() + at + 1, text.data() + text.size(), b);
+}
+
 synth::SynthOverrides overrides_from(const SynthArgs& a, CLI::App& sub) {
   synth::SynthOverrides o;
   if (sub.count("--frames")) o.frames = a.frames;
   if (!a.size.empty()) {
     int w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(a.size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
+    if (!parse_int_pair(a.size, "xX", &w, &h)) {
       throw InputError("--size: expected WIDTHxHEIGHT in pixels (e.g. 640x480), got '" + a.size + "'");
     }
     o.width = w;
@@ -97,9 +109,7 @@ std::function<int()> setup(CLI::App& app) {
     options.threads = args->threads;
     if (!args->shard.empty()) {
       int i = -1, n = -1;
-      char slash = 0, extra = 0;
-      if (std::sscanf(args->shard.c_str(), "%d%c%d%c", &i, &slash, &n, &extra) != 3 || slash != '/' || n < 1 || i < 0 ||
-          i >= n) {
+      if (!parse_int_pair(args->shard, "/", &i, &n) || n < 1 || i < 0 || i >= n) {
         throw InputError("--shard: expected I/N with 0 <= I < N, got '" + args->shard + "'");
       }
       options.shard_index = i;

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/se3.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/json_read.hpp"
 #include "scenarios/mechanism_json.hpp"
@@ -16,6 +18,13 @@ using nlohmann::json;
 using ojson = nlohmann::ordered_json;
 namespace jr = json_read;
 constexpr double kDeg = M_PI / 180.0;
+
+/// A limit as text ("128", "0.5").
+std::string number_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
 
 /// Key suffix and scale (display unit → internal) of a joint's values.
 struct JointUnit {
@@ -104,7 +113,9 @@ MotionLaw parse_motion(const jr::Context& ctx, const json& j, const std::string&
   jr::expect_object(ctx, j, path, {"frames", "fps", "driving", "base"});
   MotionLaw motion;
   motion.frames = jr::integer(ctx, jr::require(ctx, j, path, "frames", "the number of frames (>= 1)"), jr::join(path, "frames"));
-  if (motion.frames < 1) jr::fail(ctx, jr::join(path, "frames"), "expected at least 1 frame");
+  if (motion.frames < 1 || motion.frames > limits::kMaxFrames) {
+    jr::fail(ctx, jr::join(path, "frames"), "expected 1.." + std::to_string(limits::kMaxFrames) + " frames, got " + std::to_string(motion.frames));
+  }
   motion.fps = jr::number_or(ctx, j, path, "fps", 25.0);
   if (!(motion.fps > 0)) jr::fail(ctx, jr::join(path, "fps"), "expected fps > 0");
   const auto& driving = model.assembly.driving_joints;
@@ -163,8 +174,14 @@ CameraSpec parse_camera(const jr::Context& ctx, const json& j, const std::string
   CameraSpec cam;
   cam.name = jr::string_or(ctx, j, path, "name", "");
   const std::vector<double> size = jr::numbers(ctx, jr::require(ctx, j, path, "image_size", "[width, height] in pixels"), jr::join(path, "image_size"), 2);
-  if (size[0] < 1 || size[1] < 1 || size[0] != std::floor(size[0]) || size[1] != std::floor(size[1])) {
-    jr::fail(ctx, jr::join(path, "image_size"), "expected positive integer [width, height]");
+  // Checked before the conversion to int: out of range it is undefined.
+  for (double side : size) {
+    if (side < 1 || side > limits::kMaxImageSide || side != std::floor(side)) {
+      std::ostringstream got;
+      got << "[" << size[0] << ", " << size[1] << "]";
+      jr::fail(ctx, jr::join(path, "image_size"), "expected integer [width, height] in 1.." + std::to_string(limits::kMaxImageSide) +
+                                                      " pixels, got " + got.str());
+    }
   }
   cam.camera.width = static_cast<int>(size[0]);
   cam.camera.height = static_cast<int>(size[1]);
@@ -219,7 +236,10 @@ SceneSpec parse_scene(const jr::Context& ctx, const json& j, const std::string& 
     scene.background_color = Eigen::Vector3f(static_cast<float>(rgb[0]), static_cast<float>(rgb[1]), static_cast<float>(rgb[2]));
   }
   scene.distractors = jr::integer_or(ctx, j, path, "distractors", 0);
-  if (scene.distractors < 0) jr::fail(ctx, jr::join(path, "distractors"), "expected a count >= 0");
+  if (scene.distractors < 0 || scene.distractors > limits::kMaxDistractors) {
+    jr::fail(ctx, jr::join(path, "distractors"), "expected a count in 0.." + std::to_string(limits::kMaxDistractors) + ", got " +
+                                                     std::to_string(scene.distractors));
+  }
   if (const json* o = jr::optional(j, "occluder")) {
     const std::string op = jr::join(path, "occluder");
     jr::expect_object(ctx, *o, op, {"enabled", "kind", "start_frame", "end_frame"});
@@ -249,9 +269,13 @@ SceneSpec parse_scene(const jr::Context& ctx, const json& j, const std::string& 
   scene.ambient = jr::number_or(ctx, j, path, "ambient", 0.3);
   if (scene.ambient < 0) jr::fail(ctx, jr::join(path, "ambient"), "expected ambient >= 0");
   scene.noise_sigma = jr::number_or(ctx, j, path, "noise_sigma_8bit", 0.0);
-  if (scene.noise_sigma < 0) jr::fail(ctx, jr::join(path, "noise_sigma_8bit"), "expected sigma >= 0");
+  if (scene.noise_sigma < 0 || scene.noise_sigma > limits::kMaxNoiseSigma8bit) {
+    jr::fail(ctx, jr::join(path, "noise_sigma_8bit"), "expected a sigma in grey levels in [0, " + number_text(limits::kMaxNoiseSigma8bit) + "]");
+  }
   scene.blur_sigma_px = jr::number_or(ctx, j, path, "blur_sigma_px", 0.0);
-  if (scene.blur_sigma_px < 0) jr::fail(ctx, jr::join(path, "blur_sigma_px"), "expected sigma >= 0 (pixels)");
+  if (scene.blur_sigma_px < 0 || scene.blur_sigma_px > limits::kMaxBlurSigmaPx) {
+    jr::fail(ctx, jr::join(path, "blur_sigma_px"), "expected a sigma in pixels in [0, " + number_text(limits::kMaxBlurSigmaPx) + "]");
+  }
   if (const json* s = jr::optional(j, "seed")) {
     if (!s->is_number_unsigned() && !(s->is_number_integer() && s->get<long long>() >= 0)) {
       jr::fail(ctx, jr::join(path, "seed"), "expected a non-negative integer");

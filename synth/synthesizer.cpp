@@ -11,6 +11,8 @@
 #include "core/error.hpp"
 #include "scenarios/calib_io.hpp"
 #include "scenarios/ground_truth.hpp"
+#include "render/osmesa_context.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/state_io.hpp"
 #include "synth/png_writer.hpp"
@@ -23,7 +25,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-constexpr int kMaxImageSide = 4096;
+static_assert(limits::kMaxImageSide <= render::kMaxFramebufferSize, "every accepted image size must be renderable");
+
+std::string limit_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
 
 std::string frame_name(int frame) {
   char buf[32];
@@ -68,14 +76,17 @@ void remove_previous_outputs(const fs::path& out) {
 
 void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
   if (o.frames) {
-    if (*o.frames < 1) throw InputError("--frames: expected a number of frames >= 1, got " + std::to_string(*o.frames));
+    if (*o.frames < 1 || *o.frames > limits::kMaxFrames) {
+      throw InputError("--frames: expected 1.." + std::to_string(limits::kMaxFrames) + " frames, got " + std::to_string(*o.frames));
+    }
     scenario.motion.frames = *o.frames;
   }
   if (o.width || o.height) {
     const int w = o.width.value_or(scenario.cameras.at(0).camera.width);
     const int h = o.height.value_or(scenario.cameras.at(0).camera.height);
-    if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide) {
-      throw InputError("--size: expected 1..4096 pixels per side, got " + std::to_string(w) + "x" + std::to_string(h));
+    if (w < 1 || h < 1 || w > limits::kMaxImageSide || h > limits::kMaxImageSide) {
+      throw InputError("--size: expected 1.." + std::to_string(limits::kMaxImageSide) + " pixels per side, got " + std::to_string(w) +
+                       "x" + std::to_string(h));
     }
     for (CameraSpec& c : scenario.cameras) {
       // Scale about the pixel-centre convention: x' + 0.5 = s (x + 0.5).
@@ -93,19 +104,21 @@ void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
   if (o.seed) scenario.scene.seed = *o.seed;
   if (o.background) scenario.scene.background = *o.background;
   if (o.distractors) {
-    if (*o.distractors < 0 || *o.distractors > 64) throw InputError("--distractors: expected 0..64, got " + std::to_string(*o.distractors));
+    if (*o.distractors < 0 || *o.distractors > limits::kMaxDistractors) {
+      throw InputError("--distractors: expected 0.." + std::to_string(limits::kMaxDistractors) + ", got " + std::to_string(*o.distractors));
+    }
     scenario.scene.distractors = *o.distractors;
   }
   if (o.occluder) scenario.scene.occluder.enabled = *o.occluder;
   if (o.noise_sigma) {
-    if (!std::isfinite(*o.noise_sigma) || *o.noise_sigma < 0.0 || *o.noise_sigma > 128.0) {
-      throw InputError("--noise: expected a sigma in grey levels in [0, 128]");
+    if (!std::isfinite(*o.noise_sigma) || *o.noise_sigma < 0.0 || *o.noise_sigma > limits::kMaxNoiseSigma8bit) {
+      throw InputError("--noise: expected a sigma in grey levels in [0, " + limit_text(limits::kMaxNoiseSigma8bit) + "]");
     }
     scenario.scene.noise_sigma = *o.noise_sigma;
   }
   if (o.blur_sigma_px) {
-    if (!std::isfinite(*o.blur_sigma_px) || *o.blur_sigma_px < 0.0 || *o.blur_sigma_px > 20.0) {
-      throw InputError("--blur: expected a sigma in pixels in [0, 20]");
+    if (!std::isfinite(*o.blur_sigma_px) || *o.blur_sigma_px < 0.0 || *o.blur_sigma_px > limits::kMaxBlurSigmaPx) {
+      throw InputError("--blur: expected a sigma in pixels in [0, " + limit_text(limits::kMaxBlurSigmaPx) + "]");
     }
     scenario.scene.blur_sigma_px = *o.blur_sigma_px;
   }
@@ -139,12 +152,14 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   }
   const fs::path& out = options.out;
   if (out.empty()) throw InputError("--out: expected a directory");
-  if (fs::exists(out) && !fs::is_directory(out)) throw InputError("--out: " + out.string() + " exists and is not a directory");
-  fs::create_directories(out);
+  check_output_directory(out, "--out");
 
-  // The output directory must be empty, hold shards of this very sequence, or be overwritten with --force.
+  // Everything is validated before the first write: the output directory
+  // must be empty, hold shards of this very sequence, or be overwritten with
+  // --force; the cameras must share one size and be renderable.
   const Scenario seq = sequence_scenario(scenario, out);
-  if (!is_directory_empty(out)) {
+  bool clear_previous = false;
+  if (fs::exists(out) && !is_directory_empty(out)) {
     bool same_sequence = false;
     if (options.shard_count > 1 && fs::exists(out / "scenario.json")) {
       same_sequence = read_text_file(out / "scenario.json") == scenario_text(seq, out / "scenario.json");
@@ -154,9 +169,11 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
         throw InputError("--out: " + out.string() +
                          " is not empty and holds no shard of this sequence (use --force to overwrite it)");
       }
-      if (options.shard_count == 1) remove_previous_outputs(out);
+      clear_previous = options.shard_count == 1;
     }
   }
+  const Calibration calibration = calibration_from_scenario(scenario);
+  SceneRenderer scene(scenario);
 
   SynthSummary summary;
   summary.frames_total = scenario.motion.frames;
@@ -171,9 +188,11 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   }
   summary.ground_truth_seconds = seconds_since(t0);
 
+  fs::create_directories(out);
+  if (clear_previous) remove_previous_outputs(out);
   copy_mesh_files(scenario, seq, out);
   save_scenario(seq, out / "scenario.json");
-  write_calib_yaml(calibration_from_scenario(scenario), out / "calib.yaml");
+  write_calib_yaml(calibration, out / "calib.yaml");
   StateFile init = make_state_file(scenario.mechanism);
   init.frames = {gt.frames.front()};
   write_state_file(init, out / "init.json");
@@ -185,7 +204,6 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
     fs::create_directories(out / ("mask" + std::to_string(c)));
   }
 
-  SceneRenderer scene(scenario);
   const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   PngWriterPool pool(threads, 4 * threads);
   int frames_in_shard = 0;
