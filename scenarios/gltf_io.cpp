@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <functional>
 
 // Debian's libtinygltf is a shared library: the implementation is in it, so
 // TINYGLTF_IMPLEMENTATION must NOT be defined here (nor any option macro that
@@ -37,6 +36,27 @@ Eigen::Matrix4d node_local_matrix(const tinygltf::Node& node) {
   return t.matrix();
 }
 
+/// Checks that `count` elements of `elem` bytes, `stride` bytes apart, from
+/// byteOffset `begin` of the buffer view fit in the view and the view in its
+/// buffer, in arithmetic that cannot wrap (a count of 2^62 would make
+/// begin + stride * (count - 1) overflow and pass).
+void check_accessor_bounds(const tinygltf::BufferView& view, std::size_t buffer_size, std::size_t accessor_offset,
+                           std::size_t count, std::size_t elem, std::size_t stride, const std::filesystem::path& path,
+                           const std::string& what) {
+  const auto past_end = [&](const std::string& why) { fail(path, what + ": " + why); };
+  if (view.byteOffset > buffer_size || view.byteLength > buffer_size - view.byteOffset) {
+    past_end("buffer view runs past the end of its buffer");
+  }
+  if (count == 0) return;
+  if (stride < elem) past_end("byteStride " + std::to_string(stride) + " is smaller than an element (" + std::to_string(elem) + " bytes)");
+  const std::size_t size = view.byteLength;
+  if (accessor_offset > size || elem > size - accessor_offset) past_end("accessor runs past the end of its buffer view");
+  // The last element starts at accessor_offset + stride * (count - 1) <= size - elem.
+  if (count - 1 > (size - accessor_offset - elem) / stride) {
+    past_end("accessor count " + std::to_string(count) + " runs past the end of its buffer view (" + std::to_string(size) + " bytes)");
+  }
+}
+
 /// Reads `count` elements of `components` floats from an accessor.
 std::vector<float> read_float_accessor(const tinygltf::Model& model, int index, int components,
                                        const std::filesystem::path& path, const std::string& what) {
@@ -53,8 +73,8 @@ std::vector<float> read_float_accessor(const tinygltf::Model& model, int index, 
   const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(view.buffer)].data;
   const std::size_t elem = sizeof(float) * static_cast<std::size_t>(components);
   const std::size_t stride = view.byteStride ? view.byteStride : elem;
+  check_accessor_bounds(view, data.size(), acc.byteOffset, acc.count, elem, stride, path, what);
   const std::size_t begin = view.byteOffset + acc.byteOffset;
-  if (acc.count > 0 && begin + stride * (acc.count - 1) + elem > data.size()) fail(path, what + ": accessor runs past the end of its buffer");
   std::vector<float> out(acc.count * static_cast<std::size_t>(components));
   for (std::size_t i = 0; i < acc.count; ++i) {
     std::memcpy(&out[i * static_cast<std::size_t>(components)], &data[begin + i * stride], elem);
@@ -79,8 +99,8 @@ std::vector<std::uint32_t> read_index_accessor(const tinygltf::Model& model, int
     default: fail(path, "indices: expected unsigned byte, short or int components");
   }
   const std::size_t stride = view.byteStride ? view.byteStride : size;
+  check_accessor_bounds(view, data.size(), acc.byteOffset, acc.count, size, stride, path, "indices");
   const std::size_t begin = view.byteOffset + acc.byteOffset;
-  if (acc.count > 0 && begin + stride * (acc.count - 1) + size > data.size()) fail(path, "indices: accessor runs past the end of its buffer");
   std::vector<std::uint32_t> out(acc.count);
   for (std::size_t i = 0; i < acc.count; ++i) {
     const unsigned char* p = &data[begin + i * stride];
@@ -201,26 +221,62 @@ TriMesh load_mesh(const std::filesystem::path& path) {
 
   TriMesh mesh;
   bool color_set = false;
-  std::function<void(int, const Eigen::Matrix4d&)> visit = [&](int node_index, const Eigen::Matrix4d& parent) {
-    if (node_index < 0 || node_index >= static_cast<int>(model.nodes.size())) fail(path, "node index out of range");
-    const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(node_index)];
-    const Eigen::Matrix4d M = parent * node_local_matrix(node);
-    if (!M.allFinite()) fail(path, "non-finite node transform");
-    if (node.mesh >= 0) {
-      if (node.mesh >= static_cast<int>(model.meshes.size())) fail(path, "mesh index out of range");
-      for (const auto& prim : model.meshes[static_cast<std::size_t>(node.mesh)].primitives) {
-        append_primitive(model, prim, M, path, mesh, color_set);
+  // Depth-first over each scene's node trees, without recursion (a file's
+  // hierarchy may be arbitrarily deep). glTF requires disjoint strict trees:
+  // a node reached twice within one scene (a cycle, or two parents) is an
+  // error, and would otherwise recurse forever or blow up exponentially.
+  struct Pending {
+    int node;
+    Eigen::Matrix4d parent;
+  };
+  const auto node_name = [&](int index) {
+    const std::string& name = model.nodes[static_cast<std::size_t>(index)].name;
+    return "nodes[" + std::to_string(index) + "]" + (name.empty() ? std::string() : " ('" + name + "')");
+  };
+  const auto visit_scene = [&](const std::vector<int>& roots, const std::string& where) {
+    std::vector<int> parent_of(model.nodes.size(), -2);  // -2: not reached, -1: a root
+    std::vector<Pending> stack;
+    for (auto r = roots.rbegin(); r != roots.rend(); ++r) {
+      if (*r < 0 || *r >= static_cast<int>(model.nodes.size())) fail(path, where + ": node index " + std::to_string(*r) + " out of range");
+      stack.push_back({*r, Eigen::Matrix4d::Identity()});
+      if (parent_of[static_cast<std::size_t>(*r)] != -2) fail(path, where + ": " + node_name(*r) + " is listed twice (expected each root once)");
+      parent_of[static_cast<std::size_t>(*r)] = -1;
+    }
+    while (!stack.empty()) {
+      const Pending item = stack.back();
+      stack.pop_back();
+      const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(item.node)];
+      const Eigen::Matrix4d M = item.parent * node_local_matrix(node);
+      if (!M.allFinite()) fail(path, node_name(item.node) + ": non-finite node transform");
+      if (node.mesh >= 0) {
+        if (node.mesh >= static_cast<int>(model.meshes.size())) fail(path, node_name(item.node) + ".mesh: mesh index out of range");
+        for (const auto& prim : model.meshes[static_cast<std::size_t>(node.mesh)].primitives) {
+          append_primitive(model, prim, M, path, mesh, color_set);
+        }
+      }
+      for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) {
+        const int child = *c;
+        const std::string at = node_name(item.node) + ".children";
+        if (child < 0 || child >= static_cast<int>(model.nodes.size())) fail(path, at + ": node index " + std::to_string(child) + " out of range");
+        const int seen = parent_of[static_cast<std::size_t>(child)];
+        if (seen != -2) {
+          // Is the child an ancestor of this node (or the node itself)? Then the hierarchy has a cycle.
+          bool ancestor = false;
+          for (int a = item.node; a >= 0 && !ancestor; a = parent_of[static_cast<std::size_t>(a)]) ancestor = a == child;
+          fail(path, at + ": " + node_name(child) +
+                         (ancestor ? " is its own ancestor: the node hierarchy has a cycle (expected a tree)"
+                                   : " has more than one parent (expected each node in one tree, once)"));
+        }
+        parent_of[static_cast<std::size_t>(child)] = item.node;
+        stack.push_back({child, M});
       }
     }
-    for (int child : node.children) visit(child, M);
   };
-  std::vector<int> roots;
   if (model.defaultScene >= 0 && model.defaultScene < static_cast<int>(model.scenes.size())) {
-    roots = model.scenes[static_cast<std::size_t>(model.defaultScene)].nodes;
+    visit_scene(model.scenes[static_cast<std::size_t>(model.defaultScene)].nodes, "scenes[" + std::to_string(model.defaultScene) + "]");
   } else {
-    for (const auto& scene : model.scenes) roots.insert(roots.end(), scene.nodes.begin(), scene.nodes.end());
+    for (std::size_t s = 0; s < model.scenes.size(); ++s) visit_scene(model.scenes[s].nodes, "scenes[" + std::to_string(s) + "]");
   }
-  for (int r : roots) visit(r, Eigen::Matrix4d::Identity());
   check_mesh(mesh, path.string());
   return mesh;
 }
