@@ -1,10 +1,12 @@
 #include "scenarios/calib_io.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include <opencv2/core.hpp>
 
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 
 namespace lct {
@@ -14,16 +16,37 @@ namespace {
   throw InputError(path.string() + ": " + key + ": " + what);
 }
 
+/// Runs `read` (which parses `path` with cv::FileStorage); every failure is
+/// an InputError naming the file. OpenCV's parser reports some malformed
+/// files by cv::Exception, others by whatever the standard library throws
+/// on its way (std::length_error from basic_string::_M_create, bad_alloc):
+/// all of them are bad input here, since `read` runs no other code than
+/// the parser's and the checks below, which throw InputError themselves.
+template <class Read>
+auto guarded_read(const std::filesystem::path& path, Read&& read) {
+  try {
+    return read();
+  } catch (const InputError&) {
+    throw;
+  } catch (const cv::Exception& e) {
+    fail(path, "(file)", "malformed cv::FileStorage file (expected YAML): " + e.msg);
+  } catch (const std::exception& e) {
+    fail(path, "(file)", std::string("malformed cv::FileStorage file (expected YAML): ") + e.what());
+  }
+}
+
 cv::FileStorage open_for_reading(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, "(file)", "does not exist (expected a cv::FileStorage YAML file)");
-  try {
-    cv::FileStorage fs(path.string(), cv::FileStorage::READ);
-    if (!fs.isOpened()) fail(path, "(file)", "cannot be opened as cv::FileStorage (expected YAML)");
-    return fs;
-  } catch (const cv::Exception& e) {
-    fail(path, "(file)", std::string("malformed cv::FileStorage file: ") + e.what());
+  if (std::filesystem::file_size(path, ec) == 0 && !ec) fail(path, "(file)", "is empty (expected a cv::FileStorage YAML file)");
+  cv::FileStorage fs(path.string(), cv::FileStorage::READ);
+  if (!fs.isOpened()) fail(path, "(file)", "cannot be opened as cv::FileStorage (expected YAML)");
+  // fs[key] needs a mapping at the root (an empty file has none: its keys are missing).
+  const cv::FileNode root = fs.root();
+  if (!root.isMap() && !root.isNone()) {
+    fail(path, "(root)", std::string("expected a mapping of keys, got a ") + (root.isSeq() ? "sequence" : "scalar"));
   }
+  return fs;
 }
 
 /// A rows × cols double matrix under `key` (cols < 0: any number of columns,
@@ -148,64 +171,77 @@ void write_calib_yaml(const Calibration& calib, const std::filesystem::path& pat
 }
 
 Calibration read_calib_yaml(const std::filesystem::path& path) {
-  cv::FileStorage fs = open_for_reading(path);
-  const auto read_int = [&](const char* key) {
-    const cv::FileNode n = fs[key];
-    if (n.empty() || !n.isInt()) fail(path, key, "missing or not an integer");
-    return static_cast<int>(n);
-  };
-  Calibration calib;
-  const int n = read_int("num_cameras");
-  if (n < 1) fail(path, "num_cameras", "expected at least 1 camera");
-  calib.image_width = read_int("image_width");
-  calib.image_height = read_int("image_height");
-  if (calib.image_width < 1) fail(path, "image_width", "expected a positive width in pixels");
-  if (calib.image_height < 1) fail(path, "image_height", "expected a positive height in pixels");
-  for (int i = 0; i < n; ++i) {
-    const std::string s = std::to_string(i);
-    CalibratedCamera c;
-    c.K = to_mat3(read_mat(fs, path, "K_" + s, 3, 3));
-    check_K(c.K, path, "K_" + s);
-    c.D = read_distortion(fs, path, "D_" + s);
-    const cv::Mat T = read_mat(fs, path, "T_cam_world_" + s, 4, 4);
-    Mat4 M;
-    for (int r = 0; r < 4; ++r)
-      for (int k = 0; k < 4; ++k) M(r, k) = T.at<double>(r, k);
-    check_rotation(M.topLeftCorner<3, 3>(), path, "T_cam_world_" + s);
-    if ((M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) fail(path, "T_cam_world_" + s, "expected the last row [0 0 0 1]");
-    c.T_cam_world.matrix() = M;
-    calib.cameras.push_back(c);
-  }
-  if (n == 2 && !fs["R"].empty()) {
-    const Mat3 R = to_mat3(read_mat(fs, path, "R", 3, 3));
-    const cv::Mat T = read_mat(fs, path, "T", 3, 1);
-    const Vec3 t(T.at<double>(0), T.at<double>(1), T.at<double>(2));
-    if ((R - calib.stereo_R()).cwiseAbs().maxCoeff() > 1e-6) fail(path, "R", "expected T_cam_world_1 · T_cam_world_0⁻¹'s rotation (disagrees by more than 1e-6)");
-    if ((t - calib.stereo_T()).cwiseAbs().maxCoeff() > 1e-6) fail(path, "T", "expected T_cam_world_1 · T_cam_world_0⁻¹'s translation (disagrees by more than 1e-6 m)");
-  }
-  return calib;
+  return guarded_read(path, [&] {
+    cv::FileStorage fs = open_for_reading(path);
+    const auto read_int = [&](const char* key) {
+      const cv::FileNode n = fs[key];
+      if (n.empty() || !n.isInt()) fail(path, key, "missing or not an integer");
+      return static_cast<int>(n);
+    };
+    Calibration calib;
+    const int n = read_int("num_cameras");
+    if (n < 1) fail(path, "num_cameras", "expected at least 1 camera");
+    calib.image_width = read_int("image_width");
+    calib.image_height = read_int("image_height");
+    for (const auto& [key, side] : {std::pair{"image_width", calib.image_width}, std::pair{"image_height", calib.image_height}}) {
+      if (side < 1 || side > limits::kMaxImageSide) {
+        fail(path, key, "expected 1.." + std::to_string(limits::kMaxImageSide) + " pixels, got " + std::to_string(side));
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      const std::string s = std::to_string(i);
+      CalibratedCamera c;
+      c.K = to_mat3(read_mat(fs, path, "K_" + s, 3, 3));
+      check_K(c.K, path, "K_" + s);
+      c.D = read_distortion(fs, path, "D_" + s);
+      const cv::Mat T = read_mat(fs, path, "T_cam_world_" + s, 4, 4);
+      Mat4 M;
+      for (int r = 0; r < 4; ++r)
+        for (int k = 0; k < 4; ++k) M(r, k) = T.at<double>(r, k);
+      check_rotation(M.topLeftCorner<3, 3>(), path, "T_cam_world_" + s);
+      if ((M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) fail(path, "T_cam_world_" + s, "expected the last row [0 0 0 1]");
+      c.T_cam_world.matrix() = M;
+      calib.cameras.push_back(c);
+    }
+    if (n == 2 && !fs["R"].empty()) {
+      const Mat3 R = to_mat3(read_mat(fs, path, "R", 3, 3));
+      const cv::Mat T = read_mat(fs, path, "T", 3, 1);
+      const Vec3 t(T.at<double>(0), T.at<double>(1), T.at<double>(2));
+      if ((R - calib.stereo_R()).cwiseAbs().maxCoeff() > 1e-6) fail(path, "R", "expected T_cam_world_1 · T_cam_world_0⁻¹'s rotation (disagrees by more than 1e-6)");
+      if ((t - calib.stereo_T()).cwiseAbs().maxCoeff() > 1e-6) fail(path, "T", "expected T_cam_world_1 · T_cam_world_0⁻¹'s translation (disagrees by more than 1e-6 m)");
+    }
+    return calib;
+  });
 }
 
 Calibration read_stereo_calib(const std::filesystem::path& intrinsics, const std::filesystem::path& extrinsics, int image_width,
                               int image_height, double unit_to_m) {
   if (image_width < 1 || image_height < 1) throw InputError("read_stereo_calib: expected a positive image size");
   if (!(unit_to_m > 0) || !std::isfinite(unit_to_m)) throw InputError("read_stereo_calib: expected unit_to_m > 0");
-  cv::FileStorage in = open_for_reading(intrinsics);
-  cv::FileStorage ex = open_for_reading(extrinsics);
   Calibration calib;
   calib.image_width = image_width;
   calib.image_height = image_height;
-  for (int i = 1; i <= 2; ++i) {
-    CalibratedCamera c;
-    const std::string s = std::to_string(i);
-    c.K = to_mat3(read_mat(in, intrinsics, "M" + s, 3, 3));
-    check_K(c.K, intrinsics, "M" + s);
-    c.D = read_distortion(in, intrinsics, "D" + s);
-    calib.cameras.push_back(c);
-  }
-  const Mat3 R = to_mat3(read_mat(ex, extrinsics, "R", 3, 3));
-  check_rotation(R, extrinsics, "R");
-  const cv::Mat T = read_mat(ex, extrinsics, "T", 3, 1);
+  guarded_read(intrinsics, [&] {
+    cv::FileStorage in = open_for_reading(intrinsics);
+    for (int i = 1; i <= 2; ++i) {
+      CalibratedCamera c;
+      const std::string s = std::to_string(i);
+      c.K = to_mat3(read_mat(in, intrinsics, "M" + s, 3, 3));
+      check_K(c.K, intrinsics, "M" + s);
+      c.D = read_distortion(in, intrinsics, "D" + s);
+      calib.cameras.push_back(c);
+    }
+    return 0;
+  });
+  Mat3 R;
+  cv::Mat T;
+  guarded_read(extrinsics, [&] {
+    cv::FileStorage ex = open_for_reading(extrinsics);
+    R = to_mat3(read_mat(ex, extrinsics, "R", 3, 3));
+    check_rotation(R, extrinsics, "R");
+    T = read_mat(ex, extrinsics, "T", 3, 1);
+    return 0;
+  });
   calib.cameras[1].T_cam_world.linear() = R;
   calib.cameras[1].T_cam_world.translation() = Vec3(T.at<double>(0), T.at<double>(1), T.at<double>(2)) * unit_to_m;
   return calib;
