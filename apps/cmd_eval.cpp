@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "eval/figures.hpp"
 #include "eval/report.hpp"
+#include "scenarios/io_util.hpp"
 
 namespace lct::app {
 namespace {
@@ -25,13 +26,17 @@ int run_eval(const EvalCliOptions& opt) {
   options.track = opt.track;
   options.compare = opt.compare;
   options.model = opt.model;
+  const std::filesystem::path out =
+      opt.out.empty() ? std::filesystem::path(opt.track).parent_path() / "report.json" : std::filesystem::path(opt.out);
+  // Every output is checked before the first is written.
+  check_output_directory(out.parent_path(), "--out");
+  if (std::filesystem::is_directory(out)) throw InputError("--out: " + out.string() + ": is a directory (expected the report.json file to write)");
+  if (!opt.plots.empty()) check_output_directory(opt.plots, "--plots");
   const eval::EvalInputs inputs = eval::load_eval_inputs(options);
   if (opt.gate && !inputs.has_scenario) {
     throw InputError("--gate: " + (options.sequence / "scenario.json").string() + " not found (the gates live in the scenario)");
   }
   const eval::Report report = eval::make_report(inputs, opt.gate);
-  const std::filesystem::path out =
-      opt.out.empty() ? std::filesystem::path(opt.track).parent_path() / "report.json" : std::filesystem::path(opt.out);
   eval::write_report(report, out);
   std::cout << eval::report_summary(report);
   std::cout << "report: " << out.string() << "\n";
