@@ -1,6 +1,7 @@
 #include "tracker/sequence.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cctype>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/json_read.hpp"
 #include "scenarios/mechanism_io.hpp"
 #include "scenarios/state_io.hpp"
@@ -37,7 +39,16 @@ std::vector<fs::path> list_frames(const fs::path& folder) {
   if (files.empty()) throw InputError(folder.string() + ": expected PNG frames (000000.png, ...), found none");
   if (!std::all_of(files.begin(), files.end(), is_frame_name)) return files;
   std::map<long, fs::path> by_index;
-  for (const auto& f : files) by_index[std::stol(f.stem().string())] = f;
+  for (const auto& f : files) {
+    const std::string stem = f.stem().string();
+    long index = 0;
+    const auto [end, ec] = std::from_chars(stem.data(), stem.data() + stem.size(), index);
+    if (ec != std::errc() || end != stem.data() + stem.size() || index >= limits::kMaxFrames) {
+      throw InputError(f.string() + ": frame number " + stem + " is out of range (expected 0.." +
+                       std::to_string(limits::kMaxFrames - 1) + ")");
+    }
+    by_index[index] = f;
+  }
   const long last = by_index.rbegin()->first;
   std::vector<fs::path> out;
   for (long i = 0; i <= last; ++i) {
