@@ -8,3 +8,23 @@ add_test(NAME cli.unknown_flag_is_usage_error COMMAND ${expect_exit} 2 $<TARGET_
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "lctrack [0-9]+\\.[0-9]+\\.[0-9]+")
 set_tests_properties(cli.help cli.version cli.no_subcommand_is_usage_error cli.unknown_flag_is_usage_error
                      PROPERTIES LABELS apps)
+
+# The bad-input catalogue (bad_inputs/cases.tsv, issue 14): one CTest test
+# per case, after one fixture run that synthesises and tracks a tiny
+# sequence and writes the mutated inputs (bad_inputs/make_fixtures.py).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(bad_inputs ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs)
+set(bad_inputs_fx ${LCTRACK_TEST_TMP}/bad_inputs/fx)
+set(bad_inputs_scratch ${LCTRACK_TEST_TMP}/bad_inputs/cases)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${bad_inputs}/cases.tsv)
+add_test(NAME bad_inputs.fixtures
+         COMMAND ${Python3_EXECUTABLE} ${bad_inputs}/make_fixtures.py $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR} ${bad_inputs_fx})
+set_tests_properties(bad_inputs.fixtures PROPERTIES FIXTURES_SETUP bad_inputs LABELS apps TIMEOUT 300)
+file(STRINGS ${bad_inputs}/cases.tsv bad_input_lines REGEX "^[^#\t][^\t]*\t")
+foreach(line IN LISTS bad_input_lines)
+  string(REGEX MATCH "^[^\t]+" case "${line}")
+  add_test(NAME bad_inputs.${case}
+           COMMAND ${bad_inputs}/run_case.sh ${bad_inputs}/cases.tsv ${case} $<TARGET_FILE:lctrack>
+                   ${PROJECT_SOURCE_DIR} ${bad_inputs_fx} ${bad_inputs_scratch})
+  set_tests_properties(bad_inputs.${case} PROPERTIES FIXTURES_REQUIRED bad_inputs LABELS apps TIMEOUT 150)
+endforeach()

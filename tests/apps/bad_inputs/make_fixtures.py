@@ -1,0 +1,343 @@
+#!/usr/bin/env python3
+"""Fixtures of the bad-input catalogue (cases.tsv), made from the repo's own
+files: one tiny sequence synthesised once (piston, 3 frames of 64x48) and
+tracked once, then mutated copies of its files.
+
+make_fixtures.py LCTRACK SOURCE_DIR FIXTURE_DIR
+
+FIXTURE_DIR is rebuilt from scratch; python3 only (no numpy)."""
+import base64
+import json
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import zlib
+
+lctrack, src, fx = sys.argv[1], sys.argv[2], sys.argv[3]
+shutil.rmtree(fx, ignore_errors=True)
+os.makedirs(fx)
+J = os.path.join
+
+
+def run(*args):
+    r = subprocess.run([lctrack, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if r.returncode != 0:
+        sys.exit("fixture command failed (%d): %s\n%s" % (r.returncode, " ".join(args), r.stderr))
+
+
+def write(path, data):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "wb" if isinstance(data, bytes) else "w") as f:
+        f.write(data)
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def dump(path, obj):
+    write(path, json.dumps(obj, indent=1) + "\n")
+
+
+def nested(depth, leaf="0"):
+    """A JSON array nested `depth` levels deep, as text."""
+    return "[" * depth + leaf + "]" * depth
+
+
+# --- the tiny sequence and its track --------------------------------------
+seq = J(fx, "seq")
+run("synth", "--scenario", J(src, "scenarios/piston/scenario.json"), "--out", seq, "--frames", "3", "--size", "64x48",
+    "--threads", "1")
+run("track", "--sequence", seq, "--out", J(fx, "track"), "--decode-threads", "1")
+base_scenario = load(J(seq, "scenario.json"))
+
+
+def sequence_copy(name, drop=(), files=None):
+    """A copy of the sequence with `drop` removed and `files` {relative path: content} written."""
+    d = J(fx, name)
+    shutil.copytree(seq, d, symlinks=True)
+    for rel in drop:
+        p = J(d, rel)
+        shutil.rmtree(p) if os.path.isdir(p) else os.remove(p)
+    for rel, content in (files or {}).items():
+        write(J(d, rel), content)
+    return d
+
+
+# --- scenario files: fx/scen/NAME.json beside a copy of the meshes ---------
+scen = J(fx, "scen")
+shutil.copytree(J(seq, "meshes"), J(scen, "meshes"))
+
+
+def scenario(name, mutate=None, text=None):
+    if text is None:
+        s = json.loads(json.dumps(base_scenario))
+        mutate(s)
+        text = json.dumps(s, indent=1) + "\n"
+    write(J(scen, name + ".json"), text)
+
+
+def set_cam(key, value, cam=0):
+    def m(s):
+        s["cameras"][cam][key] = value
+    return m
+
+
+def set_scene(key, value):
+    def m(s):
+        s["scene"][key] = value
+    return m
+
+
+def set_motion(key, value):
+    def m(s):
+        s["motion"][key] = value
+    return m
+
+
+base_text = json.dumps(base_scenario, indent=1)
+scenario("valid", lambda s: None)
+scenario("malformed", text=base_text[: len(base_text) // 2])
+# 200,000 levels in a preset (merge_patch and the copy recursed on it) ...
+deep = base_text.rstrip()[:-1] + ', "presets": {"deep": {"description": ' + nested(200000) + "}}}\n"
+scenario("deep_preset", text=deep)
+# ... and the deepest nesting accepted: the root object plus 63 levels.
+scenario("depth_64", text=base_text.rstrip()[:-1] + ', "x_unknown": ' + nested(63) + "}\n")
+scenario("depth_65", text=base_text.rstrip()[:-1] + ', "x_unknown": ' + nested(64) + "}\n")
+scenario("image_size_1e10", set_cam("image_size", [1e10, 240]))
+scenario("image_size_30000", set_cam("image_size", [30000, 30000]))
+scenario("image_size_4097", set_cam("image_size", [4097, 48]))
+scenario("image_size_zero", set_cam("image_size", [0, 48]))
+scenario("image_size_fraction", set_cam("image_size", [64.5, 48]))
+scenario("image_size_one_number", set_cam("image_size", [64]))
+scenario("image_size_differs", set_cam("image_size", [80, 60], cam=1))
+scenario("distractors_1e6", set_scene("distractors", 1000000))
+scenario("distractors_negative", set_scene("distractors", -1))
+scenario("noise_1000", set_scene("noise_sigma_8bit", 1000))
+scenario("blur_100", set_scene("blur_sigma_px", 100))
+scenario("frames_int_max", set_motion("frames", 2147483647))
+scenario("frames_1e20", set_motion("frames", 100000000000000000000))
+scenario("frames_zero", set_motion("frames", 0))
+scenario("frames_string", set_motion("frames", "3"))
+scenario("no_cameras", lambda s: s.pop("cameras"))
+scenario("bad_format", lambda s: s.__setitem__("format", "lctrack-scenario/9"))
+scenario("not_rigid", set_cam("T_cam_world", [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1]))
+scenario("mechanism_file_missing", lambda s: s.__setitem__("mechanism", "no_such_mechanism.json"))
+
+
+def mech(mutate):
+    def m(s):
+        mutate(s["mechanism"])
+    return m
+
+
+def link(name):
+    def find(m):
+        return next(l for l in m["links"] if l["name"] == name)
+    return find
+
+
+scenario("mech_parent_cycle", mech(lambda m: link("crank")(m).__setitem__("parent", "piston")))
+scenario("mech_axis_zero", mech(lambda m: link("rod")(m)["joint"].__setitem__("axis", [0, 0, 0])))
+scenario("mech_unknown_parent", mech(lambda m: link("rod")(m).__setitem__("parent", "ghost")))
+
+
+# --- glTF / GLB meshes referenced by a scenario ---------------------------
+def gltf(nodes, scene_nodes=(0,), count=3, data=None):
+    """A glTF JSON with one triangle (3 float VEC3 positions) in a data URI."""
+    data = data if data is not None else struct.pack("<9f", 0, 0, 0, 0.01, 0, 0, 0, 0.01, 0)
+    return {
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": list(scene_nodes)}],
+        "nodes": nodes,
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [0.01, 0.01, 0]}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": len(data)}],
+        "buffers": [{"byteLength": len(data),
+                     "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()}],
+    }
+
+
+def glb(doc, data):
+    """doc (without the buffer's uri) + data as a binary glTF."""
+    doc = json.loads(json.dumps(doc))
+    doc["buffers"] = [{"byteLength": len(data)}]
+    j = json.dumps(doc).encode()
+    j += b" " * (-len(j) % 4)
+    data += b"\0" * (-len(data) % 4)
+    body = struct.pack("<I4s", len(j), b"JSON") + j + struct.pack("<I4s", len(data), b"BIN\0") + data
+    return struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body
+
+
+def mesh_scenario(name, mesh_file, content):
+    write(J(scen, "meshes", mesh_file), content if isinstance(content, bytes) else json.dumps(content))
+    scenario(name, mech(lambda m: link("rod")(m).__setitem__("mesh", "meshes/" + mesh_file)))
+
+
+tri = struct.pack("<9f", 0, 0, 0, 0.01, 0, 0, 0, 0.01, 0)
+mesh_scenario("gltf_valid", "tri.gltf", gltf([{"mesh": 0}]))
+mesh_scenario("gltf_self_child", "self_child.gltf", gltf([{"mesh": 0, "children": [0]}]))
+mesh_scenario("gltf_cycle", "cycle.gltf", gltf([{"mesh": 0, "children": [1]}, {"children": [0]}]))
+mesh_scenario("gltf_two_parents", "two_parents.gltf",
+              gltf([{"children": [1, 2]}, {"children": [3]}, {"children": [3]}, {"mesh": 0}]))
+mesh_scenario("gltf_child_out_of_range", "child_range.gltf", gltf([{"mesh": 0, "children": [7]}]))
+mesh_scenario("gltf_no_triangles", "empty.gltf", gltf([{}]))
+mesh_scenario("gltf_index_past_end", "short_buffer.gltf", gltf([{"mesh": 0}], count=4))
+mesh_scenario("glb_count_2p62", "huge_count.glb", glb(gltf([{"mesh": 0}], count=2 ** 62 + 1), tri))
+mesh_scenario("glb_truncated", "truncated.glb", glb(gltf([{"mesh": 0}]), tri)[:40])
+mesh_scenario("mesh_obj", "tri.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+
+# --- mechanism files (track --model) --------------------------------------
+mdir = J(fx, "mech")
+shutil.copytree(J(src, "scenarios/piston/meshes"), J(mdir, "meshes"))
+mech_base = load(J(src, "scenarios/piston/mechanism.json"))
+dump(J(mdir, "valid.json"), mech_base)
+mtext = json.dumps(mech_base)
+write(J(mdir, "malformed.json"), mtext[:-10])
+write(J(mdir, "deep.json"), mtext.rstrip()[:-1] + ', "x_unknown": ' + nested(100000) + "}\n")
+m = json.loads(mtext)
+m["links"][2]["joint"]["type"] = "helical"
+dump(J(mdir, "bad_joint_type.json"), m)
+m = json.loads(mtext)
+m["links"][1]["mesh"] = "meshes/none.glb"
+dump(J(mdir, "mesh_missing.json"), m)
+
+# --- calib.yaml / stereo_calib --------------------------------------------
+with open(J(seq, "calib.yaml")) as f:
+    calib = f.read()
+sequence_copy("calib_mcreate", files={"calib.yaml": "%YAML:1.0\n---\nT:\n   rows: 3\n   :t dd\n"})
+sequence_copy("calib_root_seq", files={"calib.yaml": "%YAML:1.0\n---\n- 1\n- 2\n"})
+sequence_copy("calib_empty", files={"calib.yaml": ""})
+sequence_copy("calib_no_num_cameras", files={"calib.yaml": calib.replace("num_cameras:", "num_kameras:")})
+sequence_copy("calib_width_100000", files={"calib.yaml": calib.replace("image_width: 64", "image_width: 100000")})
+sequence_copy("calib_K_rows", files={"calib.yaml": calib.replace("K_0: !!opencv-matrix\n   rows: 3", "K_0: !!opencv-matrix\n   rows: 1", 1)
+                                     .replace("K_0: !!opencv-matrix\n   rows: 1\n   cols: 3", "K_0: !!opencv-matrix\n   rows: 1\n   cols: 9", 1)})
+sequence_copy("calib_one_camera", files={"calib.yaml": calib.replace("num_cameras: 2", "num_cameras: 1")})
+
+
+def opencv_matrix(name, rows, cols, values):
+    return "%s: !!opencv-matrix\n   rows: %d\n   cols: %d\n   dt: d\n   data: [ %s ]\n" % (
+        name, rows, cols, ", ".join(repr(float(v)) for v in values))
+
+
+K = [50, 0, 31.5, 0, 50, 23.5, 0, 0, 1]
+D = [0, 0, 0, 0, 0]
+intr = "%YAML:1.0\n---\n" + opencv_matrix("M1", 3, 3, K) + opencv_matrix("D1", 1, 5, D) + \
+       opencv_matrix("M2", 3, 3, K) + opencv_matrix("D2", 1, 5, D)
+extr = "%YAML:1.0\n---\n" + opencv_matrix("R", 3, 3, [1, 0, 0, 0, 1, 0, 0, 0, 1]) + opencv_matrix("T", 3, 1, [-0.1, 0, 0])
+stereo = {"intrinsics.yml": intr, "extrinsics.yml": extr}
+sequence_copy("stereo_no_M1", drop=["calib.yaml"], files=dict(stereo, **{"intrinsics.yml": intr.replace("M1:", "X1:")}))
+sequence_copy("stereo_R_not_rotation", drop=["calib.yaml"],
+              files=dict(stereo, **{"extrinsics.yml": "%YAML:1.0\n---\n" + opencv_matrix("R", 3, 3, [2, 0, 0, 0, 1, 0, 0, 0, 1])
+                                    + opencv_matrix("T", 3, 1, [-0.1, 0, 0])}))
+sequence_copy("stereo_intr_root_seq", drop=["calib.yaml"], files=dict(stereo, **{"intrinsics.yml": "%YAML:1.0\n---\n- 1\n"}))
+sequence_copy("stereo_extr_mcreate", drop=["calib.yaml"],
+              files=dict(stereo, **{"extrinsics.yml": "%YAML:1.0\n---\nT:\n   rows: 3\n   :t dd\n"}))
+sequence_copy("stereo_D_three", drop=["calib.yaml"],
+              files=dict(stereo, **{"intrinsics.yml": intr.replace(opencv_matrix("D2", 1, 5, D), opencv_matrix("D2", 1, 3, [0, 0, 0]))}))
+
+
+# --- images ---------------------------------------------------------------
+def png_decode(data):
+    """8-bit, non-interlaced PNG -> (width, height, channels, rows of bytes)."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat, ihdr = 8, b"", None
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        chunk = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            ihdr = struct.unpack(">IIBBBBB", chunk)
+        elif kind == b"IDAT":
+            idat += chunk
+        pos += 12 + n
+    w, h, depth, ctype, _, _, interlace = ihdr
+    assert depth == 8 and interlace == 0 and ctype in (0, 2, 6)
+    ch = {0: 1, 2: 3, 6: 4}[ctype]
+    raw, stride, rows, prev = zlib.decompress(idat), w * ch, [], bytearray(w * ch)
+    for y in range(h):
+        ft, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - ch] if i >= ch else 0
+            b, c = prev[i], prev[i - ch] if i >= ch else 0
+            if ft == 1: line[i] = (line[i] + a) & 255
+            elif ft == 2: line[i] = (line[i] + b) & 255
+            elif ft == 3: line[i] = (line[i] + (a + b) // 2) & 255
+            elif ft == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(bytes(line))
+        prev = line
+    return w, h, ch, rows
+
+
+def png_encode(w, h, ch, rows):
+    ctype = {1: 0, 3: 2, 4: 6}[ch]
+
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    raw = b"".join(b"\0" + r for r in rows)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, ctype, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
+grey = {}
+for cam in ("cam0", "cam1"):
+    for name in sorted(os.listdir(J(seq, cam))):
+        with open(J(seq, cam, name), "rb") as f:
+            w, h, ch, rows = png_decode(f.read())
+        # OpenCV writes BGR: grey = 0.299 R + 0.587 G + 0.114 B.
+        g = [bytes((29 * r[3 * x] + 150 * r[3 * x + 1] + 77 * r[3 * x + 2]) >> 8 for x in range(w)) for r in rows]
+        grey[cam + "/" + name] = png_encode(w, h, 1, g)
+sequence_copy("images_grey", files=grey)
+sequence_copy("images_huge_number", files={"cam0/99999999999999999999.png": open(J(seq, "cam0/000000.png"), "rb").read()})
+sequence_copy("images_gap", drop=["cam0/000001.png"])
+sequence_copy("images_cam1_short", drop=["cam1/000002.png"])
+sequence_copy("images_corrupt_first", files={"cam0/000000.png": b"not a PNG at all\n"})
+sequence_copy("images_none", drop=["cam0/" + n for n in os.listdir(J(seq, "cam0"))])
+w, h, ch, rows = png_decode(open(J(seq, "cam0/000000.png"), "rb").read())
+sequence_copy("images_wrong_size", files={"cam0/000000.png": png_encode(w, h - 1, ch, rows[:-1])})
+
+# --- state files (init.json, gt.json) -------------------------------------
+init = load(J(seq, "init.json"))
+gt = load(J(seq, "gt.json"))
+with open(J(seq, "init.json")) as f:
+    init_text = f.read()
+sequence_copy("init_malformed", files={"init.json": init_text[: len(init_text) // 2]})
+sequence_copy("init_deep", files={"init.json": init_text.rstrip()[:-1] + ', "x": ' + nested(1000) + "}\n"})
+s = json.loads(json.dumps(init)); s["frames"] = []
+sequence_copy("init_no_frames", files={"init.json": json.dumps(s)})
+s = json.loads(json.dumps(init)); s["joints"] = s["joints"][:-1]
+sequence_copy("init_joints_short", files={"init.json": json.dumps(s)})
+s = json.loads(json.dumps(init)); s["format"] = "lctrack-state/0"
+sequence_copy("init_format", files={"init.json": json.dumps(s)})
+sequence_copy("init_missing", drop=["init.json"])
+s = json.loads(json.dumps(gt)); s["frames"] = s["frames"][:1]
+sequence_copy("gt_one_frame", files={"gt.json": json.dumps(s)})
+sequence_copy("gt_malformed", files={"gt.json": "{\"format\": "})
+
+# --- track.json for eval ---------------------------------------------------
+track = load(J(fx, "track", "track.json"))
+with open(J(fx, "track", "track.json")) as f:
+    track_text = f.read()
+tdir = J(fx, "tracks")
+os.makedirs(tdir)
+write(J(tdir, "malformed.json"), track_text[: len(track_text) // 3])
+write(J(tdir, "deep.json"), track_text.rstrip()[:-1] + ', "x": ' + nested(500) + "}\n")
+t = json.loads(json.dumps(track)); t["format"] = "something-else/1"
+dump(J(tdir, "format.json"), t)
+t = json.loads(json.dumps(track)); t["frames"] = t["frames"][:2]
+dump(J(tdir, "two_frames.json"), t)
+t = json.loads(json.dumps(track)); t["links"] = t["links"][:-1]
+dump(J(tdir, "links_short.json"), t)
+
+# --- plain files where directories are expected ---------------------------
+write(J(fx, "a_file"), "not a directory\n")
+# A plot's name taken by a non-empty directory: its rename must fail.
+write(J(fx, "plots_blocked", "joint_angles.png", "keep"), "x\n")
+print("fixtures in", fx)
