@@ -299,6 +299,7 @@ sequence_copy("images_huge_number", files={"cam0/99999999999999999999.png": open
 sequence_copy("images_gap", drop=["cam0/000001.png"])
 sequence_copy("images_cam1_short", drop=["cam1/000002.png"])
 sequence_copy("images_corrupt_first", files={"cam0/000000.png": b"not a PNG at all\n"})
+sequence_copy("images_corrupt_later", files={"cam1/000001.png": b"not a PNG at all\n"})
 sequence_copy("images_none", drop=["cam0/" + n for n in os.listdir(J(seq, "cam0"))])
 w, h, ch, rows = png_decode(open(J(seq, "cam0/000000.png"), "rb").read())
 sequence_copy("images_wrong_size", files={"cam0/000000.png": png_encode(w, h - 1, ch, rows[:-1])})
