@@ -95,10 +95,13 @@ void check_output_directory(const std::filesystem::path& dir, const std::string&
 }
 
 std::string read_text_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a directory (expected a readable file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open the file for reading (expected a readable file)");
   std::ostringstream os;
   os << in.rdbuf();
+  if (in.bad()) throw std::runtime_error("cannot read " + path.string() + ": " + std::system_category().message(errno));
   return os.str();
 }
 
