@@ -80,9 +80,11 @@ def scenario(name, mutate=None, text=None):
     write(J(scen, name + ".json"), text)
 
 
-def set_cam(key, value, cam=0):
+def set_cam(key, value, cam=None):
+    """Sets `key` of camera `cam` (None: of every camera)."""
     def m(s):
-        s["cameras"][cam][key] = value
+        for c in (s["cameras"] if cam is None else [s["cameras"][cam]]):
+            c[key] = value
     return m
 
 
@@ -124,7 +126,7 @@ scenario("frames_zero", set_motion("frames", 0))
 scenario("frames_string", set_motion("frames", "3"))
 scenario("no_cameras", lambda s: s.pop("cameras"))
 scenario("bad_format", lambda s: s.__setitem__("format", "lctrack-scenario/9"))
-scenario("not_rigid", set_cam("T_cam_world", [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1]))
+scenario("not_rigid", set_cam("T_cam_world", cam=0, value=[2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1]))
 scenario("mechanism_file_missing", lambda s: s.__setitem__("mechanism", "no_such_mechanism.json"))
 
 
