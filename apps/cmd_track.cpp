@@ -67,7 +67,8 @@ nlohmann::json overrides_of(const TrackCliOptions& opt) {
       throw InputError("--set: expected KEY=VALUE (e.g. segmentation.iterations=12), got '" + kv + "'");
     const std::string value_text = kv.substr(eq + 1);
     // A value is JSON (12, 0.5, true, "huber", ["silhouette"]); a bare word is a string.
-    nlohmann::json value = nlohmann::json::parse(value_text, json_read::depth_guard("--set " + kv.substr(0, eq)), false);
+    json_read::check_nesting(value_text, "--set " + kv.substr(0, eq));
+    nlohmann::json value = nlohmann::json::parse(value_text, nullptr, false);
     if (value.is_discarded()) value = value_text;
     put_path(patch, kv.substr(0, eq), std::move(value), "--set");
   }

@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "scenarios/io_util.hpp"
+#include "scenarios/json_read.hpp"
 
 namespace lct {
 namespace {
@@ -210,12 +211,22 @@ TriMesh load_mesh(const std::filesystem::path& path) {
   std::string err, warn;
   const std::string ext = path.extension().string();
   bool ok = false;
+  if (ext != ".glb" && ext != ".gltf") fail(path, "unsupported mesh extension '" + ext + "' (expected .glb or .gltf)");
+  // tinygltf converts the JSON's extras and extensions recursively: nesting
+  // is checked first (a .glb's JSON is its first chunk; a malformed header is
+  // left to tinygltf to report).
+  const std::string bytes = read_text_file(path);
+  if (ext == ".gltf") {
+    json_read::check_nesting(bytes, path.string());
+  } else if (bytes.size() >= 20 && bytes.compare(0, 4, "glTF") == 0 && bytes.compare(16, 4, "JSON") == 0) {
+    std::uint32_t json_length = 0;
+    std::memcpy(&json_length, bytes.data() + 12, 4);  // little-endian, as glTF and our targets are
+    json_read::check_nesting(bytes.substr(20, json_length), path.string() + " (JSON chunk)");
+  }
   if (ext == ".glb") {
     ok = loader.LoadBinaryFromFile(&model, &err, &warn, path.string());
-  } else if (ext == ".gltf") {
-    ok = loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
   } else {
-    fail(path, "unsupported mesh extension '" + ext + "' (expected .glb or .gltf)");
+    ok = loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
   }
   if (!ok) fail(path, "not a loadable glTF 2.0 file: " + (err.empty() ? warn : err));
 

@@ -9,21 +9,63 @@
 
 namespace lct::json_read {
 
-json::parser_callback_t depth_guard(const std::string& source) {
-  return [source](int depth, json::parse_event_t event, json&) {
-    // `depth` is the number of arrays and objects around the one opening.
-    if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
-        depth >= limits::kMaxJsonDepth) {
-      throw InputError(source + ": JSON nested too deep: expected at most " + std::to_string(limits::kMaxJsonDepth) +
-                       " levels of arrays and objects");
+void check_nesting(const std::string& text, const std::string& source) {
+  enum class In { kCode, kString, kLineComment, kBlockComment } in = In::kCode;
+  int depth = 0;
+  std::size_t line = 1, column = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const char next = i + 1 < text.size() ? text[i + 1] : '\0';
+    if (c == '\n') {
+      ++line;
+      column = 0;
+    } else {
+      ++column;
     }
-    return true;
-  };
+    switch (in) {
+      case In::kString:
+        if (c == '\\') {
+          ++i;  // the escaped character
+          ++column;
+        } else if (c == '"') {
+          in = In::kCode;
+        }
+        break;
+      case In::kLineComment:
+        if (c == '\n') in = In::kCode;
+        break;
+      case In::kBlockComment:
+        if (c == '*' && next == '/') {
+          ++i;
+          ++column;
+          in = In::kCode;
+        }
+        break;
+      case In::kCode:
+        if (c == '"') {
+          in = In::kString;
+        } else if (c == '/' && (next == '/' || next == '*')) {
+          in = next == '/' ? In::kLineComment : In::kBlockComment;
+          ++i;
+          ++column;
+        } else if (c == '[' || c == '{') {
+          if (++depth > limits::kMaxJsonDepth) {
+            throw InputError(source + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                             ": JSON nested too deep: expected at most " + std::to_string(limits::kMaxJsonDepth) +
+                             " levels of arrays and objects");
+          }
+        } else if (c == ']' || c == '}') {
+          --depth;  // unbalanced text is the parser's to report
+        }
+        break;
+    }
+  }
 }
 
 json parse_text(const std::string& text, const std::string& file) {
+  check_nesting(text, file);
   try {
-    return json::parse(text, depth_guard(file), true, /*ignore_comments=*/true);
+    return json::parse(text, nullptr, true, /*ignore_comments=*/true);
   } catch (const json::parse_error& e) {
     // e.byte is the 1-based offset of the offending character.
     std::size_t line = 1, column = 1;

@@ -23,15 +23,17 @@ struct Context {
 };
 
 /// Parses text (comments allowed: `//` and `/* */`). A syntax error throws
-/// InputError "<file>:<line>:<column>: malformed JSON: ..."; arrays and
-/// objects nested deeper than limits::kMaxJsonDepth throw InputError naming
-/// the file and the limit.
+/// InputError "<file>:<line>:<column>: malformed JSON: ..."; text nested
+/// too deep is rejected first (check_nesting).
 json parse_text(const std::string& text, const std::string& file);
 
-/// The parser callback parse_text uses: throws InputError "<source>: ..."
-/// when an array or object opens deeper than limits::kMaxJsonDepth. For
-/// every other parse of outside text (e.g. `track --set` values).
-json::parser_callback_t depth_guard(const std::string& source);
+/// Throws InputError "<source>:<line>:<column>: JSON nested too deep:
+/// expected at most N levels of arrays and objects" (N =
+/// limits::kMaxJsonDepth) when an array or object of `text` opens deeper
+/// than that; a scan of the text (strings and comments skipped), so that
+/// no recursive parser or copy ever sees such a document. For every JSON
+/// text read from outside: files (parse_text), glTF's JSON, `track --set`.
+void check_nesting(const std::string& text, const std::string& source);
 
 /// Reads and parses a file (see parse_text).
 json parse_file(const std::filesystem::path& path);

@@ -165,11 +165,13 @@ def gltf(nodes, scene_nodes=(0,), count=3, data=None):
     }
 
 
-def glb(doc, data):
-    """doc (without the buffer's uri) + data as a binary glTF."""
+def glb(doc, data, tail=""):
+    """doc (without the buffer's uri) + data as a binary glTF; `tail` is
+    JSON text appended inside the top-level object (e.g. deep "extras")."""
     doc = json.loads(json.dumps(doc))
     doc["buffers"] = [{"byteLength": len(data)}]
-    j = json.dumps(doc).encode()
+    j = json.dumps(doc)
+    j = (j[:-1] + ", " + tail + "}" if tail else j).encode()
     j += b" " * (-len(j) % 4)
     data += b"\0" * (-len(data) % 4)
     body = struct.pack("<I4s", len(j), b"JSON") + j + struct.pack("<I4s", len(data), b"BIN\0") + data
@@ -191,6 +193,9 @@ mesh_scenario("gltf_child_out_of_range", "child_range.gltf", gltf([{"mesh": 0, "
 mesh_scenario("gltf_no_triangles", "empty.gltf", gltf([{}]))
 mesh_scenario("gltf_index_past_end", "short_buffer.gltf", gltf([{"mesh": 0}], count=4))
 mesh_scenario("glb_count_2p62", "huge_count.glb", glb(gltf([{"mesh": 0}], count=2 ** 62 + 1), tri))
+deep_extras = '"extras": ' + nested(100000)
+mesh_scenario("gltf_deep_extras", "deep_extras.gltf", (json.dumps(gltf([{"mesh": 0}]))[:-1] + ", " + deep_extras + "}").encode())
+mesh_scenario("glb_deep_extras", "deep_extras.glb", glb(gltf([{"mesh": 0}]), tri, deep_extras))
 mesh_scenario("glb_truncated", "truncated.glb", glb(gltf([{"mesh": 0}]), tri)[:40])
 mesh_scenario("mesh_obj", "tri.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
 
