@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <utility>
 
 namespace lct {
@@ -14,10 +15,20 @@ ThreadPool::ThreadPool(int workers, int max_queued) {
   max_queued_ = static_cast<std::size_t>(max_queued);
   queue_.resize(std::max<std::size_t>(max_queued_, 8));
   threads_.reserve(static_cast<std::size_t>(workers));
-  for (int i = 0; i < workers; ++i) threads_.emplace_back([this] { worker_loop(); });
+  try {
+    for (int i = 0; i < workers; ++i) threads_.emplace_back([this] { worker_loop(); });
+  } catch (const std::system_error& e) {
+    // Joinable threads must not be destroyed: stop the ones started.
+    const std::size_t started = threads_.size();
+    stop_and_join();
+    throw std::runtime_error("ThreadPool: cannot start " + std::to_string(workers) + " threads (started " +
+                             std::to_string(started) + "): " + e.code().message());
+  }
 }
 
-ThreadPool::~ThreadPool() {
+ThreadPool::~ThreadPool() { stop_and_join(); }
+
+void ThreadPool::stop_and_join() {
   std::unique_lock<std::mutex> lock(mutex_);
   stopping_ = true;
   if (threads_.empty()) {
@@ -26,6 +37,7 @@ ThreadPool::~ThreadPool() {
   lock.unlock();
   has_task_.notify_all();
   for (std::thread& t : threads_) t.join();
+  threads_.clear();
 }
 
 int ThreadPool::workers() const { return static_cast<int>(threads_.size()); }

@@ -20,6 +20,8 @@ class ThreadPool {
   /// `workers` >= 0 threads. With 0, tasks run on the thread that calls wait().
   /// `max_queued` > 0 bounds the tasks waiting to start: submit() blocks while that many wait (0: unbounded).
   /// With 0 workers a full queue does not block: submit() first runs the oldest task itself.
+  /// Throws std::runtime_error with the OS reason when the threads cannot be
+  /// started (the ones already started are joined first).
   explicit ThreadPool(int workers, int max_queued = 0);
   ~ThreadPool();                 ///< runs or finishes every submitted task, then joins
   ThreadPool(const ThreadPool&) = delete;
@@ -39,6 +41,7 @@ class ThreadPool {
   void run_front(std::unique_lock<std::mutex>& lock);
   void grow_queue();
   void worker_loop();
+  void stop_and_join();
 
   std::mutex mutex_;
   std::condition_variable has_task_, has_room_, all_done_;
