@@ -8,6 +8,7 @@
 
 #include "apps/commands.hpp"
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/scenario.hpp"
 #include "synth/synthesizer.hpp"
 
@@ -115,7 +116,10 @@ std::function<int()> setup(CLI::App& app) {
       options.shard_index = i;
       options.shard_count = n;
     }
-    if (args->threads < 0) throw InputError("--threads: expected a number >= 0");
+    if (args->threads < 0 || args->threads > limits::kMaxThreads) {
+      throw InputError("--threads: expected 0 (one per core) .. " + std::to_string(limits::kMaxThreads) + ", got " +
+                       std::to_string(args->threads));
+    }
     const bool tty = isatty(STDERR_FILENO) != 0;
     auto progress = [tty](const synth::SynthProgress& p) {
       if (!tty) return;

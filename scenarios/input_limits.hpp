@@ -29,4 +29,8 @@ inline constexpr double kMaxNoiseSigma8bit = 128.0;
 /// Gaussian blur of the colour images, pixels (scene.blur_sigma_px, `synth --blur`).
 inline constexpr double kMaxBlurSigmaPx = 20.0;
 
+/// Worker threads a flag may ask for (`synth --threads`, `track
+/// --decode-threads`): more is a typo, and the OS would refuse them anyway.
+inline constexpr int kMaxThreads = 256;
+
 }  // namespace lct::limits

@@ -156,7 +156,8 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
 
   // Everything is validated before the first write: the output directory
   // must be empty, hold shards of this very sequence, or be overwritten with
-  // --force; the cameras must share one size and be renderable.
+  // --force; the cameras must share one size and be renderable, and the
+  // encoder threads must start.
   const Scenario seq = sequence_scenario(scenario, out);
   bool clear_previous = false;
   if (fs::exists(out) && !is_directory_empty(out)) {
@@ -174,6 +175,8 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   }
   const Calibration calibration = calibration_from_scenario(scenario);
   SceneRenderer scene(scenario);
+  const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  PngWriterPool pool(threads, 4 * threads);
 
   SynthSummary summary;
   summary.frames_total = scenario.motion.frames;
@@ -204,8 +207,6 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
     fs::create_directories(out / ("mask" + std::to_string(c)));
   }
 
-  const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-  PngWriterPool pool(threads, 4 * threads);
   int frames_in_shard = 0;
   for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) ++frames_in_shard;
   int done = 0;
