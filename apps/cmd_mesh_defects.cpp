@@ -7,6 +7,8 @@
 
 #include "apps/commands.hpp"
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
+#include "scenarios/io_util.hpp"
 #include "scenarios/mesh_defects.hpp"
 #include "scenarios/scenario.hpp"
 
@@ -20,6 +22,11 @@ struct MeshDefectsArgs {
 };
 
 int run_mesh_defects(const MeshDefectsArgs& a) {
+  // The mechanism file and its "<stem>_meshes/" folder go beside each other.
+  const std::filesystem::path out = std::filesystem::absolute(a.out);
+  check_output_directory(out.parent_path(), "--out");
+  check_output_directory(out.parent_path() / (out.stem().string() + "_meshes"), "--out");
+  if (std::filesystem::is_directory(out)) throw InputError("--out: " + a.out + ": is a directory (expected the mechanism file to write)");
   std::vector<std::string> warnings;
   const MechanismModel model = load_mechanism(a.scenario, &warnings);
   for (const auto& w : warnings) std::cerr << "lctrack mesh-defects: warning: " << w << "\n";
@@ -38,7 +45,7 @@ std::function<int()> setup_mesh_defects(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("mesh-defects", "Write a tracking model whose meshes have laser-scan holes and vertex noise");
   sub->add_option("--scenario", a->scenario, "scenario (or mechanism) file")->required();
   sub->add_option("--out", a->out, "output mechanism file (meshes go to <stem>_meshes/ beside it)")->required();
-  sub->add_option("--holes", a->options.holes, "holes per tracked mesh")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--holes", a->options.holes, "holes per tracked mesh")->capture_default_str()->check(CLI::Range(0, limits::kMaxMeshHoles));
   sub->add_option("--hole-radius", a->options.hole_radius_m, "hole radius, m")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--noise", a->options.noise_sigma_m, "vertex noise sigma per axis, m")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", a->options.seed, "random seed")->capture_default_str();

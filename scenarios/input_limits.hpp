@@ -33,4 +33,8 @@ inline constexpr double kMaxBlurSigmaPx = 20.0;
 /// --decode-threads`): more is a typo, and the OS would refuse them anyway.
 inline constexpr int kMaxThreads = 256;
 
+/// Holes per tracked mesh of `mesh-defects --holes` (each hole is tested
+/// against every triangle of the subdivided mesh).
+inline constexpr int kMaxMeshHoles = 1000;
+
 }  // namespace lct::limits

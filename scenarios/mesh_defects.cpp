@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/gltf_io.hpp"
 
 namespace lct {
@@ -62,8 +63,10 @@ TriMesh subdivide(const TriMesh& mesh, float max_edge) {
 }  // namespace
 
 TriMesh apply_mesh_defects(const TriMesh& clean, const MeshDefectOptions& o, std::uint64_t stream_seed, MeshDefectReport* report) {
-  if (o.holes < 0 || !(o.hole_radius_m >= 0) || !(o.noise_sigma_m >= 0) || !std::isfinite(o.hole_radius_m) || !std::isfinite(o.noise_sigma_m)) {
-    throw InputError("mesh defects: expected holes >= 0, hole radius >= 0 m and noise sigma >= 0 m");
+  if (o.holes < 0 || o.holes > limits::kMaxMeshHoles || !(o.hole_radius_m >= 0) || !(o.noise_sigma_m >= 0) ||
+      !std::isfinite(o.hole_radius_m) || !std::isfinite(o.noise_sigma_m)) {
+    throw InputError("mesh defects: expected holes in 0.." + std::to_string(limits::kMaxMeshHoles) +
+                     ", hole radius >= 0 m and noise sigma >= 0 m (finite), got " + std::to_string(o.holes) + " holes");
   }
   check_mesh(clean, "mesh defects input");
   std::mt19937_64 rng(stream_seed);
@@ -157,9 +160,14 @@ std::vector<MeshDefectReport> write_mesh_defects_variant(const MechanismModel& m
   const std::filesystem::path dir = std::filesystem::absolute(out).parent_path();
   const std::filesystem::path mesh_dir = dir / (out.stem().string() + "_meshes");
   std::vector<MeshDefectReport> reports(model.link_meshes.size());
+  std::vector<std::size_t> changed;
+  // Every mesh is made (and validated) before the first file is written.
   for (std::size_t k = 0; k < model.link_meshes.size(); ++k) {
     if (model.mechanism.links[k].role != LinkRole::kTracked || model.link_meshes[k].empty()) continue;
     variant.link_meshes[k] = apply_mesh_defects(model.link_meshes[k], options, options.seed + k, &reports[k]);
+    changed.push_back(k);
+  }
+  for (std::size_t k : changed) {
     const std::filesystem::path file = mesh_dir / (model.mechanism.links[k].name + ".glb");
     save_mesh_glb(variant.link_meshes[k], file);
     variant.link_mesh_files[k] = file;
