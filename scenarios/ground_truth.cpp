@@ -4,8 +4,13 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/kinematics.hpp"
 
 namespace lct {
+namespace {
+/// Farthest a link may be from the world origin, m (renderers work in float).
+constexpr double kMaxWorldCoordinateM = 1e6;
+}  // namespace
 
 State assemble_from_guess(const Mechanism& mechanism, const AssemblySpec& assembly, const SE3& T_world_base,
                           const VecX& driving_values, const std::string& what) {
@@ -24,6 +29,21 @@ State assemble_from_guess(const Mechanism& mechanism, const AssemblySpec& assemb
     os << " (constraint deviation " << result.residual_m << " m after " << result.iterations
        << " iterations; expected a reachable configuration): " << result.message;
     throw InputError(os.str());
+  }
+  // A converged solve can still be useless: a driving value of 1e298 rad
+  // makes the link poses NaN, and a base 1e300 m away does not fit the
+  // renderer's floats. Both are bad motion laws, found here, where the
+  // scenario is named, and not as NaN in gt.json or deep in the renderer.
+  ChainData chain = make_chain_data(mechanism);
+  forward_kinematics(mechanism, result.state, chain);
+  for (std::size_t k = 0; k < chain.T_world_link.size(); ++k) {
+    const SE3& T = chain.T_world_link[k];
+    if (!T.matrix().allFinite() || T.translation().cwiseAbs().maxCoeff() > kMaxWorldCoordinateM) {
+      std::ostringstream os;
+      os << what << ": link '" << mechanism.links[k].name << "' is at " << T.translation().transpose()
+         << " m (expected finite poses within " << kMaxWorldCoordinateM << " m of the origin: check motion.driving and motion.base)";
+      throw InputError(os.str());
+    }
   }
   return result.state;
 }

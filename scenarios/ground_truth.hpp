@@ -13,7 +13,9 @@ namespace lct {
 /// required: the law is evaluated at any frame). Constraints hold to
 /// AssemblyOptions::tolerance_m (1e-12 m). Throws InputError naming the
 /// scenario, the frame and the driving values when the configuration is
-/// unreachable (the solve does not converge).
+/// unreachable (the solve does not converge), and naming the link when a
+/// link pose is not finite or lies beyond 1e6 m (e.g. a driving speed of
+/// 1e300 deg per frame, a base 1e300 m away).
 State ground_truth_state(const Scenario& scenario, int frame);
 
 /// The same for explicit driving values and base pose (e.g. a test sweeping

@@ -173,11 +173,6 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
       clear_previous = options.shard_count == 1;
     }
   }
-  const Calibration calibration = calibration_from_scenario(scenario);
-  SceneRenderer scene(scenario);
-  const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-  PngWriterPool pool(threads, 4 * threads);
-
   SynthSummary summary;
   summary.frames_total = scenario.motion.frames;
 
@@ -190,6 +185,11 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
     gt.frames.push_back(make_state_frame(scenario.mechanism, ground_truth_state(scenario, f), f));
   }
   summary.ground_truth_seconds = seconds_since(t0);
+
+  const Calibration calibration = calibration_from_scenario(scenario);
+  SceneRenderer scene(scenario);
+  const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  PngWriterPool pool(threads, 4 * threads);
 
   fs::create_directories(out);
   if (clear_previous) remove_previous_outputs(out);
