@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <sstream>
 
 // Debian's libtinygltf is a shared library: the implementation is in it, so
 // TINYGLTF_IMPLEMENTATION must NOT be defined here (nor any option macro that
@@ -365,15 +366,13 @@ void save_mesh_glb(const TriMesh& mesh, const std::filesystem::path& path) {
   model.scenes.push_back(scene);
   model.defaultScene = 0;
 
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  std::filesystem::path tmp = temporary_path_for(path);
+  // Encoded in memory, written by the one atomic writer (OS reason on failure).
+  std::ostringstream glb;
   tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&model, tmp.string(), false, true, false, true)) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot write glTF " + path.string());
-  }
-  commit_temporary(tmp, path);
+  if (!writer.WriteGltfSceneToStream(&model, glb, false, true)) throw std::runtime_error("cannot encode glTF " + path.string());
+  const std::string bytes = glb.str();
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  write_bytes_atomic(path, bytes.data(), bytes.size());
 }
 
 }  // namespace lct
