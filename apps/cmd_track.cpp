@@ -14,6 +14,8 @@
 
 #include "apps/commands.hpp"
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
+#include "scenarios/io_util.hpp"
 #include "scenarios/json_read.hpp"
 #include "tracker/tracker.hpp"
 
@@ -66,6 +68,7 @@ nlohmann::json overrides_of(const TrackCliOptions& opt) {
       throw InputError("--set: expected KEY=VALUE (e.g. segmentation.iterations=12), got '" + kv + "'");
     const std::string value_text = kv.substr(eq + 1);
     // A value is JSON (12, 0.5, true, "huber", ["silhouette"]); a bare word is a string.
+    json_read::check_nesting(value_text, "--set " + kv.substr(0, eq));
     nlohmann::json value = nlohmann::json::parse(value_text, nullptr, false);
     if (value.is_discarded()) value = value_text;
     put_path(patch, kv.substr(0, eq), std::move(value), "--set");
@@ -74,6 +77,19 @@ nlohmann::json overrides_of(const TrackCliOptions& opt) {
 }
 
 int run_track(const TrackCliOptions& opt) {
+  // What track_sequence does not check before tracking (it checks --out
+  // itself): a --debug-dir that cannot be a directory, and a track.json
+  // that is a directory, would otherwise fail (exit 1) only after
+  // tracking every frame.
+  if (!opt.debug_dir.empty()) check_output_directory(opt.debug_dir, "--debug-dir");
+  if (opt.decode_threads > limits::kMaxThreads) {
+    throw InputError("--decode-threads: expected 1.." + std::to_string(limits::kMaxThreads) + " threads, got " +
+                     std::to_string(opt.decode_threads));
+  }
+  const std::filesystem::path track_json = std::filesystem::path(opt.out) / "track.json";
+  if (std::filesystem::is_directory(track_json)) {
+    throw InputError("--out: " + track_json.string() + ": is a directory (expected the track.json file to write)");
+  }
   TrackRunOptions run;
   run.sequence.dir = opt.sequence;
   run.sequence.model = opt.model;

@@ -4,11 +4,66 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 
 namespace lct::json_read {
 
+void check_nesting(const std::string& text, const std::string& source) {
+  enum class In { kCode, kString, kLineComment, kBlockComment } in = In::kCode;
+  int depth = 0;
+  std::size_t line = 1, column = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const char next = i + 1 < text.size() ? text[i + 1] : '\0';
+    if (c == '\n') {
+      ++line;
+      column = 0;
+    } else {
+      ++column;
+    }
+    switch (in) {
+      case In::kString:
+        if (c == '\\') {
+          ++i;  // the escaped character
+          ++column;
+        } else if (c == '"') {
+          in = In::kCode;
+        }
+        break;
+      case In::kLineComment:
+        if (c == '\n') in = In::kCode;
+        break;
+      case In::kBlockComment:
+        if (c == '*' && next == '/') {
+          ++i;
+          ++column;
+          in = In::kCode;
+        }
+        break;
+      case In::kCode:
+        if (c == '"') {
+          in = In::kString;
+        } else if (c == '/' && (next == '/' || next == '*')) {
+          in = next == '/' ? In::kLineComment : In::kBlockComment;
+          ++i;
+          ++column;
+        } else if (c == '[' || c == '{') {
+          if (++depth > limits::kMaxJsonDepth) {
+            throw InputError(source + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                             ": JSON nested too deep: expected at most " + std::to_string(limits::kMaxJsonDepth) +
+                             " levels of arrays and objects");
+          }
+        } else if (c == ']' || c == '}') {
+          --depth;  // unbalanced text is the parser's to report
+        }
+        break;
+    }
+  }
+}
+
 json parse_text(const std::string& text, const std::string& file) {
+  check_nesting(text, file);
   try {
     return json::parse(text, nullptr, true, /*ignore_comments=*/true);
   } catch (const json::parse_error& e) {
