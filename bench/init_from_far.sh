@@ -46,7 +46,6 @@ run() {  # NAME SEQ INIT_JSON
 deg() { awk -v r="$1" -v o="$2" 'BEGIN { printf "%.6f", r * 180 / 3.141592653589793 + o }'; }
 
 dress=(--background clutter --distractors 2 --noise 3)
-piston_base='"base": {"position_m": [0, 0, 0.048], "rpy_deg": [0, 0, 0]}'
 for sc in piston crank3 fourbar; do
   "$L" synth --scenario scenarios/$sc/scenario.json --out "$work/$sc" --frames 12 --size 320x240 --seed 5 "${dress[@]}" > /dev/null
   c0=$(first_joints "$work/$sc/gt.json" | cut -d' ' -f1)

@@ -165,6 +165,7 @@ InitialState read_initial_state(const std::filesystem::path& path, const Mechani
   init.known.assign(m.num_joints(), false);
   if (fmt == kStateFormat) {
     const StateFile file = read_state_file(path);
+    if (file.mechanism != m.name) jr::fail(ctx, "mechanism", "expected '" + m.name + "' (the model's), got '" + file.mechanism + "'");
     if (file.frames.empty()) jr::fail(ctx, "frames", "expected the frame-0 state, found none");
     if (static_cast<int>(file.joints.size()) != m.num_joints())
       jr::fail(ctx, "joints", "expected the " + std::to_string(m.num_joints()) + " joints of mechanism '" + m.name +
@@ -187,7 +188,14 @@ InitialState read_initial_state(const std::filesystem::path& path, const Mechani
     const std::string n = jr::string(ctx, *name, "mechanism");
     if (n != m.name) jr::fail(ctx, "mechanism", "expected '" + m.name + "' (the model's), got '" + n + "'");
   }
-  init.T_world_base = jr::pose(ctx, jr::require(ctx, root, "", "base", "the base pose ({\"position_m\", \"rpy_deg\"} or {\"matrix\"})"), "base");
+  const json& base = jr::require(ctx, root, "", "base", "the base pose ({\"position_m\", \"rpy_deg\"} or {\"matrix\"})");
+  if (!base.is_object()) jr::fail(ctx, "base", "expected a pose object ({\"position_m\", \"rpy_deg\"} or {\"matrix\"})");
+  for (auto it = base.begin(); it != base.end(); ++it)
+    if (it.key() != "position_m" && it.key() != "rpy_deg" && it.key() != "matrix")
+      jr::fail(ctx, jr::join("base", it.key()), "unknown key (expected position_m and rpy_deg, or matrix)");
+  if (!jr::optional(base, "position_m") && !jr::optional(base, "matrix"))
+    jr::fail(ctx, "base", "expected \"position_m\" (with \"rpy_deg\") or \"matrix\"");
+  init.T_world_base = jr::pose(ctx, base, "base");
   const auto joints = [&](const char* key, JointType type, double to_si) {
     const json* obj = jr::optional(root, key);
     if (!obj) return;

@@ -1,6 +1,7 @@
 #pragma once
 /// State files of the contract ("lctrack-state/1": gt.json, init.json,
-/// track.json): per frame the base pose, the joint values, every link's world
+/// track.json; init.json may also be the minimal "lctrack-init/1",
+/// read_initial_state): per frame the base pose, the joint values, every link's world
 /// pose and the constraint deviation, plus any further per-frame fields the
 /// tracker adds (time_ms, iterations, correspondences[], lost, ...), which
 /// round-trip through FrameExtras.

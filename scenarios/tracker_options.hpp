@@ -128,23 +128,26 @@ struct TrackerOptions {
   /// Coarse-to-fine: levels of an image pyramid below the images, each half
   /// the size of the one above (fewer when a level would be narrower than
   /// 64 px), ≥ 0. Their rounds (pyramid_rounds per level, coarsest first,
-  /// each stopping once converged) run before the full-size rounds on
-  /// frame 0 and in the searches' candidate tracks: a level's pixels are
-  /// 2^l times larger, so correspondences reach 2^l times as far
-  /// (max_distance_px stays in the level's pixels), which a start far off
-  /// needs. The local window and the ROI margin are scaled to the level.
+  /// each stopping once converged) run before the full-size rounds when
+  /// frame 0's track from init.json is lost (frame 0 is then tracked again)
+  /// and in the searches' candidate tracks: a level's pixels are 2^l times
+  /// larger, so correspondences reach 2^l times as far (max_distance_px
+  /// stays in the level's pixels), which a start far off needs. The local
+  /// window and the ROI margin are scaled to the level, the margin never
+  /// below max_distance_px + band_px.
   int pyramid_levels = 2;
   int pyramid_rounds = 4;  ///< ≥ 1
   /// Frame 0's search for the driving joints (Tracker::set_assembly): the
   /// same sampling, scoring and candidate tracks as re-detection, scored by
   /// how well each hypothesis' silhouette separates the colours inside it
   /// from those around it (nothing is learned yet on frame 0).
-  /// auto: when init.json lacks a driving joint's value, or when frame 0's
-  /// track from init.json is lost (also coarse to fine), candidates until
-  /// one is confident; always: on frame 0 always, every candidate tracked
-  /// and the most confident kept (on the symmetric pantograph that chose a
-  /// mirrored state: not the default); off: never (an init.json without
-  /// every driving joint's value is then an error).
+  /// auto: when init.json lacks a driving joint's value (candidates until
+  /// one is confident), or when frame 0's track from init.json is lost
+  /// (every candidate, a confident one within a quarter turn of init.json's
+  /// driving joints first: a symmetric mechanism's mirrored state fits as
+  /// well); always: also after a confident track from init.json; off:
+  /// never (an init.json without every driving joint's value is then an
+  /// error). scenarios/README.md, "Start from far".
   InitSearch init_search = InitSearch::kAuto;
   /// Re-detection after a lost frame (Tracker::set_assembly): sample the
   /// driving joints into about recovery_hypotheses assembled states (a grid,

@@ -13,6 +13,7 @@ PACKAGES=(
   catch2
   libcli11-dev
   libbenchmark-dev
+  python3
 )
 
 missing=()

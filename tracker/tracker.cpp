@@ -47,6 +47,10 @@ constexpr int kCoarseMarginPx = 6;
 /// largest image displacement of a model point) found the same state.
 constexpr double kSameStatePx = 2.0;
 
+/// How far from init.json's driving joints frame 0's search trusts a
+/// confident track before one beyond (rad): a quarter turn.
+constexpr double kInitTrustRad = 0.5 * M_PI;
+
 /// Levels of the pyramid narrower than this are not made (px).
 constexpr int kMinLevelWidthPx = 64;
 
@@ -126,8 +130,12 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
     const int w = cameras_[0].width / f, h = cameras_[0].height / f;
     for (const PinholeCamera& c : cameras_) level.cameras.push_back(l == 0 ? c : scaled_camera(c, w, h));
     SegmentationOptions& seg = level.options.segmentation;
-    seg.window_px = std::max(7, seg.window_px / f) | 1;
-    level.options.roi_margin_px = options_.roi_margin_px / f;
+    seg.window_px = std::max(std::min(7, seg.window_px), seg.window_px / f) | 1;
+    // The ROI holds what the level observes: its margin must cover the
+    // correspondences' reach, in the level's pixels.
+    level.options.roi_margin_px =
+        std::max(options_.roi_margin_px / f, static_cast<int>(std::ceil(options_.correspondences.max_distance_px +
+                                                                         options_.segmentation.band_px)));
     const ModalityContext context{&mechanism_, &level.cameras, &level.options};
     for (const std::string& name : options_.modalities) {
       level.modalities.push_back(make_modality(name, context));
@@ -288,6 +296,7 @@ void Tracker::start_from(const InitialState& init) {
     throw InputError("the start state must have finite joint values and a finite base pose");
   current_.T_world_base = init.T_world_base;
   current_.theta = init.joints;
+  start_known_ = init.known;
   search_at_start_ = false;
   if (init.complete()) return;
   std::vector<char> driving(n, 0);
@@ -295,15 +304,15 @@ void Tracker::start_from(const InitialState& init) {
   for (int j = 0; j < n; ++j) {
     if (init.known[j]) continue;
     const Joint& joint = mechanism_.joints[j];
+    // Only the minimal init format leaves joints out: name its field.
+    const std::string field = std::string(joint.type == JointType::kRevolute ? "joints_deg." : "joints_mm.") + joint.name;
     if (!driving[j] && assembly_.driving_joints.empty())
-      throw InputError("no value for joint '" + joint.name + "', and the mechanism has no \"assembly\" to give it");
+      throw InputError(field + ": missing, and the mechanism has no \"assembly\" to give it (expected a value)");
     if (!driving[j]) continue;
     if (options_.init_search == InitSearch::kOff)
-      throw InputError("no value for driving joint '" + joint.name +
-                       "', and tracker.init_search is \"off\" (give it, or let frame 0 search for it)");
+      throw InputError(field + ": missing value of a driving joint, and tracker.init_search is \"off\" (give it, or let frame 0 search for it)");
     if (joint.type == JointType::kPrismatic && !(std::isfinite(joint.lower) && std::isfinite(joint.upper)))
-      throw InputError("no value for prismatic driving joint '" + joint.name +
-                       "', which has no limits to search between: give its value");
+      throw InputError(field + ": missing value of a prismatic driving joint without limits to search between (expected a value)");
     search_at_start_ = true;
   }
   if (search_at_start_) return;  // frame 0's search assembles every hypothesis
@@ -314,7 +323,7 @@ void Tracker::start_from(const InitialState& init) {
   for (int j = 0; j < n; ++j)
     if (init.known[j]) guess[j] = init.joints[j];
   const AssemblyResult a = assemble(mechanism_, init.T_world_base, assembly_.driving_joints, values, guess);
-  if (!a.converged) throw InputError("the given joint values do not assemble: " + a.message);
+  if (!a.converged) throw InputError("joints_deg / joints_mm: the given joint values do not assemble: " + a.message);
   for (int j = 0; j < n; ++j) current_.theta[j] = init.known[j] ? init.joints[j] : a.state.theta[j];
 }
 
@@ -334,6 +343,7 @@ const cv::Mat& Tracker::tracked_mask(const cv::Mat& ids) {
 
 void Tracker::learn_colours(const std::vector<cv::Mat>& images, const State& state) {
   last_confident_ = state;
+  has_confident_ = true;
   bool all_ready = true;
   for (const ColourModel& m : colours_) all_ready = all_ready && m.ready();
   if (all_ready && ++confident_frames_ < kColourEvery) return;
@@ -385,9 +395,11 @@ void Tracker::make_coarse_views(const std::vector<cv::Mat>& images) {
   }
 }
 
-Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt from_prediction, bool try_all) {
-  // Frame 0 searches around init.json; later frames around the last confident one.
-  const State& anchor = frame_ == 0 ? current_ : last_confident_;
+Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt from_prediction, bool try_all,
+                                  bool* holds_best) {
+  // Frame 0 searches around init.json; later frames around the last
+  // confident one (the current state while none was).
+  const State& anchor = frame_ == 0 || !has_confident_ ? current_ : last_confident_;
   // The grid of driving values: n per driving joint, n^k ≈ recovery_hypotheses.
   const int k = static_cast<int>(assembly_.driving_joints.size());
   const int n = std::max(2, static_cast<int>(std::floor(std::pow(options_.recovery_hypotheses, 1.0 / k) + 1e-9)));
@@ -395,7 +407,9 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
   for (int d = 0; d < k; ++d) {
     const Joint& joint = mechanism_.joints[assembly_.driving_joints[d]];
     const double last = anchor.theta[assembly_.driving_joints[d]];
-    if (std::isfinite(joint.lower) && std::isfinite(joint.upper)) {
+    if (frame_ == 0 && search_at_start_ && start_known_[assembly_.driving_joints[d]]) {
+      values[d].push_back(last);  // given by init.json: only the missing driving joints are searched
+    } else if (std::isfinite(joint.lower) && std::isfinite(joint.upper)) {
       for (int i = 0; i < n; ++i) values[d].push_back(joint.lower + (joint.upper - joint.lower) * (i + 0.5) / n);
     } else if (joint.type == JointType::kRevolute) {
       for (int i = 0; i < n; ++i) values[d].push_back(last + 2.0 * M_PI * i / n);
@@ -434,7 +448,7 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
   const bool keep_same = !from_prediction.result.lost;
   const State from_state = from_prediction.result.state;
   Attempt best = std::move(from_prediction);
-  bool best_is_last = true;  // the modalities hold the observations of the last attempt
+  bool best_is_last = *holds_best;  // the modalities hold the observations of best's track
   int best_index = -1;
   // Like frame 0, the candidates start far from where they end: the tracked
   // links' render fresh every round.
@@ -443,21 +457,33 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
     explicit FreshCache(bool& f) : flag(f) { flag = true; }
     ~FreshCache() { flag = false; }
   } fresh(fresh_tracked_cache_);
+  // On frame 0 with the driving joints given, a confident track within a
+  // quarter turn of them beats one farther: a symmetric mechanism's
+  // mirrored state fits the silhouettes as well, and only init.json tells
+  // them apart.
+  const bool trust_init = frame_ == 0 && !search_at_start_;
+  const auto tier = [&](const TrackResult& r) {
+    if (r.lost) return 0;
+    if (!trust_init) return 1;
+    for (int j : assembly_.driving_joints) {
+      if (mechanism_.joints[j].type != JointType::kRevolute) continue;
+      const double d = std::remainder(r.state.theta[j] - anchor.theta[j], 2.0 * M_PI);
+      if (std::abs(d) > kInitTrustRad) return 1;
+    }
+    return 2;
+  };
   for (int i = 0; i < candidates && (try_all || best.result.lost); ++i) {
     Attempt a = attempt(images, hypotheses[i].state, rounds, true);
     spent += a.result.timing;
     const bool same = keep_same && max_motion_px(cameras_, a.result.state, from_state) <= kSameStatePx;
-    best_is_last = !same && a.result.confidence > best.result.confidence;
+    const int ta = tier(a.result), tb = tier(best.result);
+    best_is_last = !same && (ta > tb || (ta == tb && a.result.confidence > best.result.confidence));
     if (best_is_last) {
       best = std::move(a);
       best_index = i;
     }
   }
-  if (!best_is_last && keep_observations_) {  // the modalities show the last attempt: track the chosen one again
-    Attempt again = attempt(images, best.start, best.rounds, best.coarse);
-    spent += again.result.timing;
-    best = std::move(again);
-  }
+  *holds_best = best_is_last;
   best.result.timing = spent;
   best.result.redetected = best_index >= 0 && !best.result.lost;
   best.result.hypotheses = static_cast<int>(hypotheses.size());
@@ -756,17 +782,24 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   // the search's candidates are its only tracks. A frame 0 lost from
   // init.json is tracked again coarse to fine, and then searched.
   Attempt best = frame_ == 0 && search_at_start_ ? unsolved_attempt() : attempt(images, predict(), rounds, false);
-  if (frame_ == 0 && !search_at_start_ && best.result.lost && levels_.size() > 1) {
+  bool holds_best = true;  // the modalities hold the observations of best's track
+  const bool init_lost = frame_ == 0 && !search_at_start_ && best.result.lost;
+  if (init_lost && levels_.size() > 1) {
     Attempt again = attempt(images, current_, rounds, true);
     TrackTiming both = best.result.timing;
     both += again.result.timing;
-    if (again.result.confidence > best.result.confidence) best = std::move(again);
+    holds_best = again.result.confidence > best.result.confidence;
+    if (holds_best) best = std::move(again);
     best.result.timing = both;
   }
   bool search = false;
   if (frame_ == 0) {
+    // A lost track from init.json says init.json is far off: the search
+    // runs even when the coarse-to-fine track was confident (on frame 0 the
+    // gap has no baseline yet, and a state 30 deg off can pass), and every
+    // candidate competes with it.
     search = search_at_start_ || options_.init_search == InitSearch::kAlways ||
-             (options_.init_search == InitSearch::kAuto && best.result.lost);
+             (options_.init_search == InitSearch::kAuto && init_lost);
     search = search && !assembly_.driving_joints.empty();
   } else {
     search = recovery_ && best.result.lost;
@@ -774,9 +807,21 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   if (search) {
     const auto t = Clock::now();
     const double cpu0 = thread_cpu_ms(), worker0 = best.result.timing.worker_cpu_ms;
-    best = recover(images, std::move(best), frame_ == 0 && options_.init_search == InitSearch::kAlways);
+    const bool try_all = frame_ == 0 && (options_.init_search == InitSearch::kAlways || init_lost);
+    best = recover(images, std::move(best), try_all, &holds_best);
     best.result.timing.recover_ms = ms_since(t);
     best.result.timing.recover_cpu_ms = thread_cpu_ms() - cpu0 + best.result.timing.worker_cpu_ms - worker0;
+  }
+  if (!holds_best && keep_observations_ && best.rounds > 0) {
+    // The modalities show another track of the frame: track the chosen one
+    // again, for the debug output.
+    TrackTiming spent = best.result.timing;
+    Attempt again = attempt(images, best.start, best.rounds, best.coarse);
+    spent += again.result.timing;
+    again.result.timing = spent;
+    again.result.redetected = best.result.redetected;
+    again.result.hypotheses = best.result.hypotheses;
+    best = std::move(again);
   }
   TrackResult& result = best.result;
   if (!result.lost) {

@@ -56,7 +56,7 @@ struct TrackTiming {
 /// Result of one frame (track.json's TrackFrameInfo, scenarios/track_extras.hpp).
 struct TrackResult {
   State state;
-  int iterations = 0;                 ///< outer iterations with a usable solve
+  int iterations = 0;                 ///< outer iterations with a usable solve (coarse levels' included)
   int solver_iterations = 0;          ///< LM iterations summed over them
   std::vector<int> correspondences;   ///< per camera, residuals of the last round (every modality)
   double residual_px = 0.0;           ///< rms image distance of the final correspondences after the solve
@@ -108,7 +108,9 @@ class Tracker {
 
   /// Tracks one frame from the undistorted images (one per camera, CV_8UC3,
   /// the cameras' size). Frame 0 (the first call) starts from init with the
-  /// extra iterations. A round whose solve is not usable
+  /// extra iterations; when that is lost it is tracked again coarse to
+  /// fine, and then searched (TrackerOptions::init_search). A lost later
+  /// frame is re-detected (TrackerOptions::recovery). A round whose solve is not usable
   /// (SolverSummary::usable) ends the frame with the previous round's state;
   /// a frame with no usable solve is lost and keeps the previous state.
   TrackResult track(const std::vector<cv::Mat>& images);
@@ -187,8 +189,9 @@ class Tracker {
   const std::vector<cv::Mat>& level_images(Level& level, const std::vector<cv::Mat>& images);
   /// The search over the driving joints (set_assembly) after
   /// `from_prediction` was lost (or on frame 0): candidates until one is
-  /// confident, or every one when try_all.
-  Attempt recover(const std::vector<cv::Mat>& images, Attempt from_prediction, bool try_all);
+  /// confident, or every one when try_all. *holds_best: in, whether the
+  /// modalities hold from_prediction's observations; out, the result's.
+  Attempt recover(const std::vector<cv::Mat>& images, Attempt from_prediction, bool try_all, bool* holds_best);
   /// A lost attempt with nothing solved at the current state (frame 0 with
   /// no start to track from).
   Attempt unsolved_attempt() const;
@@ -258,6 +261,8 @@ class Tracker {
   // The searches (set_assembly).
   bool recovery_ = false;
   bool search_at_start_ = false;  ///< frame 0 lacks a driving joint's value (start_from)
+  std::vector<bool> start_known_;  ///< per joint: init.json gave its value (start_from)
+  bool has_confident_ = false;     ///< some frame was not lost (last_confident_ is set)
   bool keep_observations_ = false;
   bool fresh_tracked_cache_ = false;  ///< re-detection's attempts: render the tracked links every round
   AssemblySpec assembly_;

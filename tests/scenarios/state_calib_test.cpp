@@ -219,11 +219,26 @@ TEST_CASE("init files: a whole state file or the minimal format, joints by name,
              Catch::Contains("bad.json: joint_deg: unknown key"));
   CHECK_THAT(error(R"({"format": "lctrack-init/1", )" + base + R"(, "joints_deg": {"crank": "3"}})"),
              Catch::Contains("bad.json: joints_deg.crank: expected a number"));
+  CHECK_THAT(error(R"({"format": "lctrack-init/1", "base": {"positon_m": [0, 0, 0.048]}})"),
+             Catch::Contains("bad.json: base.positon_m: unknown key (expected position_m and rpy_deg, or matrix)"));
+  CHECK_THAT(error(R"({"format": "lctrack-init/1", "base": {}})"),
+             Catch::Contains("bad.json: base: expected \"position_m\" (with \"rpy_deg\") or \"matrix\""));
+  CHECK_THAT(error(R"({"format": "lctrack-init/1", )" + base + R"(, "joints_deg": [3]})"),
+             Catch::Contains("bad.json: joints_deg: expected an object {joint name: value}"));
   CHECK_THAT(error(R"({"format": "lctrack-init/1", "mechanism": "fourbar", )" + base + "}"),
              Catch::Contains("bad.json: mechanism: expected 'piston' (the model's), got 'fourbar'"));
   CHECK_THAT(error(R"({"format": "lctrack-init/2", )" + base + "}"),
              Catch::Contains("bad.json: format: expected \"lctrack-state/1\" or \"lctrack-init/1\", got \"lctrack-init/2\""));
-  // A state file of another mechanism.
+  // A state file of another mechanism, by name or by its joints.
+  StateFile renamed = gt;
+  renamed.mechanism = "fourbar";
+  write_state_file(renamed, dir / "renamed.json");
+  try {
+    read_initial_state(dir / "renamed.json", m);
+    FAIL("no error");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("renamed.json: mechanism: expected 'piston' (the model's), got 'fourbar'"));
+  }
   StateFile other = gt;
   other.joints[rod] = "conrod";
   write_state_file(other, dir / "other.json");

@@ -300,6 +300,9 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
       if (c.searched) {
         CHECK(*back.frames[0].extras.flag("redetected"));
         CHECK(*back.frames[0].extras.number("hypotheses") == 36);
+      } else {  // the other joints assembled from the given crank, and tracked from there
+        CHECK_FALSE(*back.frames[0].extras.flag("redetected"));
+        CHECK(*back.frames[0].extras.number("hypotheses") == 0);
       }
       for (std::size_t f = 0; f < truth.size(); ++f) {
         INFO("frame " << f);
@@ -317,7 +320,7 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
     opt.out_dir = dir / "out-off";
     opt.overrides["init_search"] = "off";
     CHECK_THROWS_WITH(track_sequence(opt),
-                      Catch::Contains("init.json: no value for driving joint 'crank', and tracker.init_search is \"off\""));
+                      Catch::Contains("init.json: joints_deg.crank: missing value of a driving joint, and tracker.init_search is \"off\""));
     CHECK_FALSE(std::filesystem::exists(dir / "out-off" / "track.json"));
   }
 }
@@ -346,6 +349,16 @@ TEST_CASE("a model projected entirely out of view: every frame lost, the start s
     CHECK((*f.extras.array("correspondences"))[0] == 0.0);
     CHECK(f.T_world_base.translation().x() == Approx(spec.init_state(sc).T_world_base.translation().x()));
   }
+
+  // Re-detection on frames 1.. with no frame ever confident (nothing
+  // learned, no last confident state): it searches around the current
+  // state and finds nothing.
+  opt.overrides["recovery"] = true;
+  opt.out_dir = dir / "out-recovery";
+  CHECK(track_sequence(opt).lost_frames == 4);
+  const StateFile rec = read_state_file(dir / "out-recovery" / "track.json");
+  CHECK(all_finite(rec));
+  for (std::size_t f = 1; f < rec.frames.size(); ++f) CHECK(*rec.frames[f].extras.number("hypotheses") == 36);
 }
 
 }  // namespace
