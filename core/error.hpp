@@ -1,6 +1,7 @@
 #pragma once
 /// Bad input or configuration (tier 2 of STYLE.md): the message names the
 /// file, the field and what was expected. The CLI turns it into exit code 2.
+#include <cmath>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -16,7 +17,7 @@ class InputError : public std::invalid_argument {
 /// An option out of range, found by an options struct's check(): `key` is
 /// the option's name in its file format (a JSON path below the struct's
 /// object, e.g. "segmentation.window_px"), `expected` says what it is and
-/// what it must be ("expected an odd integer >= 3, got 30"). Readers add
+/// what it must be ("expected an odd integer in [3, 4096], got 30"). Readers add
 /// the file and the path above it.
 struct OptionError {
   std::string key;
@@ -25,10 +26,13 @@ struct OptionError {
   std::string message() const { return key + ": " + expected; }
 };
 
-/// An OptionError "expected <expected>, got <value>" for `key`.
+/// An OptionError "expected <expected>, got <value>" for `key` (an
+/// integral value written in full: "got 2000000000", not "2e+09").
 inline OptionError option_error(const std::string& key, double value, const std::string& expected) {
   std::ostringstream os;
-  os << "expected " << expected << ", got " << value;
+  os << "expected " << expected << ", got ";
+  if (std::abs(value) < 1e15 && value == static_cast<double>(static_cast<long long>(value))) os << static_cast<long long>(value);
+  else os << value;
   return OptionError{key, os.str()};
 }
 

@@ -37,4 +37,14 @@ inline constexpr int kMaxThreads = 256;
 /// against every triangle of the subdivided mesh).
 inline constexpr int kMaxMeshHoles = 1000;
 
+/// Iterations and rounds of the tracker's options (segmentation.iterations,
+/// refine_iterations, outer_iterations, first_frame_extra_iterations,
+/// pyramid_rounds): each runs per frame, so a typo such as 2000000000 would
+/// hang the run instead of failing.
+inline constexpr int kMaxTrackerIterations = 1000;
+
+/// Hypotheses and candidates of the tracker's searches (recovery_hypotheses,
+/// recovery_candidates): each hypothesis is a render per camera.
+inline constexpr int kMaxSearchHypotheses = 10000;
+
 }  // namespace lct::limits

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/json_read.hpp"
 
 namespace lct {
@@ -223,11 +224,14 @@ const char* init_search_name(InitSearch search) {
 std::optional<OptionError> SegmentationOptions::check() const {
   if (!(lambda >= 0.0) || !std::isfinite(lambda)) return bad("lambda", lambda, "a finite value >= 0");
   if (!(nu >= 0.0) || !std::isfinite(nu)) return bad("nu", nu, "a finite value >= 0");
-  if (window_px < 3 || window_px % 2 == 0) return bad("window_px", window_px, "an odd integer >= 3");
+  if (window_px < 3 || window_px % 2 == 0 || window_px > limits::kMaxImageSide)
+    return bad("window_px", window_px, "an odd integer in [3, " + std::to_string(limits::kMaxImageSide) + "]");
   if (!(heaviside_eps_px >= 0.25 && heaviside_eps_px <= 10.0))
     return bad("heaviside_eps_px", heaviside_eps_px, "a value in [0.25, 10] px");
-  if (iterations < 0) return bad("iterations", iterations, "an integer >= 0");
-  if (refine_iterations < 0) return bad("refine_iterations", refine_iterations, "an integer >= 0");
+  const std::string it_range = "an integer in [0, " + std::to_string(limits::kMaxTrackerIterations) + "]";
+  if (iterations < 0 || iterations > limits::kMaxTrackerIterations) return bad("iterations", iterations, it_range);
+  if (refine_iterations < 0 || refine_iterations > limits::kMaxTrackerIterations)
+    return bad("refine_iterations", refine_iterations, it_range);
   if (!(time_step > 0.0 && time_step <= 2.0)) return bad("time_step", time_step, "a value in (0, 2]");
   if (stats_every < 1) return bad("stats_every", stats_every, "an integer >= 1");
   if (reinit_every < 1) return bad("reinit_every", reinit_every, "an integer >= 1");
@@ -268,12 +272,14 @@ std::optional<OptionError> TrackerOptions::check() const {
     for (std::size_t k = 0; k < i; ++k)
       if (modalities[k] == modalities[i])
         return OptionError{"modalities[" + std::to_string(i) + "]", "expected each modality once, got \"" + modalities[i] + "\" again"};
-  if (outer_iterations < 1) return bad("outer_iterations", outer_iterations, "an integer >= 1");
+  const int max_it = limits::kMaxTrackerIterations, max_hyp = limits::kMaxSearchHypotheses;
+  const auto range = [](int lo, int hi) { return "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]"; };
+  if (outer_iterations < 1 || outer_iterations > max_it) return bad("outer_iterations", outer_iterations, range(1, max_it));
   if (!(convergence_px >= 0.0) || !std::isfinite(convergence_px))
     return bad("convergence_px", convergence_px, "a finite value >= 0 px");
-  if (threads < 1) return bad("threads", threads, "an integer >= 1");
-  if (first_frame_extra_iterations < 0)
-    return bad("first_frame_extra_iterations", first_frame_extra_iterations, "an integer >= 0");
+  if (threads < 1 || threads > limits::kMaxThreads) return bad("threads", threads, range(1, limits::kMaxThreads));
+  if (first_frame_extra_iterations < 0 || first_frame_extra_iterations > max_it)
+    return bad("first_frame_extra_iterations", first_frame_extra_iterations, range(0, max_it));
   if (!(lost_iou >= 0.0 && lost_iou <= 1.0)) return bad("lost_iou", lost_iou, "an IoU in [0, 1]");
   if (!(lost_gap_px > 0.0) || !std::isfinite(lost_gap_px)) return bad("lost_gap_px", lost_gap_px, "a finite value > 0 px");
   if (!(lost_gap_ratio == 0.0 || lost_gap_ratio >= 1.0) || !std::isfinite(lost_gap_ratio))
@@ -288,9 +294,11 @@ std::optional<OptionError> TrackerOptions::check() const {
   if (!(lost_baseline_quantile >= 0.0 && lost_baseline_quantile <= 1.0))
     return bad("lost_baseline_quantile", lost_baseline_quantile, "a quantile in [0, 1]");
   if (pyramid_levels < 0 || pyramid_levels > 6) return bad("pyramid_levels", pyramid_levels, "an integer in [0, 6]");
-  if (pyramid_rounds < 1) return bad("pyramid_rounds", pyramid_rounds, "an integer >= 1");
-  if (recovery_hypotheses < 1) return bad("recovery_hypotheses", recovery_hypotheses, "an integer >= 1");
-  if (recovery_candidates < 1) return bad("recovery_candidates", recovery_candidates, "an integer >= 1");
+  if (pyramid_rounds < 1 || pyramid_rounds > max_it) return bad("pyramid_rounds", pyramid_rounds, range(1, max_it));
+  if (recovery_hypotheses < 1 || recovery_hypotheses > max_hyp)
+    return bad("recovery_hypotheses", recovery_hypotheses, range(1, max_hyp));
+  if (recovery_candidates < 1 || recovery_candidates > max_hyp)
+    return bad("recovery_candidates", recovery_candidates, range(1, max_hyp));
   if (roi_margin_px < 0) return bad("roi_margin_px", roi_margin_px, "an integer >= 0 px");
   if (std::optional<OptionError> e = prefixed("segmentation", segmentation.check())) return e;
   if (std::optional<OptionError> e = prefixed("correspondences", correspondences.check())) return e;

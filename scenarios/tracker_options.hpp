@@ -6,7 +6,7 @@
 /// branches. Parsed once (scenarios/tracker_options.cpp, the one list of
 /// JSON keys for reader and writer), validated once by check(), whose
 /// errors name the option by its JSON key so that a message can say
-/// "FILE: tracker.segmentation.window_px: expected an odd integer >= 3, got 30".
+/// "FILE: tracker.segmentation.window_px: expected an odd integer in [3, 4096], got 30".
 /// The keys are documented in scenarios/README.md ("tracker").
 #include <optional>
 #include <string>

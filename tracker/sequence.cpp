@@ -186,11 +186,25 @@ void Sequence::load_init() {
 }
 
 cv::Mat Sequence::decode(const fs::path& file, std::string* error) const {
-  cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
+  // The contract: 8-bit colour, or 8-bit grey (converted). 16-bit frames
+  // are scaled to 8 bits for now, as IMREAD_COLOR did (to be decided with
+  // depth images); an alpha channel is an error.
+  cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   if (img.empty()) {
     *error = file.string() + ": unreadable image (expected an 8-bit PNG)";
     return img;
   }
+  if (img.channels() != 1 && img.channels() != 3) {
+    *error = file.string() + ": expected an 8-bit colour or grey PNG, got " + std::to_string(img.channels()) +
+             " channels (an alpha channel is not part of the contract)";
+    return cv::Mat();
+  }
+  if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 256.0);
+  if (img.depth() != CV_8U) {
+    *error = file.string() + ": expected an 8-bit colour or grey PNG";
+    return cv::Mat();
+  }
+  if (img.channels() == 1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
   if (calib_.image_width > 0 && (img.cols != calib_.image_width || img.rows != calib_.image_height)) {
     *error = file.string() + ": image size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
              " differs from the calibration's " + std::to_string(calib_.image_width) + "x" +

@@ -51,6 +51,9 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   o.segmentation.band_px = 6.5;
   o.correspondences.robust = RobustLoss::kTukey;
   o.correspondences.max_distance_px = 20.0;
+  o.pyramid_levels = 1;
+  o.pyramid_rounds = 6;
+  o.init_search = InitSearch::kOff;
   const nlohmann::ordered_json written = tracker_options_json(o);
   std::vector<std::string> warnings;
   const TrackerOptions back = parse_tracker_options(json::parse(written.dump()), "x.json", "tracker", {}, &warnings);
@@ -64,6 +67,10 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   CHECK(back.lost_baseline_frames == 40);
   CHECK(back.lost_baseline_min_frames == 3);
   CHECK(back.correspondences.robust == RobustLoss::kTukey);
+  CHECK(back.pyramid_levels == 1);
+  CHECK(back.pyramid_rounds == 6);
+  CHECK(back.init_search == InitSearch::kOff);
+  CHECK(written["init_search"] == "off");
   // Keys in the file's words: the solver's three legacy keys at the top.
   CHECK(written["constraints"] == "hard");
   CHECK(written["solver"]["max_iterations"] == 17);
@@ -88,7 +95,7 @@ TEST_CASE("tracker options: one default each, the value that runs today", "[scen
 TEST_CASE("tracker options: a bad value names the file, the JSON path and what was expected",
           "[scenarios][tracker_options][bad_input]") {
   CHECK_THAT(parse_error(json{{"segmentation", {{"window_px", 30}}}}),
-             Contains("seq/scenario.json: tracker.segmentation.window_px: expected an odd integer >= 3, got 30"));
+             Contains("seq/scenario.json: tracker.segmentation.window_px: expected an odd integer in [3, 4096], got 30"));
   CHECK_THAT(parse_error(json{{"solver", {{"max_iterations", 0}}}}),
              Contains("seq/scenario.json: tracker.solver.max_iterations: expected an integer >= 1"));
   CHECK_THAT(parse_error(json{{"constraint_weight", -1}}), Contains("tracker.constraint_weight: expected a finite value > 0"));
@@ -108,6 +115,14 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"modalities", json::array()}}), Contains("tracker.modalities"));
   CHECK_THAT(parse_error(json{{"modalities", {"silhouette", "silhouette"}}}), Contains("tracker.modalities[1]"));
   CHECK_THAT(parse_error(json{{"threads", "two"}}), Contains("tracker.threads"));
+  CHECK_THAT(parse_error(json{{"threads", 100000}}), Contains("tracker.threads: expected an integer in [1, 256], got 100000"));
+  CHECK_THAT(parse_error(json{{"segmentation", {{"iterations", 2000000000}}}}),
+             Contains("tracker.segmentation.iterations: expected an integer in [0, 1000], got 2000000000"));
+  CHECK_THAT(parse_error(json{{"pyramid_levels", 7}}), Contains("tracker.pyramid_levels: expected an integer in [0, 6], got 7"));
+  CHECK_THAT(parse_error(json{{"pyramid_rounds", 0}}), Contains("tracker.pyramid_rounds: expected an integer in [1, 1000]"));
+  CHECK_THAT(parse_error(json{{"init_search", "sometimes"}}),
+             Contains("tracker.init_search: expected \"auto\", \"always\" or \"off\", got \"sometimes\""));
+  CHECK_THAT(parse_error(json{{"recovery_hypotheses", 20000}}), Contains("tracker.recovery_hypotheses: expected an integer in [1, 10000]"));
   CHECK_THAT(parse_error(json{{"segmentation", 3}}), Contains("tracker.segmentation: expected an object"));
 }
 

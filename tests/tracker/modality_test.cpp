@@ -205,7 +205,7 @@ TEST_CASE("lctrack track: a bad tracker option exits 2 naming the file (or the f
   std::ofstream(seq / "scenario.json") << sj.dump(2);
   CHECK(run_cli("track --sequence " + seq.string() + " --out " + (dir / "y").string(), dir / "file.err") == 2);
   CHECK_THAT(read_text(dir / "file.err"),
-             Contains((seq / "scenario.json").string() + ": tracker.segmentation.window_px: expected an odd integer >= 3, got 30"));
+             Contains((seq / "scenario.json").string() + ": tracker.segmentation.window_px: expected an odd integer in [3, 4096], got 30"));
   CHECK_FALSE(fs::exists(dir / "y" / "track.json"));
 }
 

@@ -304,6 +304,9 @@ for cam in ("cam0", "cam1"):
         g = [bytes((29 * r[3 * x] + 150 * r[3 * x + 1] + 77 * r[3 * x + 2]) >> 8 for x in range(w)) for r in rows]
         grey[cam + "/" + name] = png_encode(w, h, 1, g)
 sequence_copy("images_grey", files=grey)
+w, h, ch, rows = png_decode(open(J(seq, "cam0/000000.png"), "rb").read())
+rgba = [b"".join(r[3 * x:3 * x + 3] + b"\xff" for x in range(w)) for r in rows]
+sequence_copy("images_rgba", files={"cam0/000000.png": png_encode(w, h, 4, rgba)})
 sequence_copy("images_huge_number", files={"cam0/99999999999999999999.png": open(J(seq, "cam0/000000.png"), "rb").read()})
 sequence_copy("images_gap", drop=["cam0/000001.png"])
 sequence_copy("images_cam1_short", drop=["cam1/000002.png"])
@@ -327,6 +330,15 @@ sequence_copy("init_joints_short", files={"init.json": json.dumps(s)})
 s = json.loads(json.dumps(init)); s["format"] = "lctrack-state/0"
 sequence_copy("init_format", files={"init.json": json.dumps(s)})
 sequence_copy("init_missing", drop=["init.json"])
+# The minimal init format (lctrack-init/1): a valid one and its errors.
+base = {"matrix": init["frames"][0]["T_world_base"]}
+minimal = lambda **extra: json.dumps(dict({"format": "lctrack-init/1", "base": base}, **extra))
+sequence_copy("init_minimal", files={"init.json": minimal()})
+sequence_copy("init_minimal_unknown_joint", files={"init.json": minimal(joints_deg={"krank": 10})})
+sequence_copy("init_minimal_wrong_unit", files={"init.json": minimal(joints_mm={"crank": 10})})
+sequence_copy("init_minimal_base_typo", files={"init.json": json.dumps({"format": "lctrack-init/1", "base": {"positon_m": [0, 0, 0]}})})
+sequence_copy("init_minimal_no_base", files={"init.json": json.dumps({"format": "lctrack-init/1"})})
+sequence_copy("init_minimal_unknown_key", files={"init.json": minimal(joint_deg={"crank": 10})})
 s = json.loads(json.dumps(gt)); s["frames"] = s["frames"][:1]
 sequence_copy("gt_one_frame", files={"gt.json": json.dumps(s)})
 sequence_copy("gt_malformed", files={"gt.json": "{\"format\": "})
