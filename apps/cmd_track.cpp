@@ -15,7 +15,6 @@
 #include "apps/commands.hpp"
 #include "core/error.hpp"
 #include "scenarios/input_limits.hpp"
-#include "scenarios/io_util.hpp"
 #include "scenarios/json_read.hpp"
 #include "tracker/tracker.hpp"
 
@@ -77,18 +76,9 @@ nlohmann::json overrides_of(const TrackCliOptions& opt) {
 }
 
 int run_track(const TrackCliOptions& opt) {
-  // What track_sequence does not check before tracking (it checks --out
-  // itself): a --debug-dir that cannot be a directory, and a track.json
-  // that is a directory, would otherwise fail (exit 1) only after
-  // tracking every frame.
-  if (!opt.debug_dir.empty()) check_output_directory(opt.debug_dir, "--debug-dir");
   if (opt.decode_threads > limits::kMaxThreads) {
     throw InputError("--decode-threads: expected 1.." + std::to_string(limits::kMaxThreads) + " threads, got " +
                      std::to_string(opt.decode_threads));
-  }
-  const std::filesystem::path track_json = std::filesystem::path(opt.out) / "track.json";
-  if (std::filesystem::is_directory(track_json)) {
-    throw InputError("--out: " + track_json.string() + ": is a directory (expected the track.json file to write)");
   }
   TrackRunOptions run;
   run.sequence.dir = opt.sequence;

@@ -17,6 +17,7 @@
 #include "core/kinematics.hpp"
 #include "core/thread_pool.hpp"
 #include "render/link_models.hpp"
+#include "scenarios/io_util.hpp"
 #include "scenarios/track_extras.hpp"
 #include "tracker/debug.hpp"
 #include "tracker/silhouette_modality.hpp"
@@ -900,6 +901,13 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   Sequence seq(run.sequence);
   const Scenario& scenario = seq.scenario();
   const TrackerOptions options = tracker_options_for(seq, run);
+  // Every output is checked before the first frame: a bad one must not
+  // cost a whole run (and fail with exit 1 at its end). Nothing is created
+  // before every check passed.
+  if (!run.debug_dir.empty()) check_output_directory(run.debug_dir, "--debug-dir");
+  const std::filesystem::path track_json = run.out_dir / "track.json";
+  if (std::filesystem::is_directory(track_json))
+    throw InputError("--out: " + track_json.string() + ": is a directory (expected the track.json file to write)");
   check_output_dir(run.out_dir);
   if (!run.debug_dir.empty()) std::filesystem::create_directories(run.debug_dir);
 
