@@ -102,10 +102,10 @@ int run_track(const TrackCliOptions& opt) {
   const double fps = s.median_time_ms > 0 ? 1000.0 / s.median_time_ms : 0.0;
   std::printf(
       "tracked %d frames, %d lost, %d recovered, median time_ms %.2f (%.1f fps; render %.2f, segment %.2f, correspond %.2f, "
-      "solve %.2f, undistort %.2f; CPU %.2f ms tracking thread + image workers; decode %.2f ms/frame off the tracking thread) -> %s\n",
+      "solve %.2f, undistort %.2f; cpu_ms mean %.2f, median %.2f; decode %.2f ms/frame, %.2f ms CPU, off the tracking thread) -> %s\n",
       s.frames, s.lost_frames, s.recovered, s.median_time_ms, fps, s.median_split.render_ms, s.median_split.segment_ms,
-      s.median_split.correspond_ms, s.median_split.solve_ms, s.median_split.undistort_ms, s.median_cpu_ms,
-      s.decode_ms_per_frame,
+      s.median_split.correspond_ms, s.median_split.solve_ms, s.median_split.undistort_ms, s.mean_cpu_ms, s.median_cpu_ms,
+      s.decode_ms_per_frame, s.decode_cpu_ms_per_frame,
       (run.out_dir / "track.json").string().c_str());
   return kExitOk;
 }

@@ -1,12 +1,19 @@
 #include "core/thread_pool.hpp"
 
 #include <algorithm>
+#include <ctime>
 #include <stdexcept>
 #include <string>
 #include <system_error>
 #include <utility>
 
 namespace lct {
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 ThreadPool::ThreadPool(int workers, int max_queued) {
   if (workers < 0) throw std::logic_error("ThreadPool: expected workers >= 0, got " + std::to_string(workers));

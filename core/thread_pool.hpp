@@ -55,4 +55,9 @@ class ThreadPool {
   std::vector<std::thread> threads_;
 };
 
+/// CPU time of the calling thread, ms (CLOCK_THREAD_CPUTIME_ID: excludes the
+/// time the thread waits for a core, so on a loaded machine this is the
+/// work, the wall clock is not).
+double thread_cpu_ms();
+
 }  // namespace lct

@@ -39,8 +39,11 @@ struct TrackFrameInfo {
   std::optional<double> time_render_ms, time_segment_ms, time_correspond_ms, time_solve_ms, time_undistort_ms;
   std::optional<double> time_recover_ms;  ///< re-detection, its renders, rounds and solves included
   std::optional<double> cpu_recover_ms;   ///< its CPU time (part of cpu_ms)
-  /// CPU time of the frame's tracking work on every thread of the tracker
-  /// (llvmpipe's own threads only with LP_NUM_THREADS=0), ms.
+  /// CPU time of the frame's tracking work, ms: all of it wherever it runs
+  /// (the tracking thread with its undistortion, renders and solves, and
+  /// the pool's workers), only the image decode excluded. llvmpipe's own
+  /// render threads are outside the tracker's reach: measure with
+  /// LP_NUM_THREADS=0, so that llvmpipe renders on the tracking thread.
   std::optional<double> cpu_ms;
 };
 

@@ -91,6 +91,7 @@ void visit_tracker(O& o, V&& v) {
   v("lost_baseline_quantile", o.lost_baseline_quantile);
   v("pyramid_levels", o.pyramid_levels);
   v("pyramid_rounds", o.pyramid_rounds);
+  v("coarse_motion_px", o.coarse_motion_px);
   v("init_search", o.init_search);
   v("recovery", o.recovery);
   v("recovery_hypotheses", o.recovery_hypotheses);
@@ -295,6 +296,8 @@ std::optional<OptionError> TrackerOptions::check() const {
     return bad("lost_baseline_quantile", lost_baseline_quantile, "a quantile in [0, 1]");
   if (pyramid_levels < 0 || pyramid_levels > 6) return bad("pyramid_levels", pyramid_levels, "an integer in [0, 6]");
   if (pyramid_rounds < 1 || pyramid_rounds > max_it) return bad("pyramid_rounds", pyramid_rounds, range(1, max_it));
+  if (!(coarse_motion_px >= 0.0) || !std::isfinite(coarse_motion_px))
+    return bad("coarse_motion_px", coarse_motion_px, "a finite value >= 0 px");
   if (recovery_hypotheses < 1 || recovery_hypotheses > max_hyp)
     return bad("recovery_hypotheses", recovery_hypotheses, range(1, max_hyp));
   if (recovery_candidates < 1 || recovery_candidates > max_hyp)

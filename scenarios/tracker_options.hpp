@@ -33,15 +33,27 @@ struct SegmentationOptions {
   /// Gradient-descent steps of eq. 9 in a frame's first outer round (the
   /// contour moves at most τ·δ(0)·max_log_ratio ≈ 2.4 px per step).
   int iterations = 20;
-  /// Steps in the later outer rounds of a frame, ≥ 0; 0: as many as the
-  /// first. Measured: 4 steps keep the piston's accuracy but the contour
-  /// then no longer drifts off a model left on empty background, so an
-  /// object leaving the view is not reported lost (tests/tracker "an object
-  /// leaving the view"): hence 0.
-  int refine_iterations = 0;
+  /// Steps in the later outer rounds of a frame tracked from its
+  /// prediction, ≥ 0; 0: as many as the first. They start from the solved
+  /// state of the round before, close to the answer. Starts from far (frame
+  /// 0, coarse to fine, the searches' candidates) take `iterations` in every
+  /// round: with 4, a crank 90° off on frame 0 was held confident and wrong. Measured (640×480 piston, 200 frames, BENCHMARKS.md "Real
+  /// time"): 4 steps keep the crank rms (0.075° vs 0.072°) at two thirds of
+  /// the CPU. An object leaving the view is still reported lost: the colour
+  /// rule (lost_contrast_ratio) catches what a contour held at its prior
+  /// hides from the gap (tests/tracker "an object leaving the view").
+  int refine_iterations = 4;
   double time_step = 0.8;          ///< explicit step τ of the descent (Φ in px per unit force)
-  int stats_every = 4;             ///< re-estimate the local densities p1, p2 every N steps (alternating scheme)
-  int reinit_every = 2;            ///< re-initialise Φ to a signed distance in the band every N steps
+  /// Re-estimate the local densities p1, p2 every N steps (the alternating
+  /// scheme). The window (window_px) is many times wider than the contour
+  /// moves in a frame, so the densities of the prior's regions hold for the
+  /// whole descent: 20, once per segmentation at the defaults, kept the
+  /// piston's accuracy at 0.7× the CPU of 4 (BENCHMARKS.md "Real time").
+  int stats_every = 20;
+  /// Re-initialise Φ to a signed distance in the band every N steps (and
+  /// after the last). 4: a step moves the zero level by at most
+  /// τ·δ(0)·max_log_ratio ≈ 2.4 px, so the band (band_px) still holds it.
+  int reinit_every = 4;
   double band_px = 5.0;            ///< half-width of the narrow band kept a signed distance around Φ = 0, px (≥ 3ε)
   double min_sigma = 4.0;          ///< floor of the local standard deviation, 8-bit grey levels
   double max_log_ratio = 8.0;      ///< clamp of |log p1 − log p2|, nats (bounds the explicit step)
@@ -134,9 +146,24 @@ struct TrackerOptions {
   /// larger, so correspondences reach 2^l times as far (max_distance_px
   /// stays in the level's pixels), which a start far off needs. The local
   /// window and the ROI margin are scaled to the level, the margin never
-  /// below max_distance_px + band_px.
-  int pyramid_levels = 2;
-  int pyramid_rounds = 4;  ///< ≥ 1
+  /// below max_distance_px + band_px. Also on fast frames and on a frame
+  /// lost from its prediction (coarse_motion_px).
+  /// Measured on the fast presets (scenarios/piston "piston-fast", 64 deg
+  /// per frame from rest): 2 levels of 4 rounds left frame 1 and 13 more
+  /// lost; 3 of 16 track every frame (BENCHMARKS.md "Fast motion").
+  int pyramid_levels = 3;
+  int pyramid_rounds = 16;  ///< ≥ 1
+  /// Fast motion: a frame after frame 0 is tracked coarse to fine from its
+  /// (constant-velocity) prediction when the last frame's track ended more
+  /// than this many pixels from its own prediction (some model point, the
+  /// ROI points of the tracked links, in some camera): an acceleration or
+  /// a reversal, which the next frame likely shares. Beyond about
+  /// max_distance_px the full-size rounds cannot reach the answer. Any
+  /// frame lost when tracked from its prediction at full size alone is
+  /// tracked again coarse to fine, and the more confident track is kept:
+  /// that catches a fast start (frame 1 has no velocity to predict with).
+  /// px, ≥ 0; 0: only that retry. Measured: BENCHMARKS.md "Fast motion".
+  double coarse_motion_px = 8.0;
   /// Frame 0's search for the driving joints (Tracker::set_assembly): the
   /// same sampling, scoring and candidate tracks as re-detection, scored by
   /// how well each hypothesis' silhouette separates the colours inside it

@@ -67,6 +67,11 @@ struct CameraView {
   const render::RenderOutput* tracked = nullptr;
   int round = 0;                                ///< outer round of the frame, 0 first
   int frame = 0;                                ///< frames tracked before this one
+  /// A later round of a track that started from the frame's prediction:
+  /// the round starts near the answer, so a modality may do less work
+  /// (SegmentationOptions::refine_iterations). False in every round of a
+  /// start from far (frame 0, coarse to fine, the searches' candidates).
+  bool refine = false;
 };
 
 /// The residuals of one solve. Rows of every modality and camera go into the

@@ -226,6 +226,7 @@ void Sequence::prefetch(int index) {
   frame.index = index;
   std::exception_ptr failure;
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_ms();
   try {
     std::string error;
     for (int c = 0; c < num_cameras() && error.empty(); ++c)
@@ -235,6 +236,7 @@ void Sequence::prefetch(int index) {
     failure = std::current_exception();
   }
   frame.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  frame.decode_cpu_ms = thread_cpu_ms() - cpu0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (failure) errors_[index] = failure;

@@ -44,6 +44,7 @@ struct SequenceFrame {
   int index = -1;
   std::vector<cv::Mat> images;  ///< CV_8UC3, one per camera
   double decode_ms = 0.0;       ///< wall-clock decode time of all cameras (worker thread)
+  double decode_cpu_ms = 0.0;   ///< its CPU time on that thread
 };
 
 /// An opened sequence. Construction validates everything that can be checked

@@ -44,7 +44,7 @@ bool SilhouetteModality::prepare(const CameraView& view) {
 void SilhouetteModality::observe(const CameraView& view, ObserveTiming* timing) {
   CameraStage& stage = stages_[view.camera];
   auto t = std::chrono::steady_clock::now();
-  stage.segment(*view.image, view.round > 0 && refine_iterations_ > 0 ? refine_iterations_ : -1);
+  stage.segment(*view.image, view.refine && refine_iterations_ > 0 ? refine_iterations_ : -1);
   timing->segment_ms += ms_since(t);
   t = std::chrono::steady_clock::now();
   stage.correspond(*view.pinhole, &corrs_[view.camera]);

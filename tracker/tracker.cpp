@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <numeric>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -65,14 +66,6 @@ PinholeCamera scaled_camera(const PinholeCamera& camera, int w, int h) {
   k.K(1, 2) = (k.K(1, 2) + 0.5) * sy - 0.5;
   k.width = w, k.height = h;
   return k;
-}
-
-/// CPU time of the calling thread, ms (excludes time the thread waits for a
-/// core: on a loaded machine this is the work, the wall clock is not).
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
 }  // namespace
@@ -474,7 +467,7 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
     return 2;
   };
   for (int i = 0; i < candidates && (try_all || best.result.lost); ++i) {
-    Attempt a = attempt(images, hypotheses[i].state, rounds, true);
+    Attempt a = attempt(images, hypotheses[i].state, rounds, true, false);
     spent += a.result.timing;
     const bool same = keep_same && max_motion_px(cameras_, a.result.state, from_state) <= kSameStatePx;
     const int ta = tier(a.result), tb = tier(best.result);
@@ -503,11 +496,20 @@ State Tracker::predict() const {
   State p = current_;
   p.theta = 2.0 * current_.theta - previous_.theta;
   if (!options_.solver.fix_base) p.T_world_base = current_.T_world_base * previous_.T_world_base.inverse() * current_.T_world_base;
+  if (assembly_.driving_joints.empty()) return p;
+  // The other joints follow the driving ones along the closed chains, not
+  // at constant velocity: at 64 deg per frame of the piston's crank the
+  // rod and piston extrapolated linearly were ~10 px off. Assembled from
+  // the current state, on its branch; the linear guess when that fails.
+  VecX driving(static_cast<Eigen::Index>(assembly_.driving_joints.size()));
+  for (std::size_t d = 0; d < assembly_.driving_joints.size(); ++d) driving[d] = p.theta[assembly_.driving_joints[d]];
+  const AssemblyResult a = assemble(mechanism_, p.T_world_base, assembly_.driving_joints, driving, current_.theta);
+  if (a.converged) p.theta = a.state.theta;
   return p;
 }
 
 Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& images, const State& start, int rounds,
-                                    TrackTiming* timing) {
+                                    TrackTiming* timing, bool near) {
   const int num_cams = static_cast<int>(level.cameras.size());
   auto& modalities = level.modalities;
   Rounds out;
@@ -570,7 +572,7 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
       const auto t = Clock::now();
       render_camera(level.cameras[c], c, state, roi, needs_);
       timing->render_ms += ms_since(t);
-      job.view = CameraView{c, &level.cameras[c], &images[c], &renders_[c], &tracked_renders_[c], it, frame_};
+      job.view = CameraView{c, &level.cameras[c], &images[c], &renders_[c], &tracked_renders_[c], it, frame_, near && it > 0};
       for (std::size_t m = 0; m < modalities.size(); ++m) {
         job.prepared[m] = modalities[m]->prepare(job.view) ? 1 : 0;
         job.observed = job.observed || job.prepared[m];
@@ -630,12 +632,14 @@ const std::vector<cv::Mat>& Tracker::level_images(Level& level, const std::vecto
   return level.images;
 }
 
-Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse) {
+Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse,
+                                  bool predicted) {
   const int num_cams = static_cast<int>(cameras_.size());
   Attempt out;
   out.start = start;
   out.rounds = rounds;
   out.coarse = coarse;
+  out.predicted = predicted;
   TrackResult& result = out.result;
   result.correspondences.assign(num_cams, 0);
   result.silhouette_iou.assign(num_cams, 0.0);
@@ -648,13 +652,15 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   if (coarse) {
     for (std::size_t l = levels_.size() - 1; l >= 1; --l) {
       const Rounds r = run_rounds(levels_[l], level_images(levels_[l], images), from, options_.pyramid_rounds,
-                                  &result.timing);
+                                  &result.timing, false);
       if (r.solved) from = r.state;
       result.iterations += r.iterations;
       result.solver_iterations += r.solver_iterations;
     }
   }
-  const Rounds fine = run_rounds(levels_[0], images, from, rounds, &result.timing);
+  // Frame 0 starts from init.json and a search from a hypothesis, only
+  // roughly right: no round of theirs is a refinement.
+  const Rounds fine = run_rounds(levels_[0], images, from, rounds, &result.timing, predicted);
   State state = fine.state;
   const State& last_start = fine.last_start;
   const bool solved = fine.solved;
@@ -782,11 +788,21 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   // Frame 0 without a driving joint's value has no start to track from:
   // the search's candidates are its only tracks. A frame 0 lost from
   // init.json is tracked again coarse to fine, and then searched.
-  Attempt best = frame_ == 0 && search_at_start_ ? unsolved_attempt() : attempt(images, predict(), rounds, false);
+  // Later frames go coarse to fine from the prediction when it is likely
+  // far off (TrackerOptions::coarse_motion_px: the last frame's was), or
+  // when the track from the prediction is lost (on frame 1, with no
+  // velocity yet, that is how a fast start is caught: coarse to fine on
+  // every frame 1 left the 320x240 piston's slow crank 2 deg off).
+  const bool predicted = frame_ > 0;
+  const State start = predicted ? predict() : current_;
+  const bool pyramid = levels_.size() > 1;
+  const bool fast = predicted && pyramid && options_.coarse_motion_px > 0.0 && last_surprise_px_ > options_.coarse_motion_px;
+  Attempt best = frame_ == 0 && search_at_start_ ? unsolved_attempt() : attempt(images, start, rounds, fast, predicted);
   bool holds_best = true;  // the modalities hold the observations of best's track
   const bool init_lost = frame_ == 0 && !search_at_start_ && best.result.lost;
-  if (init_lost && levels_.size() > 1) {
-    Attempt again = attempt(images, current_, rounds, true);
+  const bool retry = pyramid && (init_lost || (frame_ > 0 && best.result.lost && !best.coarse));
+  if (retry) {
+    Attempt again = attempt(images, start, rounds, true, predicted);
     TrackTiming both = best.result.timing;
     both += again.result.timing;
     holds_best = again.result.confidence > best.result.confidence;
@@ -817,7 +833,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
     // The modalities show another track of the frame: track the chosen one
     // again, for the debug output.
     TrackTiming spent = best.result.timing;
-    Attempt again = attempt(images, best.start, best.rounds, best.coarse);
+    Attempt again = attempt(images, best.start, best.rounds, best.coarse, best.predicted);
     spent += again.result.timing;
     again.result.timing = spent;
     again.result.redetected = best.result.redetected;
@@ -844,6 +860,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
   // the object went.
   has_previous_ = frame_ > 0 && !best.gross && !last_gross_ && !result.redetected;
   last_gross_ = best.gross;
+  last_surprise_px_ = predicted && best.rounds > 0 ? max_motion_px(cameras_, start, result.state) : 0.0;
   current_ = result.state;
   ++frame_;
   result.timing.total_ms = ms_since(t_start);
@@ -923,12 +940,13 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   TrackRunSummary summary;
   summary.track = make_state_file(scenario.mechanism);
   std::vector<double> times, cpu, t_render, t_segment, t_correspond, t_solve, t_undistort;
-  double decode_total = 0.0;
+  double decode_total = 0.0, decode_cpu_total = 0.0;
   SequenceFrame frame;
   std::vector<cv::Mat> undistorted(seq.num_cameras());
   bool previous_lost = false;
   while (seq.next(&frame)) {
     decode_total += frame.decode_ms;
+    decode_cpu_total += frame.decode_cpu_ms;
     const auto t0 = Clock::now();
     const double cpu0 = thread_cpu_ms();
     for (int c = 0; c < seq.num_cameras(); ++c) seq.undistort(c, frame.images[c], &undistorted[c]);
@@ -995,7 +1013,9 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   summary.median_split.undistort_ms = median(t_undistort);
   summary.median_split.total_ms = summary.median_time_ms;
   summary.median_cpu_ms = median(cpu);
+  summary.mean_cpu_ms = cpu.empty() ? 0.0 : std::accumulate(cpu.begin(), cpu.end(), 0.0) / cpu.size();
   summary.decode_ms_per_frame = summary.frames > 0 ? decode_total / summary.frames : 0.0;
+  summary.decode_cpu_ms_per_frame = summary.frames > 0 ? decode_cpu_total / summary.frames : 0.0;
   write_state_file(summary.track, run.out_dir / "track.json");
   return summary;
 }

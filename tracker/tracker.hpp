@@ -160,10 +160,13 @@ class Tracker {
     State start;     ///< where it started
     int rounds = 0;  ///< with how many rounds at most
     bool coarse = false;  ///< the pyramid's coarse levels first
+    bool predicted = false;  ///< the start is the frame's prediction (not frame 0, not a search's hypothesis)
   };
   /// With `coarse`, the coarse levels' rounds (pyramid_rounds each,
   /// coarsest first) move the start before the full-size rounds.
-  Attempt attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse);
+  /// `predicted`: the start is the frame's prediction, so the full-size
+  /// rounds after the first are refinements (CameraView::refine).
+  Attempt attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse, bool predicted);
   /// One level of the image pyramid (level 0: the images as they are).
   struct Level {
     std::vector<PinholeCamera> cameras;  ///< scaled to the level's size
@@ -183,8 +186,10 @@ class Tracker {
     TerminationType termination = TerminationType::kNothingToSolve;
     std::vector<char> observed;  ///< per camera: some modality observed it in the last round
   };
+  /// `near`: the start is the frame's prediction (CameraView::refine from
+  /// the second round on).
   Rounds run_rounds(Level& level, const std::vector<cv::Mat>& images, const State& start, int rounds,
-                    TrackTiming* timing);
+                    TrackTiming* timing, bool near);
   /// The frame's images at a coarse level (resized once per frame).
   const std::vector<cv::Mat>& level_images(Level& level, const std::vector<cv::Mat>& images);
   /// The search over the driving joints (set_assembly) after
@@ -252,6 +257,10 @@ class Tracker {
   State current_, previous_;
   bool has_previous_ = false;
   bool last_gross_ = false;  ///< the last frame was lost beyond the gap rule
+  /// How far the last frame's track moved the model from its prediction,
+  /// px (max_motion_px): the prediction's error, which the next frame's
+  /// likely shares (an acceleration, a reversal).
+  double last_surprise_px_ = 0.0;
   /// Per camera, the gaps of the last lost_baseline_frames frames not lost
   /// (a ring: gap_count_ of them, the next written at gap_next_).
   std::vector<std::vector<double>> gap_history_;
@@ -301,12 +310,16 @@ struct TrackRunSummary {
   int recovered = 0;
   double median_time_ms = 0.0;   ///< of time_ms (fps = 1000 / median)
   TrackTiming median_split;      ///< medians of each part, ms
-  /// Median CPU time of a frame's tracking work, ms ("cpu_ms" in track.json):
-  /// the tracking thread's plus that of the image-side jobs run on worker
-  /// threads; llvmpipe's own render threads are not counted (with
-  /// LP_NUM_THREADS=0 llvmpipe renders on the tracking thread and is).
+  /// CPU time of a frame's tracking work, ms ("cpu_ms" in track.json): all
+  /// of it but the image decode, i.e. the tracking thread's (undistortion,
+  /// rendering, solve, the jobs it takes) plus that of the image-side jobs
+  /// run on the pool's workers. llvmpipe's own render threads are not
+  /// counted: measure with LP_NUM_THREADS=0, where llvmpipe renders on the
+  /// tracking thread (BENCHMARKS.md checks the sum against the process CPU).
   double median_cpu_ms = 0.0;
-  double decode_ms_per_frame = 0.0;  ///< mean decode time of all cameras of a frame (worker threads)
+  double mean_cpu_ms = 0.0;
+  double decode_ms_per_frame = 0.0;      ///< mean decode time of all cameras of a frame (worker threads)
+  double decode_cpu_ms_per_frame = 0.0;  ///< its mean CPU time
 };
 
 /// Tracks a whole sequence and writes OUT/track.json: per frame the state

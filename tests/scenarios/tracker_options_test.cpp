@@ -53,6 +53,7 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   o.correspondences.max_distance_px = 20.0;
   o.pyramid_levels = 1;
   o.pyramid_rounds = 6;
+  o.coarse_motion_px = 3.5;
   o.init_search = InitSearch::kOff;
   const nlohmann::ordered_json written = tracker_options_json(o);
   std::vector<std::string> warnings;
@@ -69,6 +70,7 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   CHECK(back.correspondences.robust == RobustLoss::kTukey);
   CHECK(back.pyramid_levels == 1);
   CHECK(back.pyramid_rounds == 6);
+  CHECK(back.coarse_motion_px == 3.5);
   CHECK(back.init_search == InitSearch::kOff);
   CHECK(written["init_search"] == "off");
   // Keys in the file's words: the solver's three legacy keys at the top.
@@ -120,6 +122,7 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
              Contains("tracker.segmentation.iterations: expected an integer in [0, 1000], got 2000000000"));
   CHECK_THAT(parse_error(json{{"pyramid_levels", 7}}), Contains("tracker.pyramid_levels: expected an integer in [0, 6], got 7"));
   CHECK_THAT(parse_error(json{{"pyramid_rounds", 0}}), Contains("tracker.pyramid_rounds: expected an integer in [1, 1000]"));
+  CHECK_THAT(parse_error(json{{"coarse_motion_px", -1}}), Contains("tracker.coarse_motion_px: expected a finite value >= 0 px"));
   CHECK_THAT(parse_error(json{{"init_search", "sometimes"}}),
              Contains("tracker.init_search: expected \"auto\", \"always\" or \"off\", got \"sometimes\""));
   CHECK_THAT(parse_error(json{{"recovery_hypotheses", 20000}}), Contains("tracker.recovery_hypotheses: expected an integer in [1, 10000]"));
@@ -150,7 +153,8 @@ TEST_CASE("a scenario file's tracker object is the tree, checked with the scenar
   // save_scenario writes every option, so a sequence's scenario.json shows what ran.
   const json saved = json::parse(scenario_text(piston, dir / "s.json"), nullptr, true, true);
   CHECK(saved["tracker"]["solver"]["max_iterations"] == 10);
-  CHECK(saved["tracker"]["segmentation"]["refine_iterations"] == 0);
+  CHECK(saved["tracker"]["segmentation"]["refine_iterations"] == SegmentationOptions().refine_iterations);
+  CHECK(saved["tracker"]["coarse_motion_px"] == TrackerOptions().coarse_motion_px);
 }
 
 }  // namespace

@@ -149,9 +149,12 @@ TEST_CASE("an object leaving the view gives lost frames and valid, finite JSON",
 TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost, smooth frames are not",
           "[tracker][tracking]") {
   // The images show the crank 40 deg ahead of the scenario's motion from
-  // frame 6 on; the tracker, predicting the smooth motion, is left far off
-  // on frame 6 (the contour moves ~25 px: beyond what one frame's rounds
-  // follow). The confidence judges that wrong state from the images alone.
+  // frame 6 on; the tracker, predicting the smooth motion at full size
+  // only (pyramid_levels 0: no coarse-to-fine retry), is left far off on
+  // frame 6 (the contour moves ~25 px: beyond what one frame's full-size
+  // rounds follow). The confidence judges that wrong state from the images
+  // alone. At the defaults, the lost track is tracked again coarse to fine
+  // and follows the jump.
   const Scenario sc = test::piston_scenario(320, 240);
   const auto dir = test::scratch("piston_jump");
   test::SequenceSpec spec;
@@ -169,6 +172,7 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
   TrackRunOptions opt;
   opt.sequence.dir = dir;
   opt.out_dir = dir / "out";
+  opt.overrides["pyramid_levels"] = 0;
   track_sequence(opt);
   const StateFile back = read_state_file(dir / "out" / "track.json");
   REQUIRE(back.frames.size() == 8);
@@ -200,6 +204,21 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
   CHECK(*rec.frames[6].extras.flag("redetected"));
   CHECK_FALSE(*rec.frames[6].extras.flag("lost"));
   CHECK(std::abs(test::wrap_deg(to_state(rec.frames[6]).theta[crank] - truth[6].theta[crank])) < 2.0);
+
+  // At the defaults (the pyramid, no re-detection) frame 6's lost track
+  // from the prediction is tracked again coarse to fine: every frame right
+  // and confident.
+  opt.overrides = nlohmann::json::object();
+  opt.out_dir = dir / "out-defaults";
+  const TrackRunSummary s = track_sequence(opt);
+  CHECK(s.lost_frames == 0);
+  const StateFile def = read_state_file(dir / "out-defaults" / "track.json");
+  REQUIRE(def.frames.size() == 8);
+  for (int f = 0; f < 8; ++f) {
+    INFO("frame " << f);
+    CHECK(std::abs(test::wrap_deg(to_state(def.frames[f]).theta[crank] - truth[f].theta[crank])) < 2.0);
+    CHECK_FALSE(*def.frames[f].extras.flag("redetected"));
+  }
 }
 
 TEST_CASE("leave and return: the frames without the object are lost, re-detection resumes within 3 frames at another crank angle",
@@ -276,15 +295,20 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
     for (int c = 0; c < 4; ++c) base << (r + c ? ", " : "") << truth[0].T_world_base.matrix()(r, c);
   base << "]}";
   const double crank_deg = truth[0].theta[crank] * 180.0 / M_PI;
+  // Where frame 0's track must come from: the search (no value of the
+  // crank to track from), the track from init.json, or either (90 deg off,
+  // the track from init.json is lost, and its coarse-to-fine retry may
+  // already be right and confident before the search runs).
+  enum class From { kSearch, kInit, kEither };
   struct Case {
     const char* name;
     std::string joints;  // the init's joints_deg
-    bool searched;       // frame 0's track must come from the search (no init values to track from, or far off)
+    From from;
   };
   const std::vector<Case> cases = {
-      {"base alone", "{}", true},
-      {"crank 90 deg off", "{\"crank\": " + std::to_string(crank_deg + 90.0) + "}", true},
-      {"crank 8 deg off, the other joints assembled", "{\"crank\": " + std::to_string(crank_deg + 8.0) + "}", false},
+      {"base alone", "{}", From::kSearch},
+      {"crank 90 deg off", "{\"crank\": " + std::to_string(crank_deg + 90.0) + "}", From::kEither},
+      {"crank 8 deg off, the other joints assembled", "{\"crank\": " + std::to_string(crank_deg + 8.0) + "}", From::kInit},
   };
   for (const Case& c : cases) {
     SECTION(c.name) {
@@ -297,10 +321,10 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
       CHECK(summary.lost_frames == 0);
       const StateFile back = read_state_file(dir / "out" / "track.json");
       REQUIRE(back.frames.size() == truth.size());
-      if (c.searched) {
+      if (c.from == From::kSearch) {
         CHECK(*back.frames[0].extras.flag("redetected"));
         CHECK(*back.frames[0].extras.number("hypotheses") == 36);
-      } else {  // the other joints assembled from the given crank, and tracked from there
+      } else if (c.from == From::kInit) {  // the other joints assembled from the given crank, and tracked from there
         CHECK_FALSE(*back.frames[0].extras.flag("redetected"));
         CHECK(*back.frames[0].extras.number("hypotheses") == 0);
       }
