@@ -357,6 +357,12 @@ std::vector<GateCheck> check_gates(const Report& report, const GateThresholds& g
     add("joint_angle_error_deg.max", "joint_angle_max_deg", false, *gates.joint_angle_max_deg, max(t.joint_angle_error_deg), why_joint);
   if (gates.joint_offset_rms_mm)
     add("joint_offset_error_mm.rms", "joint_offset_rms_mm", false, *gates.joint_offset_rms_mm, rms(t.joint_offset_error_mm), why_joint);
+  if (gates.base_translation_rms_mm)
+    add("base_translation_error_mm.rms", "base_translation_rms_mm", false, *gates.base_translation_rms_mm,
+        rms(t.base_translation_error_mm), !t.has_ground_truth ? no_gt : no_frames);
+  if (gates.base_rotation_rms_deg)
+    add("base_rotation_error_deg.rms", "base_rotation_rms_deg", false, *gates.base_rotation_rms_deg,
+        rms(t.base_rotation_error_deg), !t.has_ground_truth ? no_gt : no_frames);
   if (gates.constraint_deviation_mean_mm)
     add("constraint_deviation_mm.mean", "constraint_deviation_mean_mm", false, *gates.constraint_deviation_mean_mm,
         measured_frames ? std::optional<double>(t.constraint_deviation_mm.mean) : std::nullopt, no_frames);
@@ -420,6 +426,7 @@ nlohmann::ordered_json report_to_json(const Report& report) {
     }
     j["gate"] = {{"pass", all}, {"checks", checks}};
   }
+  if (report.motion_px) j["ground_truth_motion_px"] = stats_json(*report.motion_px, {"median", "p95", "max"});
   return j;
 }
 
@@ -480,6 +487,10 @@ std::string report_summary(const Report& report) {
     }
   };
   block("track", report.track);
+  if (report.motion_px) {
+    o << "  truth's image motion  median " << fmt("%.1f", report.motion_px->median) << " px   max "
+      << fmt("%.1f", report.motion_px->max) << " px per frame (largest shift of a tracked link's vertex)\n";
+  }
   if (report.compare) {
     block("compare", *report.compare);
     if (report.off_soft_ratio) {
@@ -536,8 +547,43 @@ EvalInputs load_eval_inputs(const EvalOptions& options) {
   return in;
 }
 
+std::vector<double> ground_truth_motion_px(const Scenario& scenario, const StateFile& gt) {
+  // At most kMaxVertices vertices a link (evenly strided): enough for the
+  // largest shift, quick on a long sequence of a dense scan.
+  constexpr std::size_t kMaxVertices = 4000;
+  const Mechanism& mech = scenario.mechanism;
+  std::vector<double> out;
+  for (std::size_t f = 1; f < gt.frames.size(); ++f) {
+    const StateFrame& a = gt.frames[f - 1];
+    const StateFrame& b = gt.frames[f];
+    double worst = 0.0;
+    for (int k = 0; k < mech.num_links() && k < static_cast<int>(scenario.link_meshes.size()); ++k) {
+      if (mech.links[k].role != LinkRole::kTracked) continue;
+      const std::vector<Eigen::Vector3f>& v = scenario.link_meshes[k].positions;
+      if (v.empty() || k >= static_cast<int>(a.T_world_link.size()) || k >= static_cast<int>(b.T_world_link.size()))
+        continue;
+      const std::size_t stride = std::max<std::size_t>(1, v.size() / kMaxVertices);
+      for (const CameraSpec& cs : scenario.cameras) {
+        const PinholeCamera& cam = cs.camera;
+        for (std::size_t i = 0; i < v.size(); i += stride) {
+          const Vec3 p = v[i].cast<double>();
+          const Vec3 ca = cam.to_camera(a.T_world_link[k] * p), cb = cam.to_camera(b.T_world_link[k] * p);
+          if (!(ca.z() > 1e-6 && cb.z() > 1e-6)) continue;
+          worst = std::max(worst, (cam.project_camera(cb) - cam.project_camera(ca)).norm());
+        }
+      }
+    }
+    out.push_back(worst);
+  }
+  return out;
+}
+
 Report make_report(const EvalInputs& in, bool gate) {
   Report r;
+  if (in.has_scenario && in.gt && in.gt->links.size() == static_cast<std::size_t>(in.scenario.mechanism.num_links())) {
+    const std::vector<double> motion = ground_truth_motion_px(in.scenario, *in.gt);
+    if (!motion.empty()) r.motion_px = compute_stats(motion);
+  }
   std::optional<GroundPlane> plane;
   if (in.has_scenario) plane = in.scenario.ground_plane;
   const StateFile* gt = in.gt ? &*in.gt : nullptr;

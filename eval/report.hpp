@@ -123,7 +123,17 @@ struct Report {
   std::optional<double> off_soft_ratio;
   std::vector<GateCheck> gates;  ///< filled by check_gates
   bool gated = false;
+  /// How fast the truth moves in the images (with a scenario and gt.json):
+  /// per frame from frame 1, the largest shift between frames f−1 and f of
+  /// a tracked link's mesh vertex projected into any camera, px. The
+  /// silhouette's contour moves at most this much (about this much where a
+  /// link turns: its outermost vertices are on the contour).
+  std::optional<Stats> motion_px;
 };
+
+/// Report::motion_px's per-frame values (frame 0 excluded), from the
+/// scenario's cameras, link meshes and roles and gt.json's T_world_link.
+std::vector<double> ground_truth_motion_px(const Scenario& scenario, const StateFile& gt);
 
 /// The off / soft ratio of the mean constraint deviations (see Report).
 std::optional<double> deviation_ratio(const TrackFigures& soft, const TrackFigures& off);

@@ -286,7 +286,8 @@ SceneSpec parse_scene(const jr::Context& ctx, const json& j, const std::string& 
 }
 
 GateThresholds parse_gates(const jr::Context& ctx, const json& j, const std::string& path) {
-  jr::expect_object(ctx, j, path, {"joint_angle_rms_deg", "joint_angle_max_deg", "joint_offset_rms_mm", "constraint_deviation_mean_mm",
+  jr::expect_object(ctx, j, path, {"joint_angle_rms_deg", "joint_angle_max_deg", "joint_offset_rms_mm", "base_translation_rms_mm",
+                                   "base_rotation_rms_deg", "constraint_deviation_mean_mm",
                                    "soft_hard_max_deg", "off_soft_ratio_min", "ground_plane_mean_mm", "max_lost_frames",
                                    "lost_flag_recall_min", "lost_flag_false_alarm_max"});
   GateThresholds g;
@@ -299,6 +300,8 @@ GateThresholds parse_gates(const jr::Context& ctx, const json& j, const std::str
   opt("joint_angle_rms_deg", g.joint_angle_rms_deg);
   opt("joint_angle_max_deg", g.joint_angle_max_deg);
   opt("joint_offset_rms_mm", g.joint_offset_rms_mm);
+  opt("base_translation_rms_mm", g.base_translation_rms_mm);
+  opt("base_rotation_rms_deg", g.base_rotation_rms_deg);
   opt("constraint_deviation_mean_mm", g.constraint_deviation_mean_mm);
   opt("soft_hard_max_deg", g.soft_hard_max_deg);
   opt("off_soft_ratio_min", g.off_soft_ratio_min);
@@ -507,6 +510,8 @@ std::string scenario_text(const Scenario& sc, const std::filesystem::path& path)
   put("joint_angle_rms_deg", sc.gates.joint_angle_rms_deg);
   put("joint_angle_max_deg", sc.gates.joint_angle_max_deg);
   put("joint_offset_rms_mm", sc.gates.joint_offset_rms_mm);
+  put("base_translation_rms_mm", sc.gates.base_translation_rms_mm);
+  put("base_rotation_rms_deg", sc.gates.base_rotation_rms_deg);
   put("constraint_deviation_mean_mm", sc.gates.constraint_deviation_mean_mm);
   put("soft_hard_max_deg", sc.gates.soft_hard_max_deg);
   put("off_soft_ratio_min", sc.gates.off_soft_ratio_min);

@@ -105,6 +105,8 @@ struct GateThresholds {
   std::optional<double> joint_angle_rms_deg;
   std::optional<double> joint_angle_max_deg;
   std::optional<double> joint_offset_rms_mm;
+  std::optional<double> base_translation_rms_mm;  ///< a free base's position error
+  std::optional<double> base_rotation_rms_deg;    ///< and its rotation error
   std::optional<double> constraint_deviation_mean_mm;
   std::optional<double> soft_hard_max_deg;
   /// Minimum of (mean constraint deviation with --constraints off) / (mean

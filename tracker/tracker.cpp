@@ -496,7 +496,8 @@ State Tracker::predict() const {
   State p = current_;
   p.theta = 2.0 * current_.theta - previous_.theta;
   if (!options_.solver.fix_base) p.T_world_base = current_.T_world_base * previous_.T_world_base.inverse() * current_.T_world_base;
-  if (assembly_.driving_joints.empty()) return p;
+  // With the constraints off the chains are tracked apart: nothing closes them.
+  if (assembly_.driving_joints.empty() || options_.solver.constraint_mode == ConstraintMode::kOff) return p;
   // The other joints follow the driving ones along the closed chains, not
   // at constant velocity: at 64 deg per frame of the piston's crank the
   // rod and piston extrapolated linearly were ~10 px off. Assembled from

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include <catch2/catch.hpp>
+#include <opencv2/calib3d.hpp>
 
 #include "core/error.hpp"
 #include "scenarios/scenario.hpp"
@@ -367,4 +368,55 @@ TEST_CASE("load_eval_inputs reads a sequence directory and rejects a track of an
   o.compare = dir / "short.json";
   CHECK_THROWS_AS(load_eval_inputs(o), InputError);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("ground-truth motion: the largest shift of a tracked link's vertex between frames, as cv::projectPoints gives it",
+          "[report][motion]") {
+  const Mechanism m = test_mechanism();
+  Scenario sc;
+  sc.mechanism = m;
+  sc.link_meshes.resize(3);
+  // The static base's vertex far out must not count; the arm's tip moves
+  // 10 deg per frame on a 0.1 m radius; the slide's vertex slides with it.
+  sc.link_meshes[0].positions = {Eigen::Vector3f(1.0f, 0.0f, 0.0f)};
+  sc.link_meshes[1].positions = {Eigen::Vector3f(0.1f, 0.0f, 0.0f), Eigen::Vector3f(0.02f, 0.0f, 0.0f)};
+  sc.link_meshes[2].positions = {Eigen::Vector3f(0.0f, 0.01f, 0.0f)};
+  CameraSpec cam;
+  cam.camera.K << 600, 0, 320, 0, 600, 240, 0, 0, 1;
+  cam.camera.width = 640;
+  cam.camera.height = 480;
+  cam.camera.T_cam_world = SE3::Identity();
+  cam.camera.T_cam_world.linear() = Eigen::AngleAxisd(0.3, Vec3::UnitX()).toRotationMatrix();
+  cam.camera.T_cam_world.translation() = Vec3(0.01, -0.02, 0.5);
+  sc.cameras = {cam};
+  const StateFile gt = make_gt(m, 4);
+
+  const std::vector<double> motion = ground_truth_motion_px(sc, gt);
+  REQUIRE(motion.size() == 3);  // frames 1..3
+  cv::Mat rvec, tvec;
+  cv::Mat R(3, 3, CV_64F), t(3, 1, CV_64F);
+  for (int r = 0; r < 3; ++r) {
+    t.at<double>(r) = cam.camera.T_cam_world.translation()[r];
+    for (int c = 0; c < 3; ++c) R.at<double>(r, c) = cam.camera.T_cam_world.linear()(r, c);
+  }
+  cv::Rodrigues(R, rvec);
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << 600, 0, 320, 0, 600, 240, 0, 0, 1);
+  for (int f = 1; f < 4; ++f) {
+    double expected = 0.0;
+    for (int link = 1; link <= 2; ++link) {
+      for (const Eigen::Vector3f& v : sc.link_meshes[link].positions) {
+        std::vector<cv::Point3d> world;
+        for (int g : {f - 1, f}) {
+          const Vec3 p = gt.frames[g].T_world_link[link] * v.cast<double>();
+          world.emplace_back(p.x(), p.y(), p.z());
+        }
+        std::vector<cv::Point2d> px;
+        cv::projectPoints(world, rvec, t, K, cv::noArray(), px);
+        expected = std::max(expected, std::hypot(px[1].x - px[0].x, px[1].y - px[0].y));
+      }
+    }
+    INFO("frame " << f);
+    CHECK(motion[f - 1] == Approx(expected).epsilon(1e-9));
+    CHECK(motion[f - 1] > 10.0);  // ~600 / 0.5 * 0.1 * 2 sin 5 deg = 21 px at the tip
+  }
 }
