@@ -137,4 +137,13 @@ cv::Mat phi_heatmap(const cv::Mat& phi, double range_px) {
   return out;
 }
 
+cv::Mat fit_buffer(cv::Mat& storage, int rows, int cols, int type) {
+  const std::size_t bytes = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols) * CV_ELEM_SIZE(type);
+  if (storage.empty() || storage.total() < bytes) {
+    // Some headroom so that a slowly growing ROI does not reallocate often.
+    storage.create(1, static_cast<int>(bytes + bytes / 4 + 64), CV_8UC1);
+  }
+  return cv::Mat(rows, cols, type, storage.data);
+}
+
 }  // namespace lct

@@ -42,6 +42,14 @@ double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask);
 /// the model claims pixels that the observation does not confirm.
 double unconfirmed_gap_px(const cv::Mat& model_mask, const cv::Mat& observed_mask);
 
+/// A continuous rows × cols Mat of `type` over `storage`, which is
+/// reallocated only when it must grow: a ROI that changes its size by a
+/// pixel every frame then neither allocates nor faults fresh pages in.
+/// OpenCV functions given the result as their output write into it (their
+/// create() finds the size and type already right). The result shares
+/// storage's memory: one storage per live buffer.
+cv::Mat fit_buffer(cv::Mat& storage, int rows, int cols, int type);
+
 /// Colour map of Φ (CV_32FC1, px): blue outside (Φ ≤ 0) through white at the
 /// zero level to red inside, saturated at ±range_px; pixels where Φ changes
 /// sign towards the right or lower neighbour are black. CV_8UC3.

@@ -66,6 +66,14 @@ struct SegmentationResult {
 /// An all-outside mask gives −(rows + cols) everywhere, all-inside +(rows + cols).
 cv::Mat signed_distance(const cv::Mat& mask);
 
+/// The memory of signed_distance's result and scratch images (fit_buffer).
+struct SignedDistanceStorage {
+  cv::Mat buffers[5];
+};
+/// The same into *phi, a view of `storage`'s memory (valid until the next
+/// call with it): no allocation once the storage has grown to the size.
+void signed_distance(const cv::Mat& mask, cv::Mat* phi, SignedDistanceStorage* storage);
+
 /// `bbox` grown by `margin_px` on every side and clipped to the image; may be
 /// empty when bbox lies outside the image.
 cv::Rect expand_roi(const cv::Rect& bbox, int margin_px, const cv::Size& image_size);
@@ -131,12 +139,15 @@ class Segmenter {
   cv::Mat log_ratio_;        ///< CV_32FC1 cached log p1 − log p2, nats
   cv::Mat log_ratio_stamp_;  ///< CV_32SC1 density generation of log_ratio_
   int stats_gen_ = 0;
-  std::vector<int> band_;        ///< ROI pixel indices evolved by the descent (|Φ| < min(band_px, 3ε))
+  std::vector<int> band_;        ///< ROI pixel indices evolved by the descent (|Φ| < min(band_px, 2ε), kActiveBandEps)
   std::vector<int> visited_;     ///< ROI pixel indices of the whole band (within band_px layers)
   std::vector<int> prev_visited_;
   std::vector<int> front_;       ///< BFS scratch
   std::vector<int> next_front_;
   std::vector<float> update_;    ///< new Φ of each band pixel (Jacobi step)
+  /// The memory of the ROI-sized images above (fit_buffer), kept at the
+  /// largest size seen so that a ROI changing size does not reallocate.
+  cv::Mat storage_[12];
 };
 
 }  // namespace lct

@@ -48,6 +48,7 @@ struct CameraStage::Impl {
   ModelProjection projection;
   cv::Mat silhouette;  ///< CV_8UC1 tracked-link mask of the projection
   cv::Mat phi0;
+  SignedDistanceStorage phi0_storage;  ///< phi0's memory
   SegmentationResult seg;
   bool segmented = false;
   cv::Mat iou_ids, iou_occluded, iou_fg;  // scratch of iou_with
@@ -77,7 +78,7 @@ bool CameraStage::set_projection(const render::RenderOutput& full, const render:
 
 void CameraStage::segment(const cv::Mat& image_bgr, int iterations) {
   Impl& s = *impl_;
-  s.phi0 = signed_distance(s.silhouette);
+  signed_distance(s.silhouette, &s.phi0, &s.phi0_storage);
   s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded, iterations);
   s.segmented = true;
 }
