@@ -148,11 +148,13 @@ struct TrackerOptions {
   /// window and the ROI margin are scaled to the level, the margin never
   /// below max_distance_px + band_px. Also on fast frames and on a frame
   /// lost from its prediction (coarse_motion_px).
-  /// Measured on the fast presets (scenarios/piston "piston-fast", 64 deg
-  /// per frame from rest): 2 levels of 4 rounds left frame 1 and 13 more
-  /// lost; 3 of 16 track every frame (BENCHMARKS.md "Fast motion").
+  /// Measured on the fast presets (scenarios/piston "piston-fast", from
+  /// rest): at 64 deg per frame 2 levels of 4 rounds left frame 1 and 13
+  /// more lost, 3 of 16 tracked every frame; at 66 deg per frame (46 px)
+  /// 16 rounds left frame 1 lost, 24 track it (BENCHMARKS.md "Fast
+  /// motion"). The rounds of a level stop once converged.
   int pyramid_levels = 3;
-  int pyramid_rounds = 16;  ///< ≥ 1
+  int pyramid_rounds = 24;  ///< ≥ 1
   /// Fast motion: a frame after frame 0 is tracked coarse to fine from its
   /// (constant-velocity) prediction when the last frame's track ended more
   /// than this many pixels from its own prediction (some model point, the

@@ -30,9 +30,9 @@ endfunction()
 lctrack_gate(gate.piston ${scen}/piston/scenario.json - 100 320x240 gate ${dressing})
 lctrack_gate(gate.crank3 ${scen}/crank3/scenario.json - 100 320x240 gate ${dressing})
 lctrack_gate(gate.pantograph_free ${scen}/pantograph/scenario.json pantograph-free 100 320x240 gate ${dressing})
-# Fast motion (~45 px per frame): at 640x480, since the contour's motion in
-# pixels is what the tracker must follow; the crank at 64 deg per frame
-# from rest, and swinging +-160 deg every 15 frames (two periods).
+# Fast motion (up to 46 px per frame): at 640x480, since the contour's motion in
+# pixels is what the tracker must follow; the crank at 66 deg per frame
+# from rest, and swinging +-165 deg every 15 frames (two periods).
 lctrack_gate(gate.piston_fast ${scen}/piston/scenario.json piston-fast 20 640x480 gate ${dressing})
 lctrack_gate(gate.piston_swing_fast ${scen}/piston/scenario.json piston-swing-fast 30 640x480 gate ${dressing})
 
