@@ -129,7 +129,7 @@ std::function<int()> setup_track(CLI::App& app) {
   sub->add_option("--threads", opt->threads, "tracker.threads: threads of the tracking work (cameras in parallel)")->check(CLI::PositiveNumber);
   sub->add_option("--decode-threads", opt->decode_threads, "PNG decoding threads (prefetch, off the tracking thread)")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--outer-iterations", opt->outer_iterations, "tracker.outer_iterations: render-observe-solve rounds per frame")->check(CLI::PositiveNumber);
-  sub->add_option("--seg-iterations", opt->seg_iterations, "tracker.segmentation.iterations: level-set steps per segmentation")->check(CLI::PositiveNumber);
+  sub->add_option("--seg-iterations", opt->seg_iterations, "tracker.segmentation.iterations: level-set steps per segmentation of a start from far (frame 0, coarse levels, searches)")->check(CLI::PositiveNumber);
   sub->add_option("--set", opt->set, "KEY=VALUE: set any tracker option (KEY a JSON path below \"tracker\", VALUE JSON); repeatable");
   return [opt] { return run_track(*opt); };
 }

@@ -40,6 +40,7 @@ void visit_segmentation(O& o, V&& v) {
   v("window_px", o.window_px);
   v("heaviside_eps_px", o.heaviside_eps_px);
   v("iterations", o.iterations);
+  v("near_iterations", o.near_iterations);
   v("refine_iterations", o.refine_iterations);
   v("time_step", o.time_step);
   v("stats_every", o.stats_every);
@@ -231,6 +232,8 @@ std::optional<OptionError> SegmentationOptions::check() const {
     return bad("heaviside_eps_px", heaviside_eps_px, "a value in [0.25, 10] px");
   const std::string it_range = "an integer in [0, " + std::to_string(limits::kMaxTrackerIterations) + "]";
   if (iterations < 0 || iterations > limits::kMaxTrackerIterations) return bad("iterations", iterations, it_range);
+  if (near_iterations < 0 || near_iterations > limits::kMaxTrackerIterations)
+    return bad("near_iterations", near_iterations, it_range);
   if (refine_iterations < 0 || refine_iterations > limits::kMaxTrackerIterations)
     return bad("refine_iterations", refine_iterations, it_range);
   if (!(time_step > 0.0 && time_step <= 2.0)) return bad("time_step", time_step, "a value in (0, 2]");

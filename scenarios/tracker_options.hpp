@@ -30,18 +30,26 @@ struct SegmentationOptions {
   double nu = 0.5;                 ///< curvature (length) weight ν, nats·px
   int window_px = 31;              ///< side of the square window of the local Gaussians, px (odd)
   double heaviside_eps_px = 1.5;   ///< ε of the erf Heaviside, px
-  /// Gradient-descent steps of eq. 9 in a frame's first outer round (the
+  /// Gradient-descent steps of eq. 9 in every outer round of a start from
+  /// far (frame 0, the coarse levels, the searches' candidates) (the
   /// contour moves at most τ·δ(0)·max_log_ratio ≈ 2.4 px per step).
   int iterations = 20;
+  /// Steps in the first round of a frame tracked from its prediction,
+  /// ≥ 0; 0: `iterations`. The prediction (along the closed chains) starts
+  /// the contour within a pixel or two on most frames. Measured (640×480
+  /// piston, 200 frames, BENCHMARKS.md "Real time"): 12 instead of 20 cut
+  /// the CPU by a sixth, crank rms 0.065 -> 0.067 deg.
+  int near_iterations = 12;
   /// Steps in the later outer rounds of a frame tracked from its
-  /// prediction, ≥ 0; 0: as many as the first. They start from the solved
-  /// state of the round before, close to the answer. Starts from far (frame
-  /// 0, coarse to fine, the searches' candidates) take `iterations` in every
-  /// round: with 4, a crank 90° off on frame 0 was held confident and wrong. Measured (640×480 piston, 200 frames, BENCHMARKS.md "Real
-  /// time"): 4 steps keep the crank rms (0.075° vs 0.072°) at two thirds of
-  /// the CPU. An object leaving the view is still reported lost: the colour
-  /// rule (lost_contrast_ratio) catches what a contour held at its prior
-  /// hides from the gap (tests/tracker "an object leaving the view").
+  /// prediction, ≥ 0; 0: `iterations`. They start from the solved state of
+  /// the round before, close to the answer. Starts from far take
+  /// `iterations` in every round: with 4, a crank 90° off on frame 0 was
+  /// held confident and wrong. Measured (640×480 piston, 200 frames,
+  /// BENCHMARKS.md "Real time"): 4 steps keep the crank rms (0.075° vs
+  /// 0.072°) at two thirds of the CPU. An object leaving the view is still
+  /// reported lost: the colour rule (lost_contrast_ratio) catches what a
+  /// contour held at its prior hides from the gap (tests/tracker "an object
+  /// leaving the view").
   int refine_iterations = 4;
   double time_step = 0.8;          ///< explicit step τ of the descent (Φ in px per unit force)
   /// Re-estimate the local densities p1, p2 every N steps (the alternating

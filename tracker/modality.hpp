@@ -67,11 +67,12 @@ struct CameraView {
   const render::RenderOutput* tracked = nullptr;
   int round = 0;                                ///< outer round of the frame, 0 first
   int frame = 0;                                ///< frames tracked before this one
-  /// A later round of a track that started from the frame's prediction:
-  /// the round starts near the answer, so a modality may do less work
-  /// (SegmentationOptions::refine_iterations). False in every round of a
-  /// start from far (frame 0, coarse to fine, the searches' candidates).
-  bool refine = false;
+  /// A round of a track that started from the frame's prediction: it
+  /// starts near the answer, so a modality may do less work
+  /// (SegmentationOptions::near_iterations in the first round,
+  /// refine_iterations in the later ones). False in every round of a start
+  /// from far (frame 0, the coarse levels, the searches' candidates).
+  bool near = false;
 };
 
 /// The residuals of one solve. Rows of every modality and camera go into the

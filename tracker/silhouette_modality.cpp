@@ -12,7 +12,9 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 SilhouetteModality::SilhouetteModality(const ModalityContext& context)
-    : cameras_(context.cameras), refine_iterations_(context.options->segmentation.refine_iterations) {
+    : cameras_(context.cameras),
+      near_iterations_(context.options->segmentation.near_iterations),
+      refine_iterations_(context.options->segmentation.refine_iterations) {
   std::vector<LinkRole> roles(context.mechanism->num_links());
   for (int k = 0; k < context.mechanism->num_links(); ++k) roles[k] = context.mechanism->links[k].role;
   for (std::size_t c = 0; c < cameras_->size(); ++c)
@@ -44,7 +46,9 @@ bool SilhouetteModality::prepare(const CameraView& view) {
 void SilhouetteModality::observe(const CameraView& view, ObserveTiming* timing) {
   CameraStage& stage = stages_[view.camera];
   auto t = std::chrono::steady_clock::now();
-  stage.segment(*view.image, view.refine && refine_iterations_ > 0 ? refine_iterations_ : -1);
+  // 0 (or a start from far): SegmentationOptions::iterations.
+  const int near_steps = view.round == 0 ? near_iterations_ : refine_iterations_;
+  stage.segment(*view.image, view.near && near_steps > 0 ? near_steps : -1);
   timing->segment_ms += ms_since(t);
   t = std::chrono::steady_clock::now();
   stage.correspond(*view.pinhole, &corrs_[view.camera]);

@@ -34,6 +34,7 @@ class SilhouetteModality final : public Modality {
 
  private:
   const std::vector<PinholeCamera>* cameras_;
+  int near_iterations_ = 0;    ///< SegmentationOptions::near_iterations
   int refine_iterations_ = 0;  ///< SegmentationOptions::refine_iterations
   std::vector<CameraStage> stages_;
   std::vector<std::vector<ContourCorrespondence>> corrs_;

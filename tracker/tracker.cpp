@@ -573,7 +573,7 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
       const auto t = Clock::now();
       render_camera(level.cameras[c], c, state, roi, needs_);
       timing->render_ms += ms_since(t);
-      job.view = CameraView{c, &level.cameras[c], &images[c], &renders_[c], &tracked_renders_[c], it, frame_, near && it > 0};
+      job.view = CameraView{c, &level.cameras[c], &images[c], &renders_[c], &tracked_renders_[c], it, frame_, near};
       for (std::size_t m = 0; m < modalities.size(); ++m) {
         job.prepared[m] = modalities[m]->prepare(job.view) ? 1 : 0;
         job.observed = job.observed || job.prepared[m];

@@ -165,7 +165,7 @@ class Tracker {
   /// With `coarse`, the coarse levels' rounds (pyramid_rounds each,
   /// coarsest first) move the start before the full-size rounds.
   /// `predicted`: the start is the frame's prediction, so the full-size
-  /// rounds after the first are refinements (CameraView::refine).
+  /// rounds start near (CameraView::near).
   Attempt attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse, bool predicted);
   /// One level of the image pyramid (level 0: the images as they are).
   struct Level {
@@ -186,8 +186,7 @@ class Tracker {
     TerminationType termination = TerminationType::kNothingToSolve;
     std::vector<char> observed;  ///< per camera: some modality observed it in the last round
   };
-  /// `near`: the start is the frame's prediction (CameraView::refine from
-  /// the second round on).
+  /// `near`: the start is the frame's prediction (CameraView::near).
   Rounds run_rounds(Level& level, const std::vector<cv::Mat>& images, const State& start, int rounds,
                     TrackTiming* timing, bool near);
   /// The frame's images at a coarse level (resized once per frame).
