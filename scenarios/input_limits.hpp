@@ -38,8 +38,8 @@ inline constexpr int kMaxThreads = 256;
 inline constexpr int kMaxMeshHoles = 1000;
 
 /// Iterations and rounds of the tracker's options (segmentation.iterations,
-/// refine_iterations, outer_iterations, first_frame_extra_iterations,
-/// pyramid_rounds): each runs per frame, so a typo such as 2000000000 would
+/// near_iterations, refine_iterations, outer_iterations,
+/// first_frame_extra_iterations, pyramid_rounds, coarse_rounds): each runs per frame, so a typo such as 2000000000 would
 /// hang the run instead of failing.
 inline constexpr int kMaxTrackerIterations = 1000;
 

@@ -45,6 +45,8 @@ void visit_segmentation(O& o, V&& v) {
   v("time_step", o.time_step);
   v("stats_every", o.stats_every);
   v("reinit_every", o.reinit_every);
+  v("near_stats_every", o.near_stats_every);
+  v("near_reinit_every", o.near_reinit_every);
   v("band_px", o.band_px);
   v("min_sigma", o.min_sigma);
   v("max_log_ratio", o.max_log_ratio);
@@ -93,6 +95,7 @@ void visit_tracker(O& o, V&& v) {
   v("pyramid_levels", o.pyramid_levels);
   v("pyramid_rounds", o.pyramid_rounds);
   v("coarse_motion_px", o.coarse_motion_px);
+  v("coarse_rounds", o.coarse_rounds);
   v("init_search", o.init_search);
   v("recovery", o.recovery);
   v("recovery_hypotheses", o.recovery_hypotheses);
@@ -239,6 +242,8 @@ std::optional<OptionError> SegmentationOptions::check() const {
   if (!(time_step > 0.0 && time_step <= 2.0)) return bad("time_step", time_step, "a value in (0, 2]");
   if (stats_every < 1) return bad("stats_every", stats_every, "an integer >= 1");
   if (reinit_every < 1) return bad("reinit_every", reinit_every, "an integer >= 1");
+  if (near_stats_every < 1) return bad("near_stats_every", near_stats_every, "an integer >= 1");
+  if (near_reinit_every < 1) return bad("near_reinit_every", near_reinit_every, "an integer >= 1");
   if (!(band_px >= 3.0 * heaviside_eps_px && band_px <= 64.0))
     return bad("band_px", band_px, "a value in [3 * heaviside_eps_px, 64] px");
   if (!(min_sigma > 0.0) || !std::isfinite(min_sigma)) return bad("min_sigma", min_sigma, "a finite value > 0");
@@ -299,6 +304,7 @@ std::optional<OptionError> TrackerOptions::check() const {
     return bad("lost_baseline_quantile", lost_baseline_quantile, "a quantile in [0, 1]");
   if (pyramid_levels < 0 || pyramid_levels > 6) return bad("pyramid_levels", pyramid_levels, "an integer in [0, 6]");
   if (pyramid_rounds < 1 || pyramid_rounds > max_it) return bad("pyramid_rounds", pyramid_rounds, range(1, max_it));
+  if (coarse_rounds < 1 || coarse_rounds > max_it) return bad("coarse_rounds", coarse_rounds, range(1, max_it));
   if (!(coarse_motion_px >= 0.0) || !std::isfinite(coarse_motion_px))
     return bad("coarse_motion_px", coarse_motion_px, "a finite value >= 0 px");
   if (recovery_hypotheses < 1 || recovery_hypotheses > max_hyp)

@@ -38,7 +38,7 @@ struct SegmentationOptions {
   /// ≥ 0; 0: `iterations`. The prediction (along the closed chains) starts
   /// the contour within a pixel or two on most frames. Measured (640×480
   /// piston, 200 frames, BENCHMARKS.md "Real time"): 12 instead of 20 cut
-  /// the CPU by a sixth, crank rms 0.065 -> 0.067 deg.
+  /// the CPU by an eighth, crank rms 0.065 -> 0.067 deg.
   int near_iterations = 12;
   /// Steps in the later outer rounds of a frame tracked from its
   /// prediction, ≥ 0; 0: `iterations`. They start from the solved state of
@@ -53,15 +53,21 @@ struct SegmentationOptions {
   int refine_iterations = 4;
   double time_step = 0.8;          ///< explicit step τ of the descent (Φ in px per unit force)
   /// Re-estimate the local densities p1, p2 every N steps (the alternating
-  /// scheme). The window (window_px) is many times wider than the contour
-  /// moves in a frame, so the densities of the prior's regions hold for the
-  /// whole descent: 20, once per segmentation at the defaults, kept the
-  /// piston's accuracy at 0.7× the CPU of 4 (BENCHMARKS.md "Real time").
-  int stats_every = 20;
-  /// Re-initialise Φ to a signed distance in the band every N steps (and
-  /// after the last). 4: a step moves the zero level by at most
-  /// τ·δ(0)·max_log_ratio ≈ 2.4 px, so the band (band_px) still holds it.
-  int reinit_every = 4;
+  /// scheme), and re-initialise Φ to a signed distance in the band every N
+  /// steps (and after the last), in a start from far.
+  int stats_every = 4;
+  int reinit_every = 2;
+  /// The same in the rounds of a frame tracked from its prediction. The
+  /// window (window_px) is many times wider than the contour moves there,
+  /// so the densities of the prior's regions hold for the whole descent
+  /// (20: once per segmentation), and a step moves Φ = 0 by at most
+  /// τ·δ(0)·max_log_ratio ≈ 2.4 px, inside the band for 4 steps. Measured
+  /// (640×480 piston, BENCHMARKS.md "Real time"): 0.7× and 0.85× the CPU,
+  /// the angles kept. In a start from far they are not kept: with 20 and 4
+  /// there, frame 0's track from the fourbar's crank 30° off ended 46° off
+  /// and confident, so no search ran.
+  int near_stats_every = 20;
+  int near_reinit_every = 4;
   double band_px = 5.0;            ///< half-width of the narrow band kept a signed distance around Φ = 0, px (≥ 3ε)
   double min_sigma = 4.0;          ///< floor of the local standard deviation, 8-bit grey levels
   double max_log_ratio = 8.0;      ///< clamp of |log p1 − log p2|, nats (bounds the explicit step)
@@ -157,12 +163,19 @@ struct TrackerOptions {
   /// below max_distance_px + band_px. Also on fast frames and on a frame
   /// lost from its prediction (coarse_motion_px).
   /// Measured on the fast presets (scenarios/piston "piston-fast", from
-  /// rest): at 64 deg per frame 2 levels of 4 rounds left frame 1 and 13
-  /// more lost, 3 of 16 tracked every frame; at 66 deg per frame (46 px)
-  /// 16 rounds left frame 1 lost, 24 track it (BENCHMARKS.md "Fast
-  /// motion"). The rounds of a level stop once converged.
+  /// rest): at 64 deg per frame 2 levels left frame 1 and 13 more lost, 3
+  /// tracked every frame (BENCHMARKS.md "Fast motion").
   int pyramid_levels = 3;
-  int pyramid_rounds = 24;  ///< ≥ 1
+  /// Rounds per coarse level in a start from far (frame 0, the searches'
+  /// candidates), ≥ 1. They stop once converged. More let a free base
+  /// drift at the coarse levels: with 24 the pantograph-free search from
+  /// the base alone ended 97 mm off (BENCHMARKS.md "Start from far").
+  int pyramid_rounds = 4;
+  /// Rounds per coarse level in a frame tracked coarse to fine from its
+  /// prediction (coarse_motion_px), ≥ 1. Measured on piston-fast: at 64
+  /// deg per frame from rest 8 rounds left frame 1 lost, 16 tracked it; at
+  /// 66 deg (46 px) 16 left it lost, 24 track it.
+  int coarse_rounds = 24;
   /// Fast motion: a frame after frame 0 is tracked coarse to fine from its
   /// (constant-velocity) prediction when the last frame's track ended more
   /// than this many pixels from its own prediction (some model point, the

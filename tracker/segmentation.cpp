@@ -18,11 +18,16 @@ constexpr float kSqrtPi = 1.77245385091f;
 constexpr float kMinRegionWeight = 0.02f;
 /// Bound of |κ|, 1/px: curvatures above the pixel scale are discretisation noise.
 constexpr float kMaxCurvature = 1.0f;
-/// The descent evolves the pixels with |Φ| < kActiveBandEps·ε: δ(2ε) is
-/// e^-4 = 1.8% of δ(0). Measured (640×480 piston, 200 frames): 2 instead of
-/// 3 gives the same angles to 0.001° at 7% less CPU. A step moves Φ = 0 by
-/// at most τ·δ(0)·max_log_ratio ≈ 2.4 px < 2ε, inside the band.
-constexpr float kActiveBandEps = 2.0f;
+/// The descent evolves the pixels with |Φ| < kActiveBandEps·ε (δ(3ε) is
+/// e^-9 of δ(0)). The band is rebuilt at each re-initialisation only, so
+/// between two the zero level moves at most to the band's edge: 3ε = 4.5 px
+/// per reinit_every steps.
+constexpr float kActiveBandEps = 3.0f;
+/// In a round from the frame's prediction (`near`), where the contour has a
+/// pixel or two to go: 2ε (δ(2ε) = 1.8% of δ(0)), 3 px per
+/// near_reinit_every steps. Measured (640×480 piston, 200 frames): the same
+/// angles to 0.001° at 7% less CPU than 3ε.
+constexpr float kNearActiveBandEps = 2.0f;
 /// Band tags are generation * kLayerTags + BFS layer (layers ≤ 64 < kLayerTags).
 constexpr int kLayerTags = 128;
 
@@ -105,7 +110,10 @@ SegmentationResult Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& p
 }
 
 void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
-                        SegmentationResult* result, const cv::Mat& ignore, int iterations) {
+                        SegmentationResult* result, const cv::Mat& ignore, int iterations, bool near) {
+  const int stats_every = near ? options_.near_stats_every : options_.stats_every;
+  active_band_eps_ = near ? kNearActiveBandEps : kActiveBandEps;
+  const int reinit_every = near ? options_.near_reinit_every : options_.reinit_every;
   const int steps = iterations >= 0 ? iterations : options_.iterations;
   if (result == nullptr) throw std::logic_error("Segmenter::segment: result must not be null");
   if (image_bgr.empty() || image_bgr.type() != CV_8UC3)
@@ -138,9 +146,9 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
     prepare(image_bgr, roi, ignore);
     reinitialise(phi, true);
     for (int step = 0; step < steps; ++step) {
-      if (step % options_.stats_every == 0) update_densities(phi);
+      if (step % stats_every == 0) update_densities(phi);
       descend(phi, phi0);
-      if ((step + 1) % options_.reinit_every == 0 || step + 1 == steps) reinitialise(phi, false);
+      if ((step + 1) % reinit_every == 0 || step + 1 == steps) reinitialise(phi, false);
     }
     // Beyond the band Φ only knows its sign: saturate it at ±ceil(band_px).
     const float far = static_cast<float>(std::ceil(options_.band_px));
@@ -415,12 +423,12 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
   const int band_tag = gen * kLayerTags;  // tag of layer k: band_tag + k; older bands are smaller
   const int layers = static_cast<int>(std::ceil(options_.band_px));
   const float active = std::min(static_cast<float>(options_.band_px),
-                                 kActiveBandEps * static_cast<float>(options_.heaviside_eps_px));
+                                 active_band_eps_ * static_cast<float>(options_.heaviside_eps_px));
 
   seed_zero_crossings(phi, full_scan, band_tag);
   propagate_band(phi.cols, phi.rows, band_tag, layers);
   // Write the signed distance. The descent band keeps only the pixels where
-  // δ(Φ) is not negligible (|Φ| < 2ε, kActiveBandEps): the others are rewritten here after
+  // δ(Φ) is not negligible (|Φ| < active_band_eps_·ε): the others are rewritten here after
   // every step whatever the descent does to them.
   band_.clear();
   for (const int i : visited_) {

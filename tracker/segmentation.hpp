@@ -68,6 +68,9 @@ cv::Mat signed_distance(const cv::Mat& mask);
 
 /// The memory of signed_distance's result and scratch images (fit_buffer).
 struct SignedDistanceStorage {
+  SignedDistanceStorage() = default;
+  SignedDistanceStorage(const SignedDistanceStorage&) = delete;  // *phi views it
+  SignedDistanceStorage& operator=(const SignedDistanceStorage&) = delete;
   cv::Mat buffers[5];
 };
 /// The same into *phi, a view of `storage`'s memory (valid until the next
@@ -87,6 +90,9 @@ class Segmenter {
  public:
   /// Throws lct::InputError when !options.is_valid().
   explicit Segmenter(const SegmentationOptions& options = SegmentationOptions());
+  /// Not copyable: its images are views of its own storage (fit_buffer).
+  Segmenter(const Segmenter&) = delete;
+  Segmenter& operator=(const Segmenter&) = delete;
 
   const SegmentationOptions& options() const { return options_; }
 
@@ -99,9 +105,12 @@ class Segmenter {
   /// bad types, sizes or a ROI outside the image (the caller's bug),
   /// lct::InputError on a non-finite Φ0.
   /// `iterations` ≥ 0 overrides options().iterations for this call (the
-  /// tracker's later rounds of a frame start near the answer: fewer steps).
+  /// tracker's rounds from a frame's prediction start near the answer:
+  /// fewer steps). `near`: such a round, with near_stats_every and
+  /// near_reinit_every instead of stats_every and reinit_every.
   void segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
-               SegmentationResult* result, const cv::Mat& ignore = cv::Mat(), int iterations = -1);
+               SegmentationResult* result, const cv::Mat& ignore = cv::Mat(), int iterations = -1,
+               bool near = false);
 
   /// Convenience overload returning a fresh result.
   SegmentationResult segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
@@ -139,12 +148,13 @@ class Segmenter {
   cv::Mat log_ratio_;        ///< CV_32FC1 cached log p1 − log p2, nats
   cv::Mat log_ratio_stamp_;  ///< CV_32SC1 density generation of log_ratio_
   int stats_gen_ = 0;
-  std::vector<int> band_;        ///< ROI pixel indices evolved by the descent (|Φ| < min(band_px, 2ε), kActiveBandEps)
+  std::vector<int> band_;        ///< ROI pixel indices evolved by the descent (|Φ| < min(band_px, active_band_eps_·ε))
   std::vector<int> visited_;     ///< ROI pixel indices of the whole band (within band_px layers)
   std::vector<int> prev_visited_;
   std::vector<int> front_;       ///< BFS scratch
   std::vector<int> next_front_;
   std::vector<float> update_;    ///< new Φ of each band pixel (Jacobi step)
+  float active_band_eps_ = 3.0f; ///< band_ is |Φ| < min(band_px, this·ε) (segmentation.cpp)
   /// The memory of the ROI-sized images above (fit_buffer), kept at the
   /// largest size seen so that a ROI changing size does not reallocate.
   cv::Mat storage_[12];

@@ -48,7 +48,7 @@ void SilhouetteModality::observe(const CameraView& view, ObserveTiming* timing) 
   auto t = std::chrono::steady_clock::now();
   // 0 (or a start from far): SegmentationOptions::iterations.
   const int near_steps = view.round == 0 ? near_iterations_ : refine_iterations_;
-  stage.segment(*view.image, view.near && near_steps > 0 ? near_steps : -1);
+  stage.segment(*view.image, view.near && near_steps > 0 ? near_steps : -1, view.near);
   timing->segment_ms += ms_since(t);
   t = std::chrono::steady_clock::now();
   stage.correspond(*view.pinhole, &corrs_[view.camera]);

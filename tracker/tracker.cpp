@@ -652,8 +652,9 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   State from = start;
   if (coarse) {
     for (std::size_t l = levels_.size() - 1; l >= 1; --l) {
-      const Rounds r = run_rounds(levels_[l], level_images(levels_[l], images), from, options_.pyramid_rounds,
-                                  &result.timing, false);
+      const int level_rounds = predicted ? options_.coarse_rounds : options_.pyramid_rounds;
+      const Rounds r = run_rounds(levels_[l], level_images(levels_[l], images), from, level_rounds, &result.timing,
+                                  false);
       if (r.solved) from = r.state;
       result.iterations += r.iterations;
       result.solver_iterations += r.solver_iterations;

@@ -76,10 +76,10 @@ bool CameraStage::set_projection(const render::RenderOutput& full, const render:
   return cv::countNonZero(s.silhouette) > 0;
 }
 
-void CameraStage::segment(const cv::Mat& image_bgr, int iterations) {
+void CameraStage::segment(const cv::Mat& image_bgr, int iterations, bool near) {
   Impl& s = *impl_;
   signed_distance(s.silhouette, &s.phi0, &s.phi0_storage);
-  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded, iterations);
+  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded, iterations, near);
   s.segmented = true;
 }
 

@@ -43,8 +43,9 @@ class CameraStage {
   /// Segments `image_bgr` (undistorted, full image) in the projection's ROI
   /// from Φ0 = signed distance of the projected silhouette, with the static
   /// occluder as the ignore mask (eq. 9). `iterations` ≥ 0 overrides
-  /// SegmentationOptions::iterations (a later round of the frame).
-  void segment(const cv::Mat& image_bgr, int iterations = -1);
+  /// SegmentationOptions::iterations; `near`: a round from the frame's
+  /// prediction (Segmenter::segment).
+  void segment(const cv::Mat& image_bgr, int iterations = -1, bool near = false);
   /// Correspondences of the current projection and segmentation (cleared first).
   void correspond(const PinholeCamera& camera, std::vector<ContourCorrespondence>* out);
   /// IoU of the tracked-link silhouette of `render` (same ROI as the last

@@ -420,3 +420,38 @@ TEST_CASE("ground-truth motion: the largest shift of a tracked link's vertex bet
     CHECK(motion[f - 1] > 10.0);  // ~600 / 0.5 * 0.1 * 2 sin 5 deg = 21 px at the tip
   }
 }
+
+TEST_CASE("gates on the base: a base 4 mm and 2 deg off misses tighter thresholds and passes looser ones", "[report][gate]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 5);
+  StateFile track = gt;
+  for (int i = 1; i < 5; ++i) {
+    track.frames[i] = frame_at(m, i, deg(10.0 * i), 0.001 * i, Vec3(0.004, 0.0, 0.0));
+    track.frames[i].T_world_base.linear() = Eigen::AngleAxisd(deg(2.0), Vec3::UnitZ()).toRotationMatrix();
+  }
+  Report r;
+  r.track = evaluate_track(m, track, &gt, std::nullopt);
+  GateThresholds tight;
+  tight.base_translation_rms_mm = 3.0;
+  tight.base_rotation_rms_deg = 1.0;
+  const std::vector<GateCheck> miss = check_gates(r, tight);
+  REQUIRE(miss.size() == 2);
+  CHECK(miss[0].figure == "base_translation_error_mm.rms");
+  CHECK(miss[0].threshold == "base_translation_rms_mm");
+  CHECK(*miss[0].value == Approx(4.0));
+  CHECK_FALSE(miss[0].pass);
+  CHECK(miss[1].figure == "base_rotation_error_deg.rms");
+  CHECK(*miss[1].value == Approx(2.0));
+  CHECK_FALSE(miss[1].pass);
+  GateThresholds loose;
+  loose.base_translation_rms_mm = 5.0;
+  loose.base_rotation_rms_deg = 3.0;
+  for (const GateCheck& c : check_gates(r, loose)) CHECK(c.pass);
+  // Without gt.json the base is not measured: a miss that says why.
+  Report no_gt;
+  no_gt.track = evaluate_track(m, track, nullptr, std::nullopt);
+  const std::vector<GateCheck> unmeasured = check_gates(no_gt, loose);
+  REQUIRE(unmeasured.size() == 2);
+  CHECK_FALSE(unmeasured[0].pass);
+  CHECK_THAT(unmeasured[0].missing_why, Catch::Contains("gt.json"));
+}

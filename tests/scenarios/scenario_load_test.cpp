@@ -66,6 +66,8 @@ TEST_CASE("presets override the file as a merge patch", "[scenarios]") {
   CHECK(plane.scene.occluder.enabled);
   CHECK(plane.scene.occluder.start_frame == 485);
   CHECK(plane.gates.ground_plane_mean_mm.value() == Approx(6.0));
+  CHECK(plane.gates.base_translation_rms_mm.value() == Approx(11.6));  // the preset's base gates
+  CHECK(plane.gates.base_rotation_rms_deg.value() == Approx(10.7));
   // Still for the last 100 frames: driving value and base pose frozen.
   CHECK(plane.motion.driving_values(485)[0] == plane.motion.driving_values(584)[0]);
   CHECK(plane.motion.base_pose(485).isApprox(plane.motion.base_pose(584), 0.0));
@@ -148,5 +150,7 @@ TEST_CASE("save_scenario writes what load_scenario reads back", "[scenarios]") {
     CHECK(b.tracker.solver.constraint_weight == a.tracker.solver.constraint_weight);
     CHECK(b.gates.ground_plane_mean_mm == a.gates.ground_plane_mean_mm);
     CHECK(b.gates.joint_angle_rms_deg == a.gates.joint_angle_rms_deg);
+    CHECK(b.gates.base_translation_rms_mm == a.gates.base_translation_rms_mm);
+    CHECK(b.gates.base_rotation_rms_deg == a.gates.base_rotation_rms_deg);
   }
 }

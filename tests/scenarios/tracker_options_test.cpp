@@ -54,6 +54,10 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   o.pyramid_levels = 1;
   o.pyramid_rounds = 6;
   o.coarse_motion_px = 3.5;
+  o.coarse_rounds = 7;
+  o.segmentation.near_iterations = 9;
+  o.segmentation.near_stats_every = 3;
+  o.segmentation.near_reinit_every = 5;
   o.init_search = InitSearch::kOff;
   const nlohmann::ordered_json written = tracker_options_json(o);
   std::vector<std::string> warnings;
@@ -71,6 +75,10 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   CHECK(back.pyramid_levels == 1);
   CHECK(back.pyramid_rounds == 6);
   CHECK(back.coarse_motion_px == 3.5);
+  CHECK(back.coarse_rounds == 7);
+  CHECK(back.segmentation.near_iterations == 9);
+  CHECK(back.segmentation.near_stats_every == 3);
+  CHECK(back.segmentation.near_reinit_every == 5);
   CHECK(back.init_search == InitSearch::kOff);
   CHECK(written["init_search"] == "off");
   // Keys in the file's words: the solver's three legacy keys at the top.
@@ -123,6 +131,13 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"pyramid_levels", 7}}), Contains("tracker.pyramid_levels: expected an integer in [0, 6], got 7"));
   CHECK_THAT(parse_error(json{{"pyramid_rounds", 0}}), Contains("tracker.pyramid_rounds: expected an integer in [1, 1000]"));
   CHECK_THAT(parse_error(json{{"coarse_motion_px", -1}}), Contains("tracker.coarse_motion_px: expected a finite value >= 0 px"));
+  CHECK_THAT(parse_error(json{{"coarse_rounds", 0}}), Contains("tracker.coarse_rounds: expected an integer in [1, 1000]"));
+  CHECK_THAT(parse_error(json{{"segmentation", {{"near_iterations", -1}}}}),
+             Contains("tracker.segmentation.near_iterations: expected an integer in [0, 1000]"));
+  CHECK_THAT(parse_error(json{{"segmentation", {{"near_stats_every", 0}}}}),
+             Contains("tracker.segmentation.near_stats_every: expected an integer >= 1"));
+  CHECK_THAT(parse_error(json{{"segmentation", {{"near_reinit_every", 0}}}}),
+             Contains("tracker.segmentation.near_reinit_every: expected an integer >= 1"));
   CHECK_THAT(parse_error(json{{"init_search", "sometimes"}}),
              Contains("tracker.init_search: expected \"auto\", \"always\" or \"off\", got \"sometimes\""));
   CHECK_THAT(parse_error(json{{"recovery_hypotheses", 20000}}), Contains("tracker.recovery_hypotheses: expected an integer in [1, 10000]"));

@@ -139,10 +139,14 @@ TEST_CASE("an object leaving the view gives lost frames and valid, finite JSON",
   REQUIRE(back.frames.size() == 20);
   CHECK(all_finite(back));
   // Frame 1 is still; from frame 2 the base moves 12 px per frame with no
-  // velocity yet to predict it: frame 2's state is ~11 mm and ~15 deg off,
-  // and is flagged (before the confidence, the IoU alone passed it).
+  // velocity yet to predict it. The track from the prediction is lost and
+  // tracked again coarse to fine, which follows it (before that retry
+  // frame 2 ended ~11 mm and ~15 deg off, and was flagged): 2 cm to the
+  // side within 2 mm. The object still leaves the view, and that is lost.
   CHECK_FALSE(*back.frames[1].extras.flag("lost"));
-  CHECK(*back.frames[2].extras.flag("lost"));
+  CHECK_FALSE(*back.frames[2].extras.flag("lost"));
+  const double moved = back.frames[2].T_world_base.translation().x() - back.frames[1].T_world_base.translation().x();
+  CHECK(std::abs(moved - 0.02) < 0.002);
   CHECK(*back.frames.back().extras.flag("lost"));
 }
 
@@ -195,7 +199,8 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
   }
 
   // With re-detection the lost prediction of frame 6 is replaced by a
-  // re-detected, confident and right state.
+  // re-detected, confident and right state (still without the pyramid:
+  // with it, the coarse-to-fine retry follows the jump before any search).
   opt.overrides["recovery"] = true;
   opt.out_dir = dir / "out-recovery";
   track_sequence(opt);
@@ -221,7 +226,7 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
   }
 }
 
-TEST_CASE("leave and return: the frames without the object are lost, re-detection resumes within 3 frames at another crank angle",
+TEST_CASE("leave and return: the frames without the object are lost, tracking resumes within 3 frames at another crank angle",
           "[tracker][tracking][recovery]") {
   // Frames 0-9 as the scenario moves; 10-29 the whole engine is 2 m to the
   // side (out of view); from 30 it is back with the crank 120 deg further.
@@ -273,7 +278,9 @@ TEST_CASE("leave and return: the frames without the object are lost, re-detectio
   }
   REQUIRE(first_resumed >= 30);
   CHECK(first_resumed <= 32);  // within 3 frames of the return
-  CHECK(*back.frames[first_resumed].extras.flag("redetected"));
+  // By the coarse-to-fine retry of the lost track from the prediction, or
+  // by re-detection after it (the crank-jump test checks re-detection
+  // itself, without the pyramid).
   REQUIRE(tracked > 0);
   CHECK(std::sqrt(sum2 / tracked) < 1.0);  // rms over the tracked frames
   CHECK(summary.recovered == 1);
@@ -323,6 +330,8 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
       REQUIRE(back.frames.size() == truth.size());
       if (c.from == From::kSearch) {
         CHECK(*back.frames[0].extras.flag("redetected"));
+        CHECK(*back.frames[0].extras.number("hypotheses") == 36);
+      } else if (c.from == From::kEither) {  // the lost track from init.json starts the search either way
         CHECK(*back.frames[0].extras.number("hypotheses") == 36);
       } else if (c.from == From::kInit) {  // the other joints assembled from the given crank, and tracked from there
         CHECK_FALSE(*back.frames[0].extras.flag("redetected"));
