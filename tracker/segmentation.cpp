@@ -112,7 +112,7 @@ SegmentationResult Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& p
 void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
                         SegmentationResult* result, const cv::Mat& ignore, int iterations, bool near) {
   const int stats_every = near ? options_.near_stats_every : options_.stats_every;
-  active_band_eps_ = near ? kNearActiveBandEps : kActiveBandEps;
+  const float band_eps = near ? kNearActiveBandEps : kActiveBandEps;
   const int reinit_every = near ? options_.near_reinit_every : options_.reinit_every;
   const int steps = iterations >= 0 ? iterations : options_.iterations;
   if (result == nullptr) throw std::logic_error("Segmenter::segment: result must not be null");
@@ -144,11 +144,11 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
   cv::minMaxLoc(phi0, &min_phi, &max_phi);
   if (max_phi > 0.0 && min_phi <= 0.0 && steps > 0) {
     prepare(image_bgr, roi, ignore);
-    reinitialise(phi, true);
+    reinitialise(phi, true, band_eps);
     for (int step = 0; step < steps; ++step) {
       if (step % stats_every == 0) update_densities(phi);
       descend(phi, phi0);
-      if ((step + 1) % reinit_every == 0 || step + 1 == steps) reinitialise(phi, false);
+      if ((step + 1) % reinit_every == 0 || step + 1 == steps) reinitialise(phi, false, band_eps);
     }
     // Beyond the band Φ only knows its sign: saturate it at ±ceil(band_px).
     const float far = static_cast<float>(std::ceil(options_.band_px));
@@ -411,7 +411,7 @@ void Segmenter::propagate_band(int w, int h, int band_tag, int layers) {
   }
 }
 
-void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
+void Segmenter::reinitialise(cv::Mat& phi, bool full_scan, float band_eps) {
   const int w = phi.cols, h = phi.rows;
   float* p = phi.ptr<float>();
   BandCell* cell = cells_.data();
@@ -423,12 +423,12 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan) {
   const int band_tag = gen * kLayerTags;  // tag of layer k: band_tag + k; older bands are smaller
   const int layers = static_cast<int>(std::ceil(options_.band_px));
   const float active = std::min(static_cast<float>(options_.band_px),
-                                 active_band_eps_ * static_cast<float>(options_.heaviside_eps_px));
+                                 band_eps * static_cast<float>(options_.heaviside_eps_px));
 
   seed_zero_crossings(phi, full_scan, band_tag);
   propagate_band(phi.cols, phi.rows, band_tag, layers);
   // Write the signed distance. The descent band keeps only the pixels where
-  // δ(Φ) is not negligible (|Φ| < active_band_eps_·ε): the others are rewritten here after
+  // δ(Φ) is not negligible (|Φ| < band_eps·ε): the others are rewritten here after
   // every step whatever the descent does to them.
   band_.clear();
   for (const int i : visited_) {

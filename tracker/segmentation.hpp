@@ -120,7 +120,9 @@ class Segmenter {
   void prepare(const cv::Mat& image_bgr, const cv::Rect& roi, const cv::Mat& ignore);
   void update_densities(const cv::Mat& phi);
   void descend(cv::Mat& phi, const cv::Mat& phi0);
-  void reinitialise(cv::Mat& phi, bool full_scan);
+  /// Re-initialises Φ in the band; the descent's band becomes |Φ| <
+  /// min(band_px, band_eps·ε) (kActiveBandEps, kNearActiveBandEps).
+  void reinitialise(cv::Mat& phi, bool full_scan, float band_eps);
   void seed_zero_crossings(cv::Mat& phi, bool full_scan, int band_tag);
   void propagate_band(int w, int h, int band_tag, int layers);
 
@@ -148,13 +150,12 @@ class Segmenter {
   cv::Mat log_ratio_;        ///< CV_32FC1 cached log p1 − log p2, nats
   cv::Mat log_ratio_stamp_;  ///< CV_32SC1 density generation of log_ratio_
   int stats_gen_ = 0;
-  std::vector<int> band_;        ///< ROI pixel indices evolved by the descent (|Φ| < min(band_px, active_band_eps_·ε))
+  std::vector<int> band_;        ///< ROI pixel indices evolved by the descent (|Φ| < min(band_px, band_eps·ε), reinitialise)
   std::vector<int> visited_;     ///< ROI pixel indices of the whole band (within band_px layers)
   std::vector<int> prev_visited_;
   std::vector<int> front_;       ///< BFS scratch
   std::vector<int> next_front_;
   std::vector<float> update_;    ///< new Φ of each band pixel (Jacobi step)
-  float active_band_eps_ = 3.0f; ///< band_ is |Φ| < min(band_px, this·ε) (segmentation.cpp)
   /// The memory of the ROI-sized images above (fit_buffer), kept at the
   /// largest size seen so that a ROI changing size does not reallocate.
   cv::Mat storage_[12];

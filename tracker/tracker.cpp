@@ -651,8 +651,8 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   // capture range (max_distance_px of its own, larger, pixels) allows.
   State from = start;
   if (coarse) {
+    const int level_rounds = predicted ? options_.coarse_rounds : options_.pyramid_rounds;
     for (std::size_t l = levels_.size() - 1; l >= 1; --l) {
-      const int level_rounds = predicted ? options_.coarse_rounds : options_.pyramid_rounds;
       const Rounds r = run_rounds(levels_[l], level_images(levels_[l], images), from, level_rounds, &result.timing,
                                   false);
       if (r.solved) from = r.state;
