@@ -3,6 +3,7 @@
 /// and OpenCV stereo_calib output (intrinsics.yml, extrinsics.yml) for real
 /// recordings.
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "core/camera.hpp"
@@ -11,10 +12,29 @@
 
 namespace lct {
 
+/// The depth images that come with one colour camera (DIR/depthN/, uint16
+/// PNG: value × scale_mm = the depth camera's Z in mm, 0 = no measurement).
+struct DepthCalibration {
+  double scale_mm = 0.1;  ///< calib.yaml depth_scale_mm_i, > 0
+  /// True: depth pixel (u, v) is colour pixel (u, v) of the raw (distorted)
+  /// colour image, and Z is the colour camera's (synth writes this).
+  /// False: a depth camera of its own, described by the fields below
+  /// (calib.yaml depth_K_i, depth_D_i, depth_T_depth_cam_i,
+  /// depth_image_width_i, depth_image_height_i; all present or none).
+  bool registered = true;
+  Mat3 K = Mat3::Identity();          ///< depth camera intrinsics, pixels
+  std::vector<double> D;              ///< its OpenCV distortion (may be empty)
+  SE3 T_depth_cam = SE3::Identity();  ///< x_depth = T_depth_cam · x_colour (m)
+  int image_width = 0;                ///< depth image size, pixels
+  int image_height = 0;
+};
+
 struct CalibratedCamera {
   Mat3 K = Mat3::Identity();        ///< pixels
   std::vector<double> D;            ///< OpenCV distortion (4, 5, 8, 12 or 14 coefficients; may be empty)
   SE3 T_cam_world = SE3::Identity();
+  /// Set when the sequence has depth images for this camera.
+  std::optional<DepthCalibration> depth;
 };
 
 struct Calibration {
