@@ -1,5 +1,5 @@
 /// `lctrack track --sequence DIR --out DIR [--model FILE] [--constraints
-/// soft|hard|off] [--weight W] [--compare-hard] [--debug-dir DIR]
+/// soft|hard|off] [--modalities LIST] [--weight W] [--compare-hard] [--debug-dir DIR]
 /// [--threads N] [--decode-threads N] [--outer-iterations N]
 /// [--seg-iterations N] [--set KEY=VALUE ...]`: tracks a sequence
 /// (tracker/tracker.hpp track_sequence) and writes OUT/track.json. Every
@@ -22,7 +22,7 @@ namespace lct::app {
 namespace {
 
 struct TrackCliOptions {
-  std::string sequence, out, model, constraints, debug_dir;
+  std::string sequence, out, model, constraints, debug_dir, modalities;
   double weight = 0.0;
   bool weight_given = false;
   bool compare_hard = false;
@@ -56,6 +56,21 @@ void put_path(nlohmann::json& patch, const std::string& key, nlohmann::json valu
 nlohmann::json overrides_of(const TrackCliOptions& opt) {
   nlohmann::json patch = nlohmann::json::object();
   if (!opt.constraints.empty()) patch["constraints"] = opt.constraints;
+  if (!opt.modalities.empty()) {
+    nlohmann::json list = nlohmann::json::array();
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t comma = opt.modalities.find(',', start);
+      const std::string name = opt.modalities.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      if (name.empty())
+        throw InputError("--modalities: expected modality names separated by commas (e.g. silhouette,depth), got '" +
+                         opt.modalities + "'");
+      list.push_back(name);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    patch["modalities"] = list;
+  }
   if (opt.weight_given) patch["constraint_weight"] = opt.weight;
   if (opt.compare_hard) patch["compare_hard"] = true;
   if (opt.threads > 0) patch["threads"] = opt.threads;
@@ -73,6 +88,12 @@ nlohmann::json overrides_of(const TrackCliOptions& opt) {
     put_path(patch, kv.substr(0, eq), std::move(value), "--set");
   }
   return patch;
+}
+
+std::string join_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ",") + n;
+  return out;
 }
 
 int run_track(const TrackCliOptions& opt) {
@@ -102,10 +123,11 @@ int run_track(const TrackCliOptions& opt) {
   const double fps = s.median_time_ms > 0 ? 1000.0 / s.median_time_ms : 0.0;
   std::printf(
       "tracked %d frames, %d lost, %d recovered, median time_ms %.2f (%.1f fps; render %.2f, segment %.2f, correspond %.2f, "
-      "solve %.2f, undistort %.2f; cpu_ms mean %.2f, median %.2f; decode %.2f ms/frame, %.2f ms CPU, off the tracking thread) -> %s\n",
+      "solve %.2f, undistort %.2f; cpu_ms mean %.2f, median %.2f; decode %.2f ms/frame, %.2f ms CPU, off the tracking thread; "
+      "modalities %s) -> %s\n",
       s.frames, s.lost_frames, s.recovered, s.median_time_ms, fps, s.median_split.render_ms, s.median_split.segment_ms,
       s.median_split.correspond_ms, s.median_split.solve_ms, s.median_split.undistort_ms, s.mean_cpu_ms, s.median_cpu_ms,
-      s.decode_ms_per_frame, s.decode_cpu_ms_per_frame,
+      s.decode_ms_per_frame, s.decode_cpu_ms_per_frame, join_names(s.modalities).c_str(),
       (run.out_dir / "track.json").string().c_str());
   return kExitOk;
 }
@@ -123,6 +145,8 @@ std::function<int()> setup_track(CLI::App& app) {
   sub->add_option("--out", opt->out, "output directory (track.json)")->required();
   sub->add_option("--model", opt->model, "tracking model: a mechanism file or a scenario file (default DIR/scenario.json)");
   sub->add_option("--constraints", opt->constraints, "tracker.constraints: soft (the paper), hard or off");
+  sub->add_option("--modalities", opt->modalities,
+                  "tracker.modalities: comma-separated, e.g. silhouette,depth (default: silhouette, plus depth when the sequence has depthN/)");
   sub->add_option("--weight", opt->weight, "tracker.constraint_weight: constraint weight w > 0")->each([opt](const std::string&) { opt->weight_given = true; });
   sub->add_flag("--compare-hard", opt->compare_hard, "tracker.compare_hard: also solve each frame in hard mode and record soft_hard_deg");
   sub->add_option("--debug-dir", opt->debug_dir, "write overlay and Φ heat-map PNGs per frame and camera");

@@ -17,7 +17,15 @@
 namespace lct {
 namespace {
 
-/// ρ(s) of the robust loss for a squared distance s (m²), scale k (m).
+/// Adds λ·max(diag, floor) to the diagonal of A (Marquardt scaling).
+void add_damping(Eigen::Ref<MatX> A, double lambda) {
+  const double max_diag = A.diagonal().maxCoeff();
+  const double floor = std::max(1e-12 * max_diag, 1e-30);
+  for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, i) += lambda * std::max(A(i, i), floor);
+}
+
+}  // namespace
+
 double robust_rho(RobustLoss loss, double s, double k) {
   const double k2 = k * k;
   switch (loss) {
@@ -33,16 +41,6 @@ double robust_rho(RobustLoss loss, double s, double k) {
   }
   return s;
 }
-
-
-/// Adds λ·max(diag, floor) to the diagonal of A (Marquardt scaling).
-void add_damping(Eigen::Ref<MatX> A, double lambda) {
-  const double max_diag = A.diagonal().maxCoeff();
-  const double floor = std::max(1e-12 * max_diag, 1e-30);
-  for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, i) += lambda * std::max(A(i, i), floor);
-}
-
-}  // namespace
 
 const char* termination_name(TerminationType t) {
   switch (t) {

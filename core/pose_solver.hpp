@@ -44,6 +44,9 @@ enum class RobustLoss { kNone, kHuber, kTukey };
 /// (same unit as the residual): 1 for kNone; Huber 1 up to k, then k/√s;
 /// Tukey (1 − s/k²)² up to k, then 0.
 double robust_weight(RobustLoss loss, double s, double k);
+/// ρ(s) itself, with ρ' = robust_weight: s for kNone; Huber s up to k², then
+/// 2k√s − k²; Tukey k²/3 (1 − (1 − s/k²)³) up to k², then k²/3.
+double robust_rho(RobustLoss loss, double s, double k);
 
 /// Default constraint weight w (dimensionless: both kinds of rows are in m).
 /// The constraint violation falls as 1/w² (tests/core/pose_solver_test.cpp):

@@ -60,6 +60,18 @@ void visit_correspondences(O& o, V&& v) {
   v("robust_scale_px", o.robust_scale_px);
 }
 
+template <class O, class V>
+void visit_depth(O& o, V&& v) {
+  v("stride_px", o.stride_px);
+  v("weight", o.weight);
+  v("point_weight", o.point_weight);
+  v("occlusion_mm", o.occlusion_mm);
+  v("max_distance_mm", o.max_distance_mm);
+  v("max_grazing_deg", o.max_grazing_deg);
+  v("robust", o.robust);
+  v("robust_scale_mm", o.robust_scale_mm);
+}
+
 /// SolverOptions below "solver" (constraints, constraint_weight and
 /// fix_base are visited at the top level, see visit_tracker).
 template <class O, class V>
@@ -265,6 +277,23 @@ std::optional<OptionError> CorrespondenceOptions::check() const {
 
 bool CorrespondenceOptions::is_valid(std::string* why) const { return valid_or_explain(check(), "CorrespondenceOptions", why); }
 
+std::optional<OptionError> DepthOptions::check() const {
+  if (stride_px < 1 || stride_px > limits::kMaxImageSide) return bad("stride_px", stride_px, "an integer in [1, 4096] px");
+  if (!(weight >= 0.0) || !std::isfinite(weight)) return bad("weight", weight, "a finite value >= 0");
+  if (!(point_weight >= 0.0) || !std::isfinite(point_weight))
+    return bad("point_weight", point_weight, "a finite value >= 0");
+  if (!(occlusion_mm > 0.0) || !std::isfinite(occlusion_mm)) return bad("occlusion_mm", occlusion_mm, "a finite value > 0 mm");
+  if (!(max_distance_mm > 0.0) || !std::isfinite(max_distance_mm))
+    return bad("max_distance_mm", max_distance_mm, "a finite value > 0 mm");
+  if (!(max_grazing_deg > 0.0 && max_grazing_deg <= 90.0))
+    return bad("max_grazing_deg", max_grazing_deg, "an angle in (0, 90] degrees");
+  if (robust != RobustLoss::kNone && (!(robust_scale_mm > 0.0) || !std::isfinite(robust_scale_mm)))
+    return bad("robust_scale_mm", robust_scale_mm, "a finite value > 0 mm");
+  return std::nullopt;
+}
+
+bool DepthOptions::is_valid(std::string* why) const { return valid_or_explain(check(), "DepthOptions", why); }
+
 SolverOptions default_tracker_solver_options() {
   SolverOptions o;
   o.max_iterations = 10;
@@ -314,6 +343,7 @@ std::optional<OptionError> TrackerOptions::check() const {
   if (roi_margin_px < 0) return bad("roi_margin_px", roi_margin_px, "an integer >= 0 px");
   if (std::optional<OptionError> e = prefixed("segmentation", segmentation.check())) return e;
   if (std::optional<OptionError> e = prefixed("correspondences", correspondences.check())) return e;
+  if (std::optional<OptionError> e = prefixed("depth", depth.check())) return e;
   return std::nullopt;
 }
 
@@ -323,7 +353,7 @@ TrackerOptions parse_tracker_options(const json& j, const std::string& file, con
   const jr::Context ctx{file, warnings};
   TrackerOptions o = base;
   read_object(ctx, j, path, o, [](auto& t, auto&& v) { visit_tracker(t, v); }, unknown,
-              {"solver", "segmentation", "correspondences"});
+              {"solver", "segmentation", "correspondences", "depth"});
   if (const json* s = jr::optional(j, "solver"))
     read_object(ctx, *s, jr::join(path, "solver"), o.solver, [](auto& t, auto&& v) { visit_solver(t, v); }, unknown);
   if (const json* s = jr::optional(j, "segmentation"))
@@ -332,6 +362,8 @@ TrackerOptions parse_tracker_options(const json& j, const std::string& file, con
   if (const json* s = jr::optional(j, "correspondences"))
     read_object(ctx, *s, jr::join(path, "correspondences"), o.correspondences,
                 [](auto& t, auto&& v) { visit_correspondences(t, v); }, unknown);
+  if (const json* s = jr::optional(j, "depth"))
+    read_object(ctx, *s, jr::join(path, "depth"), o.depth, [](auto& t, auto&& v) { visit_depth(t, v); }, unknown);
   if (const std::optional<OptionError> e = o.check()) jr::fail(ctx, jr::join(path, e->key), e->expected);
   return o;
 }
@@ -348,6 +380,9 @@ ojson tracker_options_json(const TrackerOptions& o) {
   ojson corr = ojson::object();
   visit_correspondences(o.correspondences, Writer{corr});
   out["correspondences"] = corr;
+  ojson depth = ojson::object();
+  visit_depth(o.depth, Writer{depth});
+  out["depth"] = depth;
   return out;
 }
 

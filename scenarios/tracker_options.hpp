@@ -94,6 +94,41 @@ struct CorrespondenceOptions {
   bool is_valid(std::string* why) const;
 };
 
+/// The depth modality (tracker/depth_modality.hpp): point-to-plane rows
+/// between the rendered model's surface and the measured depth of the same
+/// pixels (projective association), re-associated in every outer round.
+struct DepthOptions {
+  int stride_px = 4;               ///< the model's pixels are sampled once per stride×stride cell, px, ≥ 1
+  /// Weight of the depth rows against the silhouette rows, ≥ 0. Each
+  /// modality's squared rows are a mean (DESIGN.md "Constraint weight"), so
+  /// this is the ratio of their totals, independent of the counts.
+  double weight = 1.0;
+  /// τ: weight of each pair's point-to-point rows (p − q) against its
+  /// point-to-plane row, ≥ 0. A surface seen face-on does not fix where the
+  /// model slides along it: in a solve without silhouettes a free base ran
+  /// 17 m along the piston's face-on walls (tests/tracker "depth alone").
+  /// The point rows hold that sliding near the round's start (p and q
+  /// share a pixel, so they start on one ray); the silhouettes move it.
+  double point_weight = 0.01;
+  /// A measured point more than this in front of the model (along the
+  /// camera's Z) is an occluder, not a residual, mm, > 0.
+  double occlusion_mm = 10.0;
+  /// A measured point more than this behind the model is something else
+  /// (the background past the model's edge), mm, > 0.
+  double max_distance_mm = 30.0;
+  /// Model pixels whose surface is seen more obliquely than this are left
+  /// out (depth sensors miss or smear them), degrees in (0, 90].
+  double max_grazing_deg = 80.0;
+  /// Weighting of the point-to-plane distance d (core's RobustLoss), as in
+  /// CorrespondenceOptions.
+  RobustLoss robust = RobustLoss::kHuber;
+  double robust_scale_mm = 3.0;    ///< s of the robust weight, mm
+
+  std::optional<OptionError> check() const;
+  /// As SegmentationOptions::is_valid, "DepthOptions.<key> ...".
+  bool is_valid(std::string* why) const;
+};
+
 /// The tracker's pose solve: core's SolverOptions with the tracker's own
 /// defaults (10 LM iterations per solve instead of 50).
 SolverOptions default_tracker_solver_options();
@@ -106,8 +141,10 @@ struct TrackerOptions {
   /// engine), LM iterations per solve and tolerances.
   SolverOptions solver = default_tracker_solver_options();
   /// Image modalities, by name, each adding residual blocks to the one
-  /// chain solve of every outer round (tracker/modality.hpp); ≥ 1.
-  std::vector<std::string> modalities{"silhouette"};
+  /// chain solve of every outer round (tracker/modality.hpp); ≥ 1. A
+  /// modality whose images a sequence lacks (depth without depthN/ folders)
+  /// is left out of its track, so the default uses what the sequence has.
+  std::vector<std::string> modalities{"silhouette", "depth"};
   int outer_iterations = 5;       ///< at most this many render → observe → solve rounds per frame, ≥ 1
   /// The outer rounds of a frame stop early once a solve moved no model
   /// point (the ROI points of the tracked links) by more than this many
@@ -213,6 +250,7 @@ struct TrackerOptions {
   int roi_margin_px = 24;         ///< margin of the render / segmentation ROI around the projected model, px, ≥ 0
   SegmentationOptions segmentation;        ///< the silhouette modality's level set (eq. 8-9)
   CorrespondenceOptions correspondences;   ///< the silhouette modality's contour pairs (sect. 2.4)
+  DepthOptions depth;                      ///< the depth modality
 
   /// The first option out of range, keyed by its JSON path below "tracker".
   std::optional<OptionError> check() const;

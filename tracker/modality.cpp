@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "core/error.hpp"
+#include "tracker/depth_modality.hpp"
 #include "tracker/silhouette_modality.hpp"
 
 namespace lct {
@@ -15,6 +16,7 @@ struct Registry {
   std::map<std::string, ModalityFactory> factories;
   Registry() {
     factories["silhouette"] = [](const ModalityContext& c) { return std::make_unique<SilhouetteModality>(c); };
+    factories["depth"] = [](const ModalityContext& c) { return std::make_unique<DepthModality>(c); };
   }
 };
 

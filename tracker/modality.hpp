@@ -73,6 +73,13 @@ struct CameraView {
   /// refine_iterations in the later ones). False in every round of a start
   /// from far (frame 0, the coarse levels, the searches' candidates).
   bool near = false;
+  /// The camera's measured depth, registered to `image` (the same ideal
+  /// pinhole, this level's size): CV_32FC1 camera Z in metres, 0 = no
+  /// measurement. Null when the sequence has no depth for this camera.
+  const cv::Mat* depth = nullptr;
+  /// The link poses of the round's start state (the render's); valid
+  /// during prepare() only.
+  const std::vector<SE3>* T_world_link = nullptr;
 };
 
 /// The residuals of one solve. Rows of every modality and camera go into the

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <chrono>
 #include <cctype>
 #include <sstream>
@@ -80,6 +82,7 @@ Sequence::Sequence(const SequenceOptions& options) : options_(options) {
     throw InputError(options_.dir.string() + ": expected a sequence directory");
   find_images();
   load_calibration();
+  find_depth();
   load_model();
   load_init();
   start_prefetch();
@@ -153,6 +156,121 @@ void Sequence::load_calibration() {
   for (int c = 0; c < num_cameras(); ++c) {
     std::string error;
     if (decode(image_files_[c][0], &error).empty()) throw InputError(error);
+  }
+}
+
+bool Sequence::any_depth() const {
+  return std::any_of(depth_files_.begin(), depth_files_.end(), [](const auto& f) { return !f.empty(); });
+}
+
+void Sequence::find_depth() {
+  const fs::path yaml = options_.dir / "calib.yaml";
+  depth_files_.resize(num_cameras());
+  depth_rays_.resize(num_cameras());
+  for (int c = 0; c < num_cameras(); ++c) {
+    const fs::path folder = options_.dir / ("depth" + std::to_string(c));
+    const std::optional<DepthCalibration>& d = calib_.cameras[c].depth;
+    if (!d) {
+      if (fs::is_directory(folder))
+        throw InputError(folder.string() + ": depth images without a scale (expected depth_scale_mm_" +
+                         std::to_string(c) + " in " + yaml.string() + ")");
+      continue;
+    }
+    if (!fs::is_directory(folder))
+      throw InputError(folder.string() + ": missing (" + yaml.string() + " has depth_scale_mm_" + std::to_string(c) +
+                       ", so the depth images are expected there)");
+    depth_files_[c] = list_frames(folder);
+    const int n = static_cast<int>(depth_files_[c].size());
+    if (n != num_frames_)
+      throw InputError(folder.string() + ": " + std::to_string(n) + " depth frames, expected one per colour frame (" +
+                       std::to_string(num_frames_) + ")");
+    if (!d->registered) {
+      // The undistorted normalised coordinates of every depth pixel, once.
+      std::vector<cv::Point2f> px;
+      px.reserve(static_cast<std::size_t>(d->image_width) * d->image_height);
+      for (int v = 0; v < d->image_height; ++v)
+        for (int u = 0; u < d->image_width; ++u) px.emplace_back(static_cast<float>(u), static_cast<float>(v));
+      cv::Mat K, D;
+      cv::eigen2cv(d->K, K);
+      if (!d->D.empty()) D = cv::Mat(d->D, true).reshape(1, 1);
+      std::vector<cv::Point2f> xy;
+      cv::undistortPoints(px, xy, K, D);
+      depth_rays_[c] = cv::Mat(xy, true).reshape(2, d->image_height);
+    }
+    std::string error;
+    if (decode_depth(c, depth_files_[c][0], &error).empty()) throw InputError(error);
+  }
+}
+
+cv::Mat Sequence::decode_depth(int camera, const fs::path& file, std::string* error) const {
+  cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  if (img.empty()) {
+    *error = file.string() + ": unreadable depth image (expected a 16-bit grey PNG)";
+    return img;
+  }
+  if (img.type() != CV_16UC1) {
+    *error = file.string() + ": expected a 16-bit single-channel depth PNG, got " + std::to_string(img.channels()) +
+             " channel(s) of " + (img.depth() == CV_8U ? "8" : img.depth() == CV_16U ? "16" : "other") + " bits";
+    return cv::Mat();
+  }
+  const DepthCalibration& d = *calib_.cameras[camera].depth;
+  const int w = d.registered ? calib_.image_width : d.image_width, h = d.registered ? calib_.image_height : d.image_height;
+  if (img.cols != w || img.rows != h) {
+    *error = file.string() + ": depth image size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+             " differs from the calibration's " + std::to_string(w) + "x" + std::to_string(h) +
+             (d.registered ? " (registered to the colour image)" : " (depth_image_width/height)");
+    return cv::Mat();
+  }
+  return img;
+}
+
+void Sequence::depth_to_camera(int camera, const cv::Mat& raw, cv::Mat* out) const {
+  if (raw.empty()) {
+    out->release();
+    return;
+  }
+  const DepthCalibration& d = *calib_.cameras[camera].depth;
+  const double to_m = d.scale_mm * 1e-3;
+  if (d.registered) {
+    if (map1_[camera].empty()) {
+      raw.convertTo(*out, CV_32F, to_m);
+      return;
+    }
+    cv::Mat remapped;
+    cv::remap(raw, remapped, map1_[camera], cv::Mat(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+    remapped.convertTo(*out, CV_32F, to_m);
+    return;
+  }
+  // A depth camera of its own: every measured point into the colour
+  // camera's ideal pinhole, the nearest winning each pixel. A point covers
+  // the colour pixels one depth pixel spans at that scale (no holes from a
+  // coarser depth camera); a nearer surface still wins where it is drawn.
+  const PinholeCamera& cam = cameras_[camera];
+  out->create(cam.height, cam.width, CV_32FC1);
+  out->setTo(0.0f);
+  const SE3 T_cam_depth = d.T_depth_cam.inverse();
+  const Mat3 R = T_cam_depth.linear();
+  const Vec3 t = T_cam_depth.translation();
+  const int splat = std::max(1, static_cast<int>(std::ceil(cam.K(0, 0) / d.K(0, 0) - 1e-9)));
+  const cv::Mat& rays = depth_rays_[camera];
+  for (int v = 0; v < raw.rows; ++v) {
+    const auto* z_row = raw.ptr<std::uint16_t>(v);
+    const auto* ray = rays.ptr<cv::Vec2f>(v);
+    for (int u = 0; u < raw.cols; ++u) {
+      if (z_row[u] == 0) continue;
+      const double z = z_row[u] * to_m;
+      const Vec3 p = R * Vec3(ray[u][0] * z, ray[u][1] * z, z) + t;
+      if (!(p.z() > 0.0)) continue;
+      const Eigen::Vector2d uv = cam.project_camera(p);
+      if (!(uv.x() > -splat && uv.x() < cam.width + splat && uv.y() > -splat && uv.y() < cam.height + splat)) continue;
+      const int x0 = static_cast<int>(std::lround(uv.x() - 0.5 * (splat - 1)));
+      const int y0 = static_cast<int>(std::lround(uv.y() - 0.5 * (splat - 1)));
+      for (int y = std::max(0, y0); y < std::min(cam.height, y0 + splat); ++y) {
+        float* o = out->ptr<float>(y);
+        for (int x = std::max(0, x0); x < std::min(cam.width, x0 + splat); ++x)
+          if (o[x] == 0.0f || p.z() < o[x]) o[x] = static_cast<float>(p.z());
+      }
+    }
   }
 }
 
@@ -231,6 +349,9 @@ void Sequence::prefetch(int index) {
     std::string error;
     for (int c = 0; c < num_cameras() && error.empty(); ++c)
       frame.images.push_back(decode(image_files_[c][index], &error));
+    if (any_depth())
+      for (int c = 0; c < num_cameras() && error.empty(); ++c)
+        frame.depth.push_back(has_depth(c) ? decode_depth(c, depth_files_[c][index], &error) : cv::Mat());
     if (!error.empty()) failure = std::make_exception_ptr(InputError(error));
   } catch (...) {
     failure = std::current_exception();

@@ -43,6 +43,9 @@ struct SequenceOptions {
 struct SequenceFrame {
   int index = -1;
   std::vector<cv::Mat> images;  ///< CV_8UC3, one per camera
+  /// The raw depth images, CV_16UC1, one per camera (empty for a camera
+  /// without depth; none at all when the sequence has no depth).
+  std::vector<cv::Mat> depth;
   double decode_ms = 0.0;       ///< wall-clock decode time of all cameras (worker thread)
   double decode_cpu_ms = 0.0;   ///< its CPU time on that thread
 };
@@ -77,6 +80,9 @@ class Sequence {
   const std::vector<std::filesystem::path>& image_files(int camera) const { return image_files_[camera]; }
   /// True when some camera has non-zero distortion coefficients.
   bool needs_undistortion() const { return needs_undistortion_; }
+  /// True when camera c has depth images (calib.yaml depth_scale_mm_c and DIR/depthc/).
+  bool has_depth(int camera) const { return !depth_files_[camera].empty(); }
+  bool any_depth() const;
 
   /// The next frame in order (blocks until decoded). Returns false after the
   /// last frame. Throws InputError for an unreadable image or one whose size
@@ -86,6 +92,14 @@ class Sequence {
   /// Undistorts camera c's raw image to the ideal pinhole (cv::remap with
   /// maps built once); copies when the camera has no distortion.
   void undistort(int camera, const cv::Mat& raw, cv::Mat* out) const;
+  /// Camera c's raw depth image as the tracker takes it (Tracker::track):
+  /// CV_32FC1 Z of the colour camera in metres, registered to its
+  /// undistorted image, 0 = no measurement. Registered depth is undistorted
+  /// with the colour maps (nearest neighbour: never averaged across an
+  /// edge); a depth camera of its own is reprojected into the colour
+  /// camera, the nearest point winning each pixel, each point covering
+  /// the pixels one depth pixel spans. Empty when `raw` is.
+  void depth_to_camera(int camera, const cv::Mat& raw, cv::Mat* out) const;
 
  private:
   void load_calibration();
@@ -95,6 +109,8 @@ class Sequence {
   void start_prefetch();
   void prefetch(int index);
   cv::Mat decode(const std::filesystem::path& file, std::string* error) const;
+  void find_depth();
+  cv::Mat decode_depth(int camera, const std::filesystem::path& file, std::string* error) const;
 
   SequenceOptions options_;
   Calibration calib_;
@@ -102,6 +118,8 @@ class Sequence {
   Scenario scenario_;
   InitialState init_state_;
   std::vector<std::vector<std::filesystem::path>> image_files_;  // [camera][frame]
+  std::vector<std::vector<std::filesystem::path>> depth_files_;  // [camera][frame], empty: no depth
+  std::vector<cv::Mat> depth_rays_;  ///< per unregistered depth camera: CV_32FC2 undistorted (x, y) of each pixel
   int num_frames_ = 0;
   bool needs_undistortion_ = false;
   std::vector<cv::Mat> map1_, map2_;

@@ -555,6 +555,7 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
   };
 
   const WaitOnExit wait_on_exit{*pool_};
+  const std::vector<cv::Mat>* depth = level_depth(level);
   bool usable = true;
   for (int it = 0; it < rounds && usable && !out.converged; ++it) {
     rows_.clear();
@@ -574,6 +575,8 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
       render_camera(level.cameras[c], c, state, roi, needs_);
       timing->render_ms += ms_since(t);
       job.view = CameraView{c, &level.cameras[c], &images[c], &renders_[c], &tracked_renders_[c], it, frame_, near};
+      if (depth && !(*depth)[c].empty()) job.view.depth = &(*depth)[c];
+      job.view.T_world_link = &chain_.T_world_link;  // render_camera's forward kinematics of `state`
       for (std::size_t m = 0; m < modalities.size(); ++m) {
         job.prepared[m] = modalities[m]->prepare(job.view) ? 1 : 0;
         job.observed = job.observed || job.prepared[m];
@@ -631,6 +634,24 @@ const std::vector<cv::Mat>& Tracker::level_images(Level& level, const std::vecto
     level.images_frame = frame_;
   }
   return level.images;
+}
+
+const std::vector<cv::Mat>* Tracker::level_depth(Level& level) {
+  if (!depth_) return nullptr;
+  if (&level == &levels_[0]) return depth_;
+  if (level.depth_frame != frame_) {
+    level.depth.resize(depth_->size());
+    for (std::size_t c = 0; c < depth_->size(); ++c) {
+      if ((*depth_)[c].empty()) {
+        level.depth[c].release();
+        continue;
+      }
+      cv::resize((*depth_)[c], level.depth[c], cv::Size(level.cameras[c].width, level.cameras[c].height), 0, 0,
+                 cv::INTER_NEAREST);
+    }
+    level.depth_frame = frame_;
+  }
+  return &level.depth;
 }
 
 Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse,
@@ -780,12 +801,24 @@ Tracker::Attempt Tracker::unsolved_attempt() const {
   return out;
 }
 
-TrackResult Tracker::track(const std::vector<cv::Mat>& images) {
+TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& depth) {
   const auto t_start = Clock::now();
   const int num_cams = static_cast<int>(cameras_.size());
   if (static_cast<int>(images.size()) != num_cams)
     throw std::logic_error("Tracker::track: expected " + std::to_string(num_cams) + " images, got " +
                            std::to_string(images.size()));
+  if (!depth.empty() && static_cast<int>(depth.size()) != num_cams)
+    throw std::logic_error("Tracker::track: expected no depth or " + std::to_string(num_cams) + " depth images, got " +
+                           std::to_string(depth.size()));
+  for (int c = 0; c < static_cast<int>(depth.size()); ++c)
+    if (!depth[c].empty() && (depth[c].type() != CV_32FC1 || depth[c].cols != cameras_[c].width ||
+                              depth[c].rows != cameras_[c].height))
+      throw std::logic_error("Tracker::track: depth image " + std::to_string(c) + " is not CV_32FC1 of the camera's size");
+  depth_ = depth.empty() ? nullptr : &depth;
+  struct ForgetDepth {
+    const std::vector<cv::Mat>*& d;
+    ~ForgetDepth() { d = nullptr; }
+  } forget_depth{depth_};
   const int rounds = options_.outer_iterations + (frame_ == 0 ? options_.first_frame_extra_iterations : 0);
   // Frame 0 without a driving joint's value has no start to track from:
   // the search's candidates are its only tracks. A frame 0 lost from
@@ -899,8 +932,8 @@ void check_output_dir(const std::filesystem::path& dir) {
 }  // namespace
 
 TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptions& run) {
-  const TrackerOptions options = parse_tracker_options(run.overrides, run.overrides_source, "tracker",
-                                                       sequence.scenario().tracker, nullptr, UnknownKeys::kReject);
+  TrackerOptions options = parse_tracker_options(run.overrides, run.overrides_source, "tracker",
+                                                 sequence.scenario().tracker, nullptr, UnknownKeys::kReject);
   // Modality names are known to the tracker's registry, not to the
   // scenario reader: checked here, naming where the list came from.
   const std::vector<std::string> known = registered_modalities();
@@ -912,6 +945,19 @@ TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptio
     if (source.empty()) source = "tracker options";
     throw InputError(source + ": tracker.modalities[" + std::to_string(i) + "]: unknown modality \"" +
                      options.modalities[i] + "\" (registered: " + names + ")");
+  }
+  // What the sequence provides: depth only with depth images. Asked for on
+  // the command line without them, it is an error; listed in a file (the
+  // default lists it), it is left out.
+  const auto depth = std::find(options.modalities.begin(), options.modalities.end(), "depth");
+  if (depth != options.modalities.end() && !sequence.any_depth()) {
+    if (run.overrides.contains("modalities"))
+      throw InputError(run.overrides_source + ": tracker.modalities: \"depth\" needs depth images, and " +
+                       run.sequence.dir.string() + " has none (expected depth0/, ... and calib.yaml depth_scale_mm_0, ...)");
+    options.modalities.erase(depth);
+    if (options.modalities.empty())
+      throw InputError(sequence.scenario().source.string() + ": tracker.modalities: only \"depth\" is listed, and " +
+                       run.sequence.dir.string() + " has no depth images");
   }
   return options;
 }
@@ -945,6 +991,11 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   double decode_total = 0.0, decode_cpu_total = 0.0;
   SequenceFrame frame;
   std::vector<cv::Mat> undistorted(seq.num_cameras());
+  // Depth only for the depth modality (and none when it is not used).
+  const bool use_depth =
+      std::find(options.modalities.begin(), options.modalities.end(), "depth") != options.modalities.end();
+  std::vector<cv::Mat> depth(use_depth ? seq.num_cameras() : 0);
+  summary.modalities = options.modalities;
   bool previous_lost = false;
   while (seq.next(&frame)) {
     decode_total += frame.decode_ms;
@@ -952,8 +1003,9 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     const auto t0 = Clock::now();
     const double cpu0 = thread_cpu_ms();
     for (int c = 0; c < seq.num_cameras(); ++c) seq.undistort(c, frame.images[c], &undistorted[c]);
+    for (int c = 0; c < static_cast<int>(depth.size()); ++c) seq.depth_to_camera(c, frame.depth[c], &depth[c]);
     const double undistort_ms = ms_since(t0);
-    TrackResult r = tracker.track(undistorted);
+    TrackResult r = tracker.track(undistorted, depth);
     r.timing.undistort_ms = undistort_ms;
     const double time_ms = undistort_ms + r.timing.total_ms;
     const double cpu_ms = thread_cpu_ms() - cpu0 + r.timing.worker_cpu_ms;

@@ -113,7 +113,10 @@ class Tracker {
   /// frame is re-detected (TrackerOptions::recovery). A round whose solve is not usable
   /// (SolverSummary::usable) ends the frame with the previous round's state;
   /// a frame with no usable solve is lost and keeps the previous state.
-  TrackResult track(const std::vector<cv::Mat>& images);
+  /// `depth`: none, or one per camera, each empty (no depth) or CV_32FC1
+  /// camera Z in metres registered to that camera's undistorted image (0 =
+  /// no measurement), for the depth modality.
+  TrackResult track(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& depth = {});
 
   /// The mechanism's assembly, for the two searches over its driving
   /// joints. Re-detection after a lost frame (TrackerOptions::recovery) and
@@ -174,6 +177,8 @@ class Tracker {
     std::vector<std::unique_ptr<Modality>> modalities;
     std::vector<cv::Mat> images;         ///< this frame's images at the level (coarse levels)
     int images_frame = -1;               ///< the frame `images` are of
+    std::vector<cv::Mat> depth;          ///< this frame's depth at the level (coarse levels)
+    int depth_frame = -1;                ///< the frame `depth` is of
   };
   /// What the render-observe-solve rounds of one level did.
   struct Rounds {
@@ -191,6 +196,9 @@ class Tracker {
                     TrackTiming* timing, bool near);
   /// The frame's images at a coarse level (resized once per frame).
   const std::vector<cv::Mat>& level_images(Level& level, const std::vector<cv::Mat>& images);
+  /// This frame's depth at the level (nearest neighbour: depth is not
+  /// averaged across edges), or null when the frame has none.
+  const std::vector<cv::Mat>* level_depth(Level& level);
   /// The search over the driving joints (set_assembly) after
   /// `from_prediction` was lost (or on frame 0): candidates until one is
   /// confident, or every one when try_all. *holds_best: in, whether the
@@ -282,6 +290,8 @@ class Tracker {
   std::vector<cv::Mat> coarse_images_;
   render::RenderOutput coarse_render_;
   int frame_ = 0;
+  /// The depth given to the running track() (null: none); level 0's.
+  const std::vector<cv::Mat>* depth_ = nullptr;
   ChainData motion_a_, motion_b_;
   std::unique_ptr<ThreadPool> pool_;  ///< threads - 1 workers (the tracking thread takes jobs too); destroyed first
 };
@@ -319,6 +329,9 @@ struct TrackRunSummary {
   double mean_cpu_ms = 0.0;
   double decode_ms_per_frame = 0.0;      ///< mean decode time of all cameras of a frame (worker threads)
   double decode_cpu_ms_per_frame = 0.0;  ///< its mean CPU time
+  /// The modalities the track used (TrackerOptions::modalities less those
+  /// whose images the sequence lacks).
+  std::vector<std::string> modalities;
 };
 
 /// Tracks a whole sequence and writes OUT/track.json: per frame the state

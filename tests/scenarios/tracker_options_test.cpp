@@ -93,7 +93,7 @@ TEST_CASE("tracker options: one default each, the value that runs today", "[scen
   CHECK(d.solver.constraint_weight == kDefaultConstraintWeight);
   CHECK(d.solver.max_iterations == 10);
   CHECK(d.outer_iterations == 5);
-  CHECK(d.modalities == std::vector<std::string>{"silhouette"});
+  CHECK(d.modalities == std::vector<std::string>{"silhouette", "depth"});
   CHECK_FALSE(d.check().has_value());
   // An empty object changes nothing; a partial one only its keys.
   CHECK(tracker_options_json(parse_tracker_options(json::object(), "x", "tracker")) == tracker_options_json(d));
@@ -123,6 +123,12 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"lost_baseline_frames", 10}, {"lost_baseline_min_frames", 11}}),
              Contains("tracker.lost_baseline_min_frames: expected an integer in [1, lost_baseline_frames]"));
   CHECK_THAT(parse_error(json{{"modalities", json::array()}}), Contains("tracker.modalities"));
+  CHECK_THAT(parse_error(json{{"depth", {{"stride_px", 0}}}}),
+             Contains("seq/scenario.json: tracker.depth.stride_px: expected an integer in [1, 4096] px, got 0"));
+  CHECK_THAT(parse_error(json{{"depth", {{"weight", -1}}}}), Contains("tracker.depth.weight: expected a finite value >= 0"));
+  CHECK_THAT(parse_error(json{{"depth", {{"max_grazing_deg", 95}}}}),
+             Contains("tracker.depth.max_grazing_deg: expected an angle in (0, 90] degrees"));
+  CHECK_THAT(parse_error(json{{"depth", {{"robust", "cauchy"}}}}), Contains("tracker.depth.robust"));
   CHECK_THAT(parse_error(json{{"modalities", {"silhouette", "silhouette"}}}), Contains("tracker.modalities[1]"));
   CHECK_THAT(parse_error(json{{"threads", "two"}}), Contains("tracker.threads"));
   CHECK_THAT(parse_error(json{{"threads", 100000}}), Contains("tracker.threads: expected an integer in [1, 256], got 100000"));
