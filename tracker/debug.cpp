@@ -1,5 +1,6 @@
 #include "tracker/debug.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -108,6 +109,43 @@ void write_debug_images(const std::filesystem::path& dir, int frame, int camera,
   if (segmented && !stage.phi().empty()) phi_heatmap(stage.phi()).copyTo(heat(stage.roi()));
   const std::filesystem::path phi_file = dir / numbered("phi", camera, frame);
   if (!cv::imwrite(phi_file.string(), heat)) throw std::runtime_error(phi_file.string() + ": cannot write the Φ heat map");
+}
+
+cv::Mat depth_overlay(const cv::Mat& depth_m, const std::vector<DepthPair>& pairs, const Mechanism& mechanism,
+                      const State& state, const PinholeCamera& camera, double scale_mm) {
+  if (depth_m.type() != CV_32FC1) throw std::logic_error("depth_overlay: depth must be CV_32FC1");
+  cv::Mat valid = depth_m > 0.0f;
+  double z0 = 0.0, z1 = 1.0;
+  if (cv::countNonZero(valid) > 0) cv::minMaxLoc(depth_m, &z0, &z1, nullptr, nullptr, valid);
+  if (!(z1 > z0)) z1 = z0 + 1e-3;
+  cv::Mat grey;
+  depth_m.convertTo(grey, CV_8U, -200.0 / (z1 - z0), 230.0 + 200.0 * z0 / (z1 - z0));
+  grey.setTo(0, ~valid);
+  cv::Mat out;
+  cv::cvtColor(grey, out, cv::COLOR_GRAY2BGR);
+  ChainData data = make_chain_data(mechanism);
+  forward_kinematics(mechanism, state, data);
+  const cv::Rect frame(0, 0, out.cols, out.rows);
+  for (const DepthPair& d : pairs) {
+    const SE3& T = data.T_world_link[d.link];
+    const double r_mm = 1e3 * (T.linear() * d.n_link).dot(T * d.p_link - d.q_world);
+    const Eigen::Vector2d uv = camera.project(d.q_world);
+    const cv::Point px(cvRound(uv.x()), cvRound(uv.y()));
+    if (!frame.contains(px)) continue;
+    // The normal faces the camera: r > 0 is the model behind the measured surface.
+    const double t = std::clamp(r_mm / scale_mm, -1.0, 1.0);
+    const cv::Scalar colour = t >= 0.0 ? cv::Scalar(0, 255 * (1.0 - t), 255 * t) : cv::Scalar(-255 * t, 255 * (1.0 + t), 0);
+    cv::circle(out, px, 1, colour, cv::FILLED);
+  }
+  return out;
+}
+
+void write_depth_debug_image(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& depth_m,
+                             const std::vector<DepthPair>& pairs, const Mechanism& mechanism, const State& state,
+                             const PinholeCamera& camera_model) {
+  const std::filesystem::path file = dir / numbered("depth", camera, frame);
+  if (!cv::imwrite(file.string(), depth_overlay(depth_m, pairs, mechanism, state, camera_model)))
+    throw std::runtime_error(file.string() + ": cannot write the depth overlay");
 }
 
 }  // namespace lct

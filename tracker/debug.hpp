@@ -12,6 +12,7 @@
 #include "core/camera.hpp"
 #include "core/mechanism.hpp"
 #include "tracker/correspondences.hpp"
+#include "tracker/depth_modality.hpp"
 #include "tracker/tracker_camera.hpp"
 
 namespace lct {
@@ -39,5 +40,18 @@ void write_debug_images(const std::filesystem::path& dir, int frame, int camera,
                         const CameraStage& stage, bool segmented,
                         const std::vector<ContourCorrespondence>& correspondences, const Mechanism& mechanism,
                         const State& state, const PinholeCamera& camera_model);
+
+/// The depth modality's picture of one camera (BGR, the depth image's
+/// size): the measured depth in grey (near light, far dark, none black) and
+/// each pair of the last round at its pixel, coloured by its point-to-plane
+/// distance at `state` (green 0, red: the measured surface in front of the
+/// model, blue: behind it, full colour at ±`scale_mm`).
+cv::Mat depth_overlay(const cv::Mat& depth_m, const std::vector<DepthPair>& pairs, const Mechanism& mechanism,
+                      const State& state, const PinholeCamera& camera, double scale_mm = 3.0);
+
+/// Writes DIR/depth_c<cam>_<frame>.png (depth_overlay). Throws std::runtime_error when it cannot be written.
+void write_depth_debug_image(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& depth_m,
+                             const std::vector<DepthPair>& pairs, const Mechanism& mechanism, const State& state,
+                             const PinholeCamera& camera_model);
 
 }  // namespace lct

@@ -21,6 +21,7 @@
 #include "scenarios/io_util.hpp"
 #include "scenarios/track_extras.hpp"
 #include "tracker/debug.hpp"
+#include "tracker/depth_modality.hpp"
 #include "tracker/silhouette_modality.hpp"
 
 namespace lct {
@@ -985,6 +986,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   }
   tracker.keep_observations_of_result(!run.debug_dir.empty());
   const auto* silhouette = dynamic_cast<const SilhouetteModality*>(tracker.modality("silhouette"));
+  const auto* depth_modality = dynamic_cast<const DepthModality*>(tracker.modality("depth"));
   TrackRunSummary summary;
   summary.track = make_state_file(scenario.mechanism);
   std::vector<double> times, cpu, t_render, t_segment, t_correspond, t_solve, t_undistort;
@@ -1057,6 +1059,11 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
         write_debug_images(run.debug_dir, frame.index, c, undistorted[c], silhouette->stage(c),
                            silhouette->segmented(c), silhouette->correspondences(c), scenario.mechanism, r.state,
                            seq.cameras()[c]);
+    if (!run.debug_dir.empty() && depth_modality)
+      for (int c = 0; c < static_cast<int>(depth.size()); ++c)
+        if (!depth[c].empty())
+          write_depth_debug_image(run.debug_dir, frame.index, c, depth[c], depth_modality->pairs(c), scenario.mechanism,
+                                  r.state, seq.cameras()[c]);
     if (run.progress) run.progress(summary.frames, seq.num_frames(), time_ms);
   }
   summary.median_time_ms = median(times);
