@@ -29,6 +29,12 @@ inline constexpr double kMaxNoiseSigma8bit = 128.0;
 /// Gaussian blur of the colour images, pixels (scene.blur_sigma_px, `synth --blur`).
 inline constexpr double kMaxBlurSigmaPx = 20.0;
 
+/// Millimetres per unit of a uint16 depth image (cameras[*].depth.scale_mm,
+/// calib.yaml depth_scale_mm_i), in (0, kMaxDepthScaleMm]: at 100 mm per
+/// unit the 16 bits already span 6.5 km, so a larger scale is a unit
+/// mistake (metres written as millimetres).
+inline constexpr double kMaxDepthScaleMm = 100.0;
+
 /// Worker threads a flag may ask for (`synth --threads`, `track
 /// --decode-threads`): more is a typo, and the OS would refuse them anyway.
 inline constexpr int kMaxThreads = 256;

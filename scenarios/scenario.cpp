@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -169,8 +170,67 @@ MotionLaw parse_motion(const jr::Context& ctx, const json& j, const std::string&
   return motion;
 }
 
+/// The optional number `key` of `obj` (`fallback` when absent) in [lo, hi],
+/// or (lo, hi] when lo_open (hi infinite: no upper bound); else an error
+/// naming the range and `what`.
+double number_in(const jr::Context& ctx, const json& obj, const std::string& path, const std::string& key, double fallback,
+                 double lo, bool lo_open, double hi, const std::string& what) {
+  const double v = jr::number_or(ctx, obj, path, key, fallback);
+  if ((lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
+    const std::string range = std::isinf(hi) ? std::string(lo_open ? "> " : ">= ") + number_text(lo)
+                                              : std::string("in ") + (lo_open ? "(" : "[") + number_text(lo) + ", " + number_text(hi) + "]";
+    jr::fail(ctx, jr::join(path, key), "expected " + what + " " + range + ", got " + number_text(v));
+  }
+  return v;
+}
+
+DepthNoise parse_depth_noise(const jr::Context& ctx, const json& j, const std::string& path) {
+  jr::expect_object(ctx, j, path, {"enabled", "sigma_mm", "reference_z_m", "edge_px", "edge_jump_mm", "grazing_deg", "dropout"});
+  const DepthNoise d;
+  DepthNoise noise;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  noise.enabled = jr::boolean_or(ctx, j, path, "enabled", true);
+  noise.sigma_mm = number_in(ctx, j, path, "sigma_mm", d.sigma_mm, 0.0, false, kInf, "a sigma in mm");
+  noise.reference_z_m = number_in(ctx, j, path, "reference_z_m", d.reference_z_m, 0.0, true, kInf, "a depth in m");
+  noise.edge_px = jr::integer_or(ctx, j, path, "edge_px", d.edge_px);
+  if (noise.edge_px < 0 || noise.edge_px > limits::kMaxImageSide) {
+    jr::fail(ctx, jr::join(path, "edge_px"), "expected a width in 0.." + std::to_string(limits::kMaxImageSide) + " pixels, got " +
+                                                 std::to_string(noise.edge_px));
+  }
+  noise.edge_jump_mm = number_in(ctx, j, path, "edge_jump_mm", d.edge_jump_mm, 0.0, true, kInf, "a depth step in mm");
+  noise.grazing_deg = number_in(ctx, j, path, "grazing_deg", d.grazing_deg, 0.0, true, 90.0, "an angle in degrees");
+  noise.dropout = number_in(ctx, j, path, "dropout", d.dropout, 0.0, false, 1.0, "a fraction");
+  return noise;
+}
+
+/// A camera's "depth" object; its presence enables depth unless "enabled": false.
+DepthSpec parse_depth(const jr::Context& ctx, const json& j, const std::string& path) {
+  jr::expect_object(ctx, j, path, {"enabled", "scale_mm", "noise"});
+  DepthSpec depth;
+  depth.enabled = jr::boolean_or(ctx, j, path, "enabled", true);
+  depth.scale_mm = number_in(ctx, j, path, "scale_mm", depth.scale_mm, 0.0, true, limits::kMaxDepthScaleMm, "millimetres per unit");
+  if (const json* n = jr::optional(j, "noise")) depth.noise = parse_depth_noise(ctx, *n, jr::join(path, "noise"));
+  return depth;
+}
+
+ojson depth_to_json(const DepthSpec& d) {
+  ojson noise;
+  noise["enabled"] = d.noise.enabled;
+  noise["sigma_mm"] = d.noise.sigma_mm;
+  noise["reference_z_m"] = d.noise.reference_z_m;
+  noise["edge_px"] = d.noise.edge_px;
+  noise["edge_jump_mm"] = d.noise.edge_jump_mm;
+  noise["grazing_deg"] = d.noise.grazing_deg;
+  noise["dropout"] = d.noise.dropout;
+  ojson j;
+  j["enabled"] = d.enabled;
+  j["scale_mm"] = d.scale_mm;
+  j["noise"] = noise;
+  return j;
+}
+
 CameraSpec parse_camera(const jr::Context& ctx, const json& j, const std::string& path) {
-  jr::expect_object(ctx, j, path, {"name", "image_size", "fx", "fy", "cx", "cy", "distortion", "T_cam_world", "look_at"});
+  jr::expect_object(ctx, j, path, {"name", "image_size", "fx", "fy", "cx", "cy", "distortion", "T_cam_world", "look_at", "depth"});
   CameraSpec cam;
   cam.name = jr::string_or(ctx, j, path, "name", "");
   const std::vector<double> size = jr::numbers(ctx, jr::require(ctx, j, path, "image_size", "[width, height] in pixels"), jr::join(path, "image_size"), 2);
@@ -219,6 +279,7 @@ CameraSpec parse_camera(const jr::Context& ctx, const json& j, const std::string
       jr::fail(ctx, lp, e.what());
     }
   }
+  if (const json* d = jr::optional(j, "depth")) cam.depth = parse_depth(ctx, *d, jr::join(path, "depth"));
   return cam;
 }
 
@@ -485,6 +546,7 @@ std::string scenario_text(const Scenario& sc, const std::filesystem::path& path)
     cj["cy"] = c.camera.K(1, 2);
     cj["distortion"] = c.distortion;
     cj["T_cam_world"] = jr::to_row_major(c.camera.T_cam_world);
+    cj["depth"] = depth_to_json(c.depth);
     cams.push_back(cj);
   }
   j["cameras"] = cams;

@@ -63,11 +63,44 @@ struct MotionLaw {
   SE3 base_pose(int frame) const;
 };
 
+/// How synth's depth images differ from the exact Z (synth/depth_sensor.hpp
+/// applies it, in this order): a structured-light sensor's missing pixels
+/// and axial noise. "noise" of a camera's "depth" object.
+struct DepthNoise {
+  /// false: the exact Z wherever something is drawn (still quantised); the
+  /// fields below are then not used.
+  bool enabled = true;
+  /// Axial σ at reference_z_m, mm (≥ 0; 0: no noise): σ_z(Z) =
+  /// sigma_mm · (Z / reference_z_m)², growing with Z² as in structured light.
+  double sigma_mm = 1.5;
+  double reference_z_m = 0.5;  ///< m, > 0
+  /// Pixels on each side of a depth discontinuity that become 0 (0: none),
+  /// in 0..limits::kMaxImageSide.
+  int edge_px = 1;
+  /// A discontinuity: two 4-neighbours whose true Z differ by more, mm (> 0).
+  double edge_jump_mm = 10.0;
+  /// Pixels whose surface normal makes more than this with the viewing ray
+  /// become 0, deg, in (0, 90] (90: none).
+  double grazing_deg = 75.0;
+  /// Fraction of the pixels that become 0 at random, [0, 1].
+  double dropout = 0.0;
+};
+
+/// The depth images synth writes for one camera (DIR/depthN/, uint16 PNG:
+/// value × scale_mm = camera-frame Z in mm, 0 = no measurement; registered
+/// to the colour camera: docs/sequence.md). A camera's "depth" object.
+struct DepthSpec {
+  bool enabled = false;
+  double scale_mm = 0.1;  ///< mm per unit, in (0, limits::kMaxDepthScaleMm]
+  DepthNoise noise;
+};
+
 /// One camera of the rig: the ideal pinhole (core) plus OpenCV distortion.
 struct CameraSpec {
   std::string name;
   PinholeCamera camera;         ///< K (pixels), width, height, T_cam_world
   std::vector<double> distortion;  ///< OpenCV coefficients (0, 4, 5, 8, 12 or 14), applied by synth
+  DepthSpec depth;              ///< synth's depth images of this camera (off by default)
 };
 
 enum class Background { kPlain, kClutter };

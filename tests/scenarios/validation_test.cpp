@@ -205,3 +205,99 @@ TEST_CASE("errors in a referenced mechanism file name that file", "[scenarios]")
   CHECK_THROWS_WITH(load_scenario(dir / "scenario.json"), Catch::Contains("scenario.json: mechanism: mechanism file") &&
                                                               Catch::Contains("does not exist"));
 }
+
+TEST_CASE("a camera's depth object: off without it, on with it, every field read and written back", "[scenarios]") {
+  const auto dir = setup("depth");
+  const auto load = [&](const json& j) {
+    test::write_file(dir / "scenario.json", j.dump(2));
+    return load_scenario(dir / "scenario.json");
+  };
+  json j = valid_scenario();
+  const Scenario none = load(j);
+  CHECK_FALSE(none.cameras[0].depth.enabled);
+
+  // An empty object enables depth with every default.
+  j["cameras"][0]["depth"] = json::object();
+  const Scenario defaults = load(j);
+  CHECK(defaults.warnings.empty());
+  const DepthSpec& d = defaults.cameras[0].depth;
+  CHECK(d.enabled);
+  CHECK(d.scale_mm == 0.1);
+  CHECK(d.noise.enabled);
+  CHECK(d.noise.sigma_mm == 1.5);
+  CHECK(d.noise.reference_z_m == 0.5);
+  CHECK(d.noise.edge_px == 1);
+  CHECK(d.noise.edge_jump_mm == 10.0);
+  CHECK(d.noise.grazing_deg == 75.0);
+  CHECK(d.noise.dropout == 0.0);
+
+  j["cameras"][0]["depth"] = json::parse(R"({"enabled": true, "scale_mm": 0.25,
+      "noise": {"enabled": false, "sigma_mm": 2.5, "reference_z_m": 1.2, "edge_px": 3, "edge_jump_mm": 4.5,
+                "grazing_deg": 80, "dropout": 0.02}})");
+  const Scenario given = load(j);
+  CHECK(given.warnings.empty());
+  const DepthSpec& g = given.cameras[0].depth;
+  CHECK(g.enabled);
+  CHECK(g.scale_mm == 0.25);
+  CHECK_FALSE(g.noise.enabled);
+  CHECK(g.noise.sigma_mm == 2.5);
+  CHECK(g.noise.reference_z_m == 1.2);
+  CHECK(g.noise.edge_px == 3);
+  CHECK(g.noise.edge_jump_mm == 4.5);
+  CHECK(g.noise.grazing_deg == 80.0);
+  CHECK(g.noise.dropout == 0.02);
+
+  // The writer keeps every field, a disabled depth object's included.
+  for (const bool enabled : {true, false}) {
+    Scenario a = given;
+    a.cameras[0].depth.enabled = enabled;
+    save_scenario(a, dir / "saved.json");
+    const Scenario b = load_scenario(dir / "saved.json");
+    CHECK(b.warnings.empty());
+    const DepthSpec& x = a.cameras[0].depth;
+    const DepthSpec& y = b.cameras[0].depth;
+    CHECK(y.enabled == enabled);
+    CHECK(y.scale_mm == x.scale_mm);
+    CHECK(y.noise.enabled == x.noise.enabled);
+    CHECK(y.noise.sigma_mm == x.noise.sigma_mm);
+    CHECK(y.noise.reference_z_m == x.noise.reference_z_m);
+    CHECK(y.noise.edge_px == x.noise.edge_px);
+    CHECK(y.noise.edge_jump_mm == x.noise.edge_jump_mm);
+    CHECK(y.noise.grazing_deg == x.noise.grazing_deg);
+    CHECK(y.noise.dropout == x.noise.dropout);
+  }
+
+  j["cameras"][0]["depth"] = {{"sacle_mm", 1}, {"noise", {{"sigma", 1}}}};
+  const Scenario typos = load(j);
+  REQUIRE(typos.warnings.size() == 2);
+  CHECK(contains(typos.warnings[0], "cameras[0].depth.sacle_mm: unknown key"));
+  CHECK(contains(typos.warnings[1], "cameras[0].depth.noise.sigma: unknown key"));
+}
+
+TEST_CASE("bad depth values name their JSON path and the range", "[scenarios]") {
+  const auto error = [](const std::string& name, const json& depth) {
+    json j = valid_scenario();
+    j["cameras"][0]["depth"] = depth;
+    return load_error("depth_" + name, j);
+  };
+  const auto noise = [&](const std::string& key, const json& value) { return error("noise_" + key, {{"noise", {{key, value}}}}); };
+  CHECK(contains(error("scale_0", {{"scale_mm", 0}}), "scenario.json: cameras[0].depth.scale_mm: expected millimetres per unit in (0, 100], got 0"));
+  CHECK(contains(error("scale_101", {{"scale_mm", 101}}), "cameras[0].depth.scale_mm: expected millimetres per unit in (0, 100], got 101"));
+  CHECK(contains(error("scale_text", {{"scale_mm", "0.1"}}), "cameras[0].depth.scale_mm: expected a number, got string"));
+  CHECK(contains(error("enabled_text", {{"enabled", "yes"}}), "cameras[0].depth.enabled: expected true or false"));
+  CHECK(contains(error("not_object", true), "cameras[0].depth: expected an object, got boolean"));
+  CHECK(contains(error("noise_not_object", {{"noise", 1.5}}), "cameras[0].depth.noise: expected an object, got number"));
+  CHECK(contains(noise("sigma_mm", -1), "cameras[0].depth.noise.sigma_mm: expected a sigma in mm >= 0, got -1"));
+  CHECK(contains(noise("reference_z_m", 0), "cameras[0].depth.noise.reference_z_m: expected a depth in m > 0, got 0"));
+  CHECK(contains(noise("edge_px", -1), "cameras[0].depth.noise.edge_px: expected a width in 0..4096 pixels, got -1"));
+  CHECK(contains(noise("edge_px", 4097), "cameras[0].depth.noise.edge_px: expected a width in 0..4096 pixels, got 4097"));
+  CHECK(contains(noise("edge_px", 1.5), "cameras[0].depth.noise.edge_px: expected an integer"));
+  CHECK(contains(noise("edge_jump_mm", 0), "cameras[0].depth.noise.edge_jump_mm: expected a depth step in mm > 0, got 0"));
+  CHECK(contains(noise("grazing_deg", 0), "cameras[0].depth.noise.grazing_deg: expected an angle in degrees in (0, 90], got 0"));
+  CHECK(contains(noise("grazing_deg", 90.5), "cameras[0].depth.noise.grazing_deg: expected an angle in degrees in (0, 90], got 90.5"));
+  CHECK(contains(noise("dropout", 1.5), "cameras[0].depth.noise.dropout: expected a fraction in [0, 1], got 1.5"));
+  CHECK(contains(noise("dropout", -0.1), "cameras[0].depth.noise.dropout: expected a fraction in [0, 1], got -0.1"));
+  // The limits are accepted.
+  CHECK(contains(error("scale_100", {{"scale_mm", 100}, {"noise", {{"grazing_deg", 90}, {"dropout", 1}, {"edge_px", 4096}, {"sigma_mm", 0}}}}),
+                 "(no error)"));
+}
