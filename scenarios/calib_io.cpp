@@ -1,7 +1,11 @@
 #include "scenarios/calib_io.hpp"
 
 #include <cmath>
+#include <optional>
+#include <sstream>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -106,6 +110,86 @@ void check_rotation(const Mat3& R, const std::filesystem::path& path, const std:
   }
 }
 
+int read_int(const cv::FileStorage& fs, const std::filesystem::path& path, const std::string& key) {
+  const cv::FileNode n = fs[key];
+  if (n.empty() || !n.isInt()) fail(path, key, "missing or not an integer");
+  return static_cast<int>(n);
+}
+
+/// An image side under `key`, 1..limits::kMaxImageSide pixels.
+int read_image_side(const cv::FileStorage& fs, const std::filesystem::path& path, const std::string& key) {
+  const int side = read_int(fs, path, key);
+  if (side < 1 || side > limits::kMaxImageSide) {
+    fail(path, key, "expected 1.." + std::to_string(limits::kMaxImageSide) + " pixels, got " + std::to_string(side));
+  }
+  return side;
+}
+
+/// A 4x4 rigid motion under `key`: a rotation and the last row [0 0 0 1].
+SE3 read_rigid(const cv::FileStorage& fs, const std::filesystem::path& path, const std::string& key) {
+  const cv::Mat T = read_mat(fs, path, key, 4, 4);
+  Mat4 M;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) M(r, k) = T.at<double>(r, k);
+  check_rotation(M.topLeftCorner<3, 3>(), path, key);
+  if ((M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) fail(path, key, "expected the last row [0 0 0 1]");
+  SE3 out = SE3::Identity();
+  out.matrix() = M;
+  return out;
+}
+
+std::string scale_range_text() {
+  std::ostringstream os;
+  os << "(0, " << limits::kMaxDepthScaleMm << "]";
+  return os.str();
+}
+
+/// Camera i's depth images: none without depth_scale_mm_i; registered
+/// unless the depth camera's own keys are given (all of them, D optional).
+std::optional<DepthCalibration> read_depth(const cv::FileStorage& fs, const std::filesystem::path& path, std::size_t i) {
+  namespace k = calib_keys;
+  const std::string scale_key = calib_key(k::kDepthScaleMm, i);
+  const std::string d_key = calib_key(k::kDepthD, i);
+  const std::vector<std::string> camera_keys = {calib_key(k::kDepthK, i), calib_key(k::kDepthTDepthCam, i),
+                                                calib_key(k::kDepthImageWidth, i), calib_key(k::kDepthImageHeight, i)};
+  const auto present = [&](const std::string& key) { return !fs[key].empty(); };
+  const std::string all_keys = camera_keys[0] + ", " + camera_keys[1] + ", " + camera_keys[2] + " and " + camera_keys[3];
+  if (!present(scale_key)) {
+    for (const std::string& key : camera_keys) {
+      if (present(key)) fail(path, key, "given without " + scale_key + " (expected a depth camera's keys only beside its depth scale)");
+    }
+    if (present(d_key)) fail(path, d_key, "given without " + scale_key + " (expected a depth camera's keys only beside its depth scale)");
+    return std::nullopt;
+  }
+  DepthCalibration depth;
+  const cv::FileNode scale = fs[scale_key];
+  if (!scale.isReal() && !scale.isInt()) fail(path, scale_key, "expected a number of millimetres per unit in " + scale_range_text());
+  depth.scale_mm = static_cast<double>(scale);
+  if (!std::isfinite(depth.scale_mm) || !(depth.scale_mm > 0) || depth.scale_mm > limits::kMaxDepthScaleMm) {
+    std::ostringstream got;
+    got << depth.scale_mm;
+    fail(path, scale_key, "expected millimetres per unit in " + scale_range_text() + ", got " + got.str());
+  }
+  std::vector<std::string> given, missing;
+  for (const std::string& key : camera_keys) (present(key) ? given : missing).push_back(key);
+  if (given.empty()) {
+    if (present(d_key)) fail(path, d_key, "given without " + all_keys + " (a registered depth image has no camera of its own)");
+    depth.registered = true;
+    return depth;
+  }
+  if (!missing.empty()) {
+    fail(path, missing.front(), "missing (" + given.front() + " is given: an unregistered depth camera needs " + all_keys + ")");
+  }
+  depth.registered = false;
+  depth.K = to_mat3(read_mat(fs, path, camera_keys[0], 3, 3));
+  check_K(depth.K, path, camera_keys[0]);
+  if (present(d_key)) depth.D = read_distortion(fs, path, d_key);
+  depth.T_depth_cam = read_rigid(fs, path, camera_keys[1]);
+  depth.image_width = read_image_side(fs, path, camera_keys[2]);
+  depth.image_height = read_image_side(fs, path, camera_keys[3]);
+  return depth;
+}
+
 cv::Mat to_cv(const Eigen::MatrixXd& m) {
   cv::Mat out(static_cast<int>(m.rows()), static_cast<int>(m.cols()), CV_64F);
   for (int i = 0; i < out.rows; ++i)
@@ -142,73 +226,85 @@ Calibration calibration_from_scenario(const Scenario& scenario) {
     } else if (spec.camera.width != calib.image_width || spec.camera.height != calib.image_height) {
       throw InputError(scenario.source.string() + ": cameras: expected one image size for all cameras (calib.yaml has one)");
     }
-    calib.cameras.push_back({spec.camera.K, spec.distortion, spec.camera.T_cam_world});
+    CalibratedCamera camera{spec.camera.K, spec.distortion, spec.camera.T_cam_world, std::nullopt};
+    if (spec.depth.enabled) {
+      DepthCalibration depth;  // registered: synth renders depth from the colour camera
+      depth.scale_mm = spec.depth.scale_mm;
+      camera.depth = depth;
+    }
+    calib.cameras.push_back(camera);
   }
   return calib;
 }
 
 void write_calib_yaml(const Calibration& calib, const std::filesystem::path& path) {
+  namespace k = calib_keys;
   if (calib.cameras.empty() || calib.image_width < 1 || calib.image_height < 1) {
     throw InputError("write_calib_yaml(" + path.string() + "): expected at least one camera and a positive image size");
   }
+  for (std::size_t i = 0; i < calib.cameras.size(); ++i) {
+    const std::optional<DepthCalibration>& d = calib.cameras[i].depth;
+    if (!d) continue;
+    if (!std::isfinite(d->scale_mm) || !(d->scale_mm > 0) || d->scale_mm > limits::kMaxDepthScaleMm) {
+      throw InputError("write_calib_yaml(" + path.string() + "): camera " + std::to_string(i) + ": expected a depth scale in " +
+                       scale_range_text() + " mm");
+    }
+    if (!d->registered && (d->image_width < 1 || d->image_height < 1)) {
+      throw InputError("write_calib_yaml(" + path.string() + "): camera " + std::to_string(i) +
+                       ": expected a positive depth image size for an unregistered depth camera");
+    }
+  }
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  fs << "num_cameras" << static_cast<int>(calib.cameras.size());
-  fs << "image_width" << calib.image_width;
-  fs << "image_height" << calib.image_height;
+  fs << k::kNumCameras << static_cast<int>(calib.cameras.size());
+  fs << k::kImageWidth << calib.image_width;
+  fs << k::kImageHeight << calib.image_height;
   for (std::size_t i = 0; i < calib.cameras.size(); ++i) {
     const CalibratedCamera& c = calib.cameras[i];
-    const std::string s = std::to_string(i);
-    fs << "K_" + s << to_cv(c.K);
+    fs << calib_key(k::kK, i) << to_cv(c.K);
     std::vector<double> D = c.D.empty() ? std::vector<double>(5, 0.0) : c.D;
-    fs << "D_" + s << cv::Mat(D, true).reshape(1, 1);
-    fs << "T_cam_world_" + s << to_cv(c.T_cam_world.matrix());
+    fs << calib_key(k::kD, i) << cv::Mat(D, true).reshape(1, 1);
+    fs << calib_key(k::kTCamWorld, i) << to_cv(c.T_cam_world.matrix());
+    if (!c.depth) continue;
+    const DepthCalibration& d = *c.depth;
+    fs << calib_key(k::kDepthScaleMm, i) << d.scale_mm;
+    if (d.registered) continue;
+    fs << calib_key(k::kDepthK, i) << to_cv(d.K);
+    if (!d.D.empty()) fs << calib_key(k::kDepthD, i) << cv::Mat(d.D, true).reshape(1, 1);
+    fs << calib_key(k::kDepthTDepthCam, i) << to_cv(d.T_depth_cam.matrix());
+    fs << calib_key(k::kDepthImageWidth, i) << d.image_width;
+    fs << calib_key(k::kDepthImageHeight, i) << d.image_height;
   }
   if (calib.cameras.size() == 2) {
-    fs << "R" << to_cv(calib.stereo_R());
-    fs << "T" << to_cv(calib.stereo_T());
+    fs << k::kStereoR << to_cv(calib.stereo_R());
+    fs << k::kStereoT << to_cv(calib.stereo_T());
   }
   write_text_atomic(path, fs.releaseAndGetString());
 }
 
 Calibration read_calib_yaml(const std::filesystem::path& path) {
+  namespace k = calib_keys;
   return guarded_read(path, [&] {
     cv::FileStorage fs = open_for_reading(path);
-    const auto read_int = [&](const char* key) {
-      const cv::FileNode n = fs[key];
-      if (n.empty() || !n.isInt()) fail(path, key, "missing or not an integer");
-      return static_cast<int>(n);
-    };
     Calibration calib;
-    const int n = read_int("num_cameras");
-    if (n < 1) fail(path, "num_cameras", "expected at least 1 camera");
-    calib.image_width = read_int("image_width");
-    calib.image_height = read_int("image_height");
-    for (const auto& [key, side] : {std::pair{"image_width", calib.image_width}, std::pair{"image_height", calib.image_height}}) {
-      if (side < 1 || side > limits::kMaxImageSide) {
-        fail(path, key, "expected 1.." + std::to_string(limits::kMaxImageSide) + " pixels, got " + std::to_string(side));
-      }
-    }
-    for (int i = 0; i < n; ++i) {
-      const std::string s = std::to_string(i);
+    const int n = read_int(fs, path, k::kNumCameras);
+    if (n < 1) fail(path, k::kNumCameras, "expected at least 1 camera");
+    calib.image_width = read_image_side(fs, path, k::kImageWidth);
+    calib.image_height = read_image_side(fs, path, k::kImageHeight);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
       CalibratedCamera c;
-      c.K = to_mat3(read_mat(fs, path, "K_" + s, 3, 3));
-      check_K(c.K, path, "K_" + s);
-      c.D = read_distortion(fs, path, "D_" + s);
-      const cv::Mat T = read_mat(fs, path, "T_cam_world_" + s, 4, 4);
-      Mat4 M;
-      for (int r = 0; r < 4; ++r)
-        for (int k = 0; k < 4; ++k) M(r, k) = T.at<double>(r, k);
-      check_rotation(M.topLeftCorner<3, 3>(), path, "T_cam_world_" + s);
-      if ((M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) fail(path, "T_cam_world_" + s, "expected the last row [0 0 0 1]");
-      c.T_cam_world.matrix() = M;
+      c.K = to_mat3(read_mat(fs, path, calib_key(k::kK, i), 3, 3));
+      check_K(c.K, path, calib_key(k::kK, i));
+      c.D = read_distortion(fs, path, calib_key(k::kD, i));
+      c.T_cam_world = read_rigid(fs, path, calib_key(k::kTCamWorld, i));
+      c.depth = read_depth(fs, path, i);
       calib.cameras.push_back(c);
     }
-    if (n == 2 && !fs["R"].empty()) {
-      const Mat3 R = to_mat3(read_mat(fs, path, "R", 3, 3));
-      const cv::Mat T = read_mat(fs, path, "T", 3, 1);
+    if (n == 2 && !fs[k::kStereoR].empty()) {
+      const Mat3 R = to_mat3(read_mat(fs, path, k::kStereoR, 3, 3));
+      const cv::Mat T = read_mat(fs, path, k::kStereoT, 3, 1);
       const Vec3 t(T.at<double>(0), T.at<double>(1), T.at<double>(2));
-      if ((R - calib.stereo_R()).cwiseAbs().maxCoeff() > 1e-6) fail(path, "R", "expected T_cam_world_1 · T_cam_world_0⁻¹'s rotation (disagrees by more than 1e-6)");
-      if ((t - calib.stereo_T()).cwiseAbs().maxCoeff() > 1e-6) fail(path, "T", "expected T_cam_world_1 · T_cam_world_0⁻¹'s translation (disagrees by more than 1e-6 m)");
+      if ((R - calib.stereo_R()).cwiseAbs().maxCoeff() > 1e-6) fail(path, k::kStereoR, "expected T_cam_world_1 · T_cam_world_0⁻¹'s rotation (disagrees by more than 1e-6)");
+      if ((t - calib.stereo_T()).cwiseAbs().maxCoeff() > 1e-6) fail(path, k::kStereoT, "expected T_cam_world_1 · T_cam_world_0⁻¹'s translation (disagrees by more than 1e-6 m)");
     }
     return calib;
   });

@@ -4,6 +4,7 @@
 /// recordings.
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/camera.hpp"
@@ -28,6 +29,31 @@ struct DepthCalibration {
   int image_width = 0;                ///< depth image size, pixels
   int image_height = 0;
 };
+
+/// calib.yaml's keys, one list for write_calib_yaml and read_calib_yaml.
+/// A per-camera key is its prefix followed by the camera index: K_0,
+/// depth_scale_mm_1 (calib_key).
+namespace calib_keys {
+inline constexpr const char* kNumCameras = "num_cameras";
+inline constexpr const char* kImageWidth = "image_width";
+inline constexpr const char* kImageHeight = "image_height";
+inline constexpr const char* kK = "K_";
+inline constexpr const char* kD = "D_";
+inline constexpr const char* kTCamWorld = "T_cam_world_";
+inline constexpr const char* kStereoR = "R";  ///< two cameras only
+inline constexpr const char* kStereoT = "T";
+inline constexpr const char* kDepthScaleMm = "depth_scale_mm_";  ///< present: the camera has depth images
+// An unregistered depth camera (DepthCalibration::registered false): all
+// of these or none, kDepthD optional.
+inline constexpr const char* kDepthK = "depth_K_";
+inline constexpr const char* kDepthD = "depth_D_";
+inline constexpr const char* kDepthTDepthCam = "depth_T_depth_cam_";
+inline constexpr const char* kDepthImageWidth = "depth_image_width_";
+inline constexpr const char* kDepthImageHeight = "depth_image_height_";
+}  // namespace calib_keys
+
+/// Camera i's key of a calib_keys prefix ("K_" and 1 give "K_1").
+inline std::string calib_key(const char* prefix, std::size_t i) { return prefix + std::to_string(i); }
 
 struct CalibratedCamera {
   Mat3 K = Mat3::Identity();        ///< pixels
@@ -55,14 +81,21 @@ struct Calibration {
 Calibration calibration_from_scenario(const Scenario& scenario);
 
 /// Writes calib.yaml: num_cameras, image_width, image_height, K_i (3x3),
-/// D_i (1xN; 1x5 zeros when empty), T_cam_world_i (4x4), and for two cameras
-/// R (3x3) and T (3x1). Atomic (temporary name, then rename).
+/// D_i (1xN; 1x5 zeros when empty), T_cam_world_i (4x4), for two cameras
+/// R (3x3) and T (3x1), and for a camera with depth depth_scale_mm_i (real)
+/// and, when it is not registered, depth_K_i (3x3), depth_D_i (1xN; left
+/// out when empty), depth_T_depth_cam_i (4x4), depth_image_width_i and
+/// depth_image_height_i. Atomic (temporary name, then rename).
 void write_calib_yaml(const Calibration& calib, const std::filesystem::path& path);
 
 /// Reads calib.yaml and validates it: sizes, finite values, rigid T_cam_world,
 /// D with 4, 5, 8, 12 or 14 coefficients, positive image size, and R/T (when
-/// present) agreeing with the two T_cam_world to 1e-6. Throws InputError
-/// naming the file and the key.
+/// present) agreeing with the two T_cam_world to 1e-6. depth_scale_mm_i
+/// present gives camera i its depth: a number in (0, 100] mm
+/// (limits::kMaxDepthScaleMm); the unregistered keys come all or none
+/// (depth_D_i optional), only with depth_scale_mm_i, depth_K_i checked like
+/// K_i, depth_T_depth_cam_i rigid, the depth image sides in 1..4096. Throws
+/// InputError naming the file and the key.
 Calibration read_calib_yaml(const std::filesystem::path& path);
 
 /// Reads OpenCV stereo_calib output: intrinsics.yml (M1, D1, M2, D2) and

@@ -146,6 +146,144 @@ TEST_CASE("bad calib.yaml files name the key", "[scenarios]") {
   CHECK_THAT(error("num_cameras: [ unclosed\n"), Catch::Contains("calib.yaml"));
 }
 
+TEST_CASE("calib.yaml depth: a registered and an unregistered depth camera round trip under the contract's keys", "[scenarios]") {
+  Scenario s = load_scenario(test::scenario_path("piston"));
+  s.cameras[0].depth.enabled = true;
+  s.cameras[0].depth.scale_mm = 0.25;
+  Calibration c = calibration_from_scenario(s);
+  REQUIRE(c.cameras[0].depth.has_value());
+  CHECK(c.cameras[0].depth->registered);
+  CHECK(c.cameras[0].depth->scale_mm == 0.25);
+  CHECK_FALSE(c.cameras[1].depth.has_value());  // depth is per camera
+
+  const auto dir = test::scratch("calib_depth");
+  write_calib_yaml(c, dir / "registered.yaml");
+  {
+    cv::FileStorage fs((dir / "registered.yaml").string(), cv::FileStorage::READ);
+    REQUIRE(fs.isOpened());
+    CHECK(fs["depth_scale_mm_0"].isReal());
+    CHECK(static_cast<double>(fs["depth_scale_mm_0"]) == 0.25);
+    for (const char* key : {"depth_K_0", "depth_D_0", "depth_T_depth_cam_0", "depth_image_width_0", "depth_image_height_0",
+                            "depth_scale_mm_1", "depth_K_1"})
+      CHECK(fs[key].empty());
+  }
+  const Calibration r = read_calib_yaml(dir / "registered.yaml");
+  REQUIRE(r.cameras[0].depth.has_value());
+  CHECK(r.cameras[0].depth->registered);
+  CHECK(r.cameras[0].depth->scale_mm == 0.25);
+  CHECK_FALSE(r.cameras[1].depth.has_value());
+
+  // Camera 1 gets a depth camera of its own: 4 cm beside it, 320x240, its own lens.
+  DepthCalibration own;
+  own.scale_mm = 1.0;
+  own.registered = false;
+  own.K << 290.5, 0.25, 159.5, 0, 291.5, 119.5, 0, 0, 1;
+  own.D = {-0.1, 0.02, 0.001, -0.002, 0.0005};
+  own.T_depth_cam.linear() = Eigen::AngleAxisd(0.02, Vec3(0.3, 1, 0.1).normalized()).toRotationMatrix();
+  own.T_depth_cam.translation() = Vec3(-0.04, 0.001, 0.002);
+  own.image_width = 320;
+  own.image_height = 240;
+  c.cameras[1].depth = own;
+  write_calib_yaml(c, dir / "unregistered.yaml");
+  {
+    cv::FileStorage fs((dir / "unregistered.yaml").string(), cv::FileStorage::READ);
+    cv::Mat K1, D1, T1;
+    fs["depth_K_1"] >> K1;
+    fs["depth_D_1"] >> D1;
+    fs["depth_T_depth_cam_1"] >> T1;
+    CHECK(K1.size() == cv::Size(3, 3));
+    CHECK(D1.size() == cv::Size(5, 1));  // 1xN
+    CHECK(T1.size() == cv::Size(4, 4));
+    CHECK(static_cast<int>(fs["depth_image_width_1"]) == 320);
+    CHECK(static_cast<int>(fs["depth_image_height_1"]) == 240);
+  }
+  const Calibration u = read_calib_yaml(dir / "unregistered.yaml");
+  REQUIRE(u.cameras[1].depth.has_value());
+  const DepthCalibration& back = *u.cameras[1].depth;
+  CHECK_FALSE(back.registered);
+  CHECK(back.scale_mm == 1.0);
+  CHECK(back.K == own.K);
+  CHECK(back.D == own.D);
+  CHECK(back.T_depth_cam.matrix() == own.T_depth_cam.matrix());
+  CHECK(back.image_width == 320);
+  CHECK(back.image_height == 240);
+  CHECK(u.cameras[0].depth->registered);
+
+  // Without distortion the depth camera has no depth_D key, and reads back without one.
+  c.cameras[1].depth->D.clear();
+  write_calib_yaml(c, dir / "no_d.yaml");
+  CHECK(cv::FileStorage((dir / "no_d.yaml").string(), cv::FileStorage::READ)["depth_D_1"].empty());
+  CHECK(read_calib_yaml(dir / "no_d.yaml").cameras[1].depth->D.empty());
+
+  // The writer refuses what the reader would.
+  c.cameras[1].depth->scale_mm = 0.0;
+  CHECK_THROWS_WITH(write_calib_yaml(c, dir / "bad.yaml"), Catch::Contains("camera 1") && Catch::Contains("depth scale"));
+  CHECK_FALSE(std::filesystem::exists(dir / "bad.yaml"));
+}
+
+TEST_CASE("bad depth keys in calib.yaml name the file and the key", "[scenarios]") {
+  const auto dir = test::scratch("calib_depth_bad");
+  const auto error = [&](const std::string& text) {
+    test::write_file(dir / "calib.yaml", "%YAML:1.0\n---\n" + text);
+    try {
+      read_calib_yaml(dir / "calib.yaml");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const auto matrix = [](const std::string& key, int rows, int cols, const std::string& data) {
+    return key + ": !!opencv-matrix\n   rows: " + std::to_string(rows) + "\n   cols: " + std::to_string(cols) + "\n   dt: d\n   data: [ " +
+           data + " ]\n";
+  };
+  const std::string identity = "1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1.";
+  const std::string camera = "num_cameras: 1\nimage_width: 640\nimage_height: 480\n" +
+                             matrix("K_0", 3, 3, "500., 0., 320., 0., 500., 240., 0., 0., 1.") +
+                             matrix("D_0", 1, 5, "0., 0., 0., 0., 0.") + matrix("T_cam_world_0", 4, 4, identity);
+  const std::string scale = "depth_scale_mm_0: 0.1\n";
+  const std::string K = matrix("depth_K_0", 3, 3, "300., 0., 160., 0., 300., 120., 0., 0., 1.");
+  const std::string T = matrix("depth_T_depth_cam_0", 4, 4, "1., 0., 0., -0.05, 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1.");
+  const std::string size = "depth_image_width_0: 320\ndepth_image_height_0: 240\n";
+  const std::string unregistered = K + T + size;
+
+  CHECK(error(camera + scale) == "(no error)");
+  CHECK(error(camera + "depth_scale_mm_0: 1\n") == "(no error)");  // an integer is a number too
+  CHECK(error(camera + scale + unregistered) == "(no error)");
+  CHECK(error(camera + scale + unregistered + matrix("depth_D_0", 1, 4, "0.1, 0., 0., 0.")) == "(no error)");
+
+  CHECK_THAT(error(camera + "depth_scale_mm_0: -1.\n"),
+             Catch::Contains("calib.yaml: depth_scale_mm_0: expected millimetres per unit in (0, 100], got -1"));
+  CHECK_THAT(error(camera + "depth_scale_mm_0: 0\n"), Catch::Contains("calib.yaml: depth_scale_mm_0: expected millimetres per unit in (0, 100], got 0"));
+  CHECK_THAT(error(camera + "depth_scale_mm_0: 250.\n"), Catch::Contains("calib.yaml: depth_scale_mm_0: expected millimetres per unit in (0, 100], got 250"));
+  CHECK_THAT(error(camera + "depth_scale_mm_0: .Nan\n"), Catch::Contains("calib.yaml: depth_scale_mm_0: expected millimetres per unit in (0, 100]"));
+  CHECK_THAT(error(camera + "depth_scale_mm_0: tenth\n"), Catch::Contains("calib.yaml: depth_scale_mm_0: expected a number"));
+  CHECK_THAT(error(camera + "depth_scale_mm_0: [ 0.1 ]\n"), Catch::Contains("calib.yaml: depth_scale_mm_0: expected a number"));
+
+  CHECK_THAT(error(camera + K), Catch::Contains("calib.yaml: depth_K_0: given without depth_scale_mm_0"));
+  CHECK_THAT(error(camera + matrix("depth_D_0", 1, 5, "0., 0., 0., 0., 0.")), Catch::Contains("calib.yaml: depth_D_0: given without depth_scale_mm_0"));
+  CHECK_THAT(error(camera + scale + K), Catch::Contains("calib.yaml: depth_T_depth_cam_0: missing (depth_K_0 is given"));
+  CHECK_THAT(error(camera + scale + K + T), Catch::Contains("calib.yaml: depth_image_width_0: missing (depth_K_0 is given"));
+  CHECK_THAT(error(camera + scale + size), Catch::Contains("calib.yaml: depth_K_0: missing (depth_image_width_0 is given"));
+  CHECK_THAT(error(camera + scale + matrix("depth_D_0", 1, 5, "0., 0., 0., 0., 0.")),
+             Catch::Contains("calib.yaml: depth_D_0: given without depth_K_0, depth_T_depth_cam_0, depth_image_width_0 and depth_image_height_0"));
+  CHECK_THAT(error(camera + scale + unregistered + matrix("depth_D_0", 1, 3, "0., 0., 0.")),
+             Catch::Contains("calib.yaml: depth_D_0: expected a 1xN or Nx1 vector with N = 4, 5, 8, 12 or 14"));
+  CHECK_THAT(error(camera + scale + matrix("depth_K_0", 3, 3, "0., 0., 160., 0., 300., 120., 0., 0., 1.") + T + size),
+             Catch::Contains("calib.yaml: depth_K_0: expected a camera matrix"));
+  CHECK_THAT(error(camera + scale + matrix("depth_K_0", 2, 3, "300., 0., 160., 0., 300., 120.") + T + size),
+             Catch::Contains("calib.yaml: depth_K_0: expected 3x3, got 2x3"));
+  CHECK_THAT(error(camera + scale + K + matrix("depth_T_depth_cam_0", 4, 4, "2., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1.") + size),
+             Catch::Contains("calib.yaml: depth_T_depth_cam_0: expected a rotation"));
+  CHECK_THAT(error(camera + scale + K + matrix("depth_T_depth_cam_0", 4, 4, "1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 1., 1.") + size),
+             Catch::Contains("calib.yaml: depth_T_depth_cam_0: expected the last row [0 0 0 1]"));
+  CHECK_THAT(error(camera + scale + K + T + "depth_image_width_0: 5000\ndepth_image_height_0: 240\n"),
+             Catch::Contains("calib.yaml: depth_image_width_0: expected 1..4096 pixels, got 5000"));
+  CHECK_THAT(error(camera + scale + K + T + "depth_image_width_0: 320\ndepth_image_height_0: 0\n"),
+             Catch::Contains("calib.yaml: depth_image_height_0: expected 1..4096 pixels, got 0"));
+  CHECK_THAT(error(camera + scale + K + T + "depth_image_width_0: 320.5\ndepth_image_height_0: 240\n"),
+             Catch::Contains("calib.yaml: depth_image_width_0: missing or not an integer"));
+}
+
 TEST_CASE("OpenCV stereo_calib intrinsics.yml / extrinsics.yml are read with camera 0 as the world", "[scenarios]") {
   const auto dir = test::scratch("stereo_calib");
   {
