@@ -23,6 +23,7 @@ struct SynthArgs {
   double noise = -1.0;
   double blur = -1.0;
   bool force = false;
+  bool depth = false;
   int threads = 0;
 };
 
@@ -78,6 +79,7 @@ synth::SynthOverrides overrides_from(const SynthArgs& a, CLI::App& sub) {
   if (sub.count("--noise")) o.noise_sigma = a.noise;
   if (sub.count("--blur")) o.blur_sigma_px = a.blur;
   if (!a.distortion.empty()) o.distortion = parse_numbers("--distortion", a.distortion);
+  if (a.depth) o.depth = true;
   return o;
 }
 
@@ -96,6 +98,10 @@ std::function<int()> setup(CLI::App& app) {
   sub->add_option("--noise", args->noise, "Gaussian pixel noise sigma, grey levels (>= 0)");
   sub->add_option("--blur", args->blur, "Gaussian blur sigma of the colour images, pixels (>= 0)");
   sub->add_option("--distortion", args->distortion, "Lens distortion k1,k2,p1,p2[,k3...] for every camera");
+  sub->add_flag("--depth", args->depth,
+                "Also write depth images depthN/ for every camera: uint16 PNG, value x depth_scale_mm_N (calib.yaml) = Z in mm, "
+                "0 = no measurement, registered to camN/; the scenario's cameras[*].depth settings, else the defaults "
+                "(docs/sequence.md)");
   sub->add_option("--shard", args->shard, "I/N: write every N-th frame starting at I");
   sub->add_option("--threads", args->threads, "PNG encoder threads (default: number of cores)");
   sub->add_flag("--force", args->force, "Write into a non-empty directory");

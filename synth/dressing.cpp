@@ -119,4 +119,11 @@ cv::Mat apply_distortion(const cv::Mat& image, const DistortionMaps& maps) {
   return out;
 }
 
+cv::Mat apply_distortion_to_depth(const cv::Mat& depth, const DistortionMaps& maps) {
+  if (depth.channels() != 1) throw std::invalid_argument("apply_distortion_to_depth: expected a single-channel depth image");
+  cv::Mat out;
+  cv::remap(depth, out, maps.map_x, maps.map_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return out;
+}
+
 }  // namespace lct::synth

@@ -37,4 +37,10 @@ DistortionMaps make_distortion_maps(const Mat3& K, const std::vector<double>& D,
 /// (CV_8U / CV_16U), so labels are never blended.
 cv::Mat apply_distortion(const cv::Mat& image, const DistortionMaps& maps);
 
+/// Applies the maps to a single-channel depth image: nearest (a depth is
+/// never interpolated across an edge), and 0, no measurement, where the
+/// nearest ideal pixel lies outside the ideal image (colour and labels
+/// replicate the border there; a depth must not).
+cv::Mat apply_distortion_to_depth(const cv::Mat& depth, const DistortionMaps& maps);
+
 }  // namespace lct::synth

@@ -11,6 +11,7 @@
 #include "core/se3.hpp"
 #include "render/link_models.hpp"
 #include "scenarios/mesh_primitives.hpp"
+#include "synth/depth_sensor.hpp"
 
 namespace lct::synth {
 namespace {
@@ -59,6 +60,10 @@ std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
   return h * 0xBF58476D1CE4E5B9ULL;
 }
 
+/// Mixed into a frame's and camera's seed for the depth noise, so that it
+/// draws other numbers than the colour noise of the same frame and camera.
+constexpr std::uint64_t kDepthNoiseStream = 0xDE7A;
+
 }  // namespace
 
 SceneRenderer::SceneRenderer(const Scenario& scenario) : scenario_(scenario) {
@@ -104,6 +109,7 @@ void SceneRenderer::build_background() {
   // enough to fill every camera's view at that depth.
   const double depth = object_distance_ * 1.6;
   const Vec3 centre = scenario_.cameras[0].camera.center_world() + depth * view_dir_world_;
+  background_plane_ = {view_dir_world_, centre};
   double half_w = 0.0, half_h = 0.0;
   for (const CameraSpec& c : scenario_.cameras) {
     const Vec3 o = c.camera.center_world();
@@ -147,10 +153,14 @@ void SceneRenderer::build_background() {
   renderer_->add_static_mesh(plane, pose_from(R, centre), kBackgroundLabel, texture);
   render::RenderRequest request;
   request.ids = false;
-  request.depth = false;
   request.lighting = base_lighting();
   for (const CameraSpec& c : scenario_.cameras) {
-    background_.push_back(renderer_->render(c.camera, {}, request).color);
+    request.depth = c.depth.enabled;
+    request.normals = c.depth.enabled && depth_needs_normals(c.depth);
+    render::RenderOutput r = renderer_->render(c.camera, {}, request);
+    background_.push_back(r.color);
+    background_depth_.push_back(r.depth);
+    background_normals_.push_back(r.normals);
   }
   renderer_->clear_static_meshes();
 }
@@ -265,7 +275,6 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
   render::RenderRequest request;
   request.color = true;
   request.ids = true;
-  request.depth = false;
   request.tracked_ids_only = false;
   // Lighting: the scenario's first light with a slow deterministic flicker of ±8 %.
   const double flicker = 1.0 + 0.08 * std::sin(0.05 * frame + static_cast<double>(scene.seed % 97));
@@ -275,8 +284,12 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
   std::vector<CameraImages> out;
   const int num_links = scenario_.mechanism.num_links();
   for (std::size_t c = 0; c < scenario_.cameras.size(); ++c) {
+    const CameraSpec& camera = scenario_.cameras[c];
+    // Depth and normals only for a camera with depth: nothing more to draw otherwise.
+    request.depth = camera.depth.enabled;
+    request.normals = camera.depth.enabled && depth_needs_normals(camera.depth);
     auto t0 = Clock::now();
-    render::RenderOutput r = renderer_->render(scenario_.cameras[c].camera, T_world_link, request);
+    render::RenderOutput r = renderer_->render(camera.camera, T_world_link, request);
     render_seconds_ += seconds_since(t0);
     t0 = Clock::now();
     CameraImages img;
@@ -294,9 +307,17 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
     }
     img.color = r.color;
     if (scene.blur_sigma_px > 0.0) cv::GaussianBlur(img.color, img.color, cv::Size(0, 0), scene.blur_sigma_px);
+    if (camera.depth.enabled) {
+      // The plane's depth and normals where nothing nearer is drawn, as its colour.
+      background_depth_[c].copyTo(r.depth, nothing_drawn_);
+      if (request.normals) background_normals_[c].copyTo(r.normals, nothing_drawn_);
+      img.depth = simulate_depth(r.depth, r.normals, camera.camera.K, camera.depth,
+                                 mix(mix(mix(scene.seed, static_cast<std::uint64_t>(frame)), c), kDepthNoiseStream));
+    }
     if (!distortion_[c].map_x.empty()) {
       img.color = apply_distortion(img.color, distortion_[c]);
       img.mask = apply_distortion(img.mask, distortion_[c]);
+      if (!img.depth.empty()) img.depth = apply_distortion_to_depth(img.depth, distortion_[c]);
     }
     add_gaussian_noise(img.color, scene.noise_sigma, mix(mix(scene.seed, static_cast<std::uint64_t>(frame)), c));
     dressing_seconds_ += seconds_since(t0);

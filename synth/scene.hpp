@@ -22,6 +22,17 @@ inline constexpr int kOccluderLabel = 65000;
 struct CameraImages {
   cv::Mat color;  ///< CV_8UC3 BGR, as the camera records it (distorted when D is set)
   cv::Mat mask;   ///< CV_8UC1 visible labels: 0 background or dressing, k + 1 for link k
+  /// CV_16UC1, only for a camera with depth (CameraSpec::depth; empty
+  /// otherwise): value × depth.scale_mm = camera-frame Z in mm of whatever
+  /// `color` shows at the same pixel (dressing and background included),
+  /// 0 = no measurement (synth/depth_sensor.hpp, docs/sequence.md).
+  cv::Mat depth;
+};
+
+/// The background plane {x : normal · (x − point) = 0}, world frame (m).
+struct BackgroundPlane {
+  Vec3 normal_world = Vec3::UnitZ();  ///< unit: camera 0's optical axis
+  Vec3 point_world = Vec3::Zero();
 };
 
 class SceneRenderer {
@@ -37,6 +48,10 @@ class SceneRenderer {
 
   /// Renders every camera at `frame` with the link poses of that frame.
   std::vector<CameraImages> render(int frame, const std::vector<SE3>& T_world_link);
+
+  /// Where the background plane is: facing camera 0, 1.6 times as far from
+  /// it as the object along its optical axis.
+  const BackgroundPlane& background_plane() const { return background_plane_; }
 
   /// Seconds spent in GL rendering and in dressing (noise, distortion) so far.
   double render_seconds() const { return render_seconds_; }
@@ -60,6 +75,10 @@ class SceneRenderer {
   std::unique_ptr<render::Renderer> renderer_;
   std::vector<DistortionMaps> distortion_;  ///< per camera; empty maps when D is zero
   std::vector<cv::Mat> background_;         ///< per camera: the background plane alone, rendered once
+  /// Per camera with depth: the plane's Z (CV_32FC1) and, when the depth
+  /// noise needs them, its normals (CV_32FC3), rendered with background_.
+  std::vector<cv::Mat> background_depth_, background_normals_;
+  BackgroundPlane background_plane_;
   cv::Mat background_scaled_, nothing_drawn_;  ///< per-frame scratch
   std::vector<Arm> arms_;
   int occluder_ = -1;

@@ -66,7 +66,8 @@ void remove_previous_outputs(const fs::path& out) {
   for (const char* f : {"scenario.json", "calib.yaml", "init.json", "gt.json"}) fs::remove(out / f);
   for (const auto& entry : fs::directory_iterator(out)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_directory() && (name.rfind("cam", 0) == 0 || name.rfind("mask", 0) == 0 || name == "meshes")) {
+    if (entry.is_directory() &&
+        (name.rfind("cam", 0) == 0 || name.rfind("mask", 0) == 0 || name.rfind("depth", 0) == 0 || name == "meshes")) {
       fs::remove_all(entry.path());
     }
   }
@@ -131,6 +132,9 @@ void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
       if (!std::isfinite(d)) throw InputError("--distortion: expected finite coefficients");
     }
     for (CameraSpec& c : scenario.cameras) c.distortion = *o.distortion;
+  }
+  if (o.depth) {
+    for (CameraSpec& c : scenario.cameras) c.depth.enabled = *o.depth;
   }
 }
 
@@ -205,6 +209,7 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   for (int c = 0; c < num_cameras; ++c) {
     fs::create_directories(out / ("cam" + std::to_string(c)));
     fs::create_directories(out / ("mask" + std::to_string(c)));
+    if (scenario.cameras[static_cast<std::size_t>(c)].depth.enabled) fs::create_directories(out / ("depth" + std::to_string(c)));
   }
 
   int frames_in_shard = 0;
@@ -215,6 +220,7 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
     for (int c = 0; c < num_cameras; ++c) {
       pool.submit(out / ("cam" + std::to_string(c)) / frame_name(f), images[c].color);
       pool.submit(out / ("mask" + std::to_string(c)) / frame_name(f), images[c].mask);
+      if (!images[c].depth.empty()) pool.submit(out / ("depth" + std::to_string(c)) / frame_name(f), images[c].depth);
     }
     ++done;
     if (progress) progress({done, frames_in_shard, seconds_since(t_start)});

@@ -2,7 +2,8 @@
 /// `lctrack synth`: evaluates a scenario's motion law into ground-truth
 /// states, renders and dresses every camera, and writes the sequence
 /// directory of the contract (DESIGN.md): scenario.json, calib.yaml,
-/// init.json, gt.json, camN/ and maskN/ PNGs. Streams: memory stays flat in
+/// init.json, gt.json, camN/ and maskN/ PNGs, and depthN/ for a camera with
+/// depth (docs/sequence.md). Streams: memory stays flat in
 /// the number of frames; PNGs are encoded on a pool of threads.
 #include <cstdint>
 #include <filesystem>
@@ -26,6 +27,9 @@ struct SynthOverrides {
   std::optional<double> noise_sigma;
   std::optional<double> blur_sigma_px;
   std::optional<std::vector<double>> distortion;  ///< applied to every camera
+  /// true: depth images for every camera, with its scenario's depth settings
+  /// (the defaults where it has none); false: for none.
+  std::optional<bool> depth;
 };
 
 /// Applies overrides to a loaded scenario, validating them (InputError naming

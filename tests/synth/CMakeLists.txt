@@ -19,3 +19,9 @@ add_test(NAME synth.cli.writes_sequence COMMAND $<TARGET_FILE:lctrack> synth --s
 set_tests_properties(synth.cli.size_zero synth.cli.unknown_preset synth.cli.frames_zero synth.cli.missing_scenario
                      synth.cli.bad_shard synth.cli.writes_sequence PROPERTIES LABELS synth)
 set_tests_properties(synth.cli.writes_sequence PROPERTIES PASS_REGULAR_EXPRESSION "wrote 2 of 2 frames")
+
+# `lctrack synth --depth` writes depth0/ and depth1/ (16-bit PNGs) and depth_scale_mm_i in calib.yaml.
+add_test(NAME synth.cli.depth
+         COMMAND ${CMAKE_COMMAND} -DLCTRACK=$<TARGET_FILE:lctrack> -DSRC=${CMAKE_SOURCE_DIR} -DTMP=${synth_out}/depth
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/synth_depth_cli.cmake)
+set_tests_properties(synth.cli.depth PROPERTIES LABELS synth)
