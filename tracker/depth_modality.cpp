@@ -74,11 +74,11 @@ DepthModality::DepthModality(const ModalityContext& context)
 }
 
 RenderNeeds DepthModality::render_needs() const {
+  // The model's depth and normals come from its surface points (below):
+  // two float buffers fewer to read back from every render.
   RenderNeeds n;
   n.ids = true;
   n.points = true;
-  n.depth = true;
-  n.normals = true;
   return n;
 }
 
@@ -88,18 +88,44 @@ void DepthModality::begin_round() {
   block_added_ = false;
 }
 
+namespace {
+
+/// The surface normal at ROI pixel (x, y) of link id `id`, link frame, from
+/// the rendered surface points of its 4 neighbours: the cross product of
+/// the forward differences and that of the backward ones, which must agree
+/// (not across a crease or an edge of the link). False where they do not
+/// or a neighbour is another link or off the ROI.
+bool surface_normal(const cv::Mat& ids, const cv::Mat& points, int x, int y, int id, Vec3* n) {
+  if (x < 1 || y < 1 || x + 1 >= ids.cols || y + 1 >= ids.rows) return false;
+  if (ids.at<std::uint16_t>(y, x - 1) != id || ids.at<std::uint16_t>(y, x + 1) != id ||
+      ids.at<std::uint16_t>(y - 1, x) != id || ids.at<std::uint16_t>(y + 1, x) != id)
+    return false;
+  const auto at = [&points](int u, int v) {
+    const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
+    return Vec3(q[0], q[1], q[2]);
+  };
+  const Vec3 c = at(x, y);
+  const Vec3 forward = (at(x + 1, y) - c).cross(at(x, y + 1) - c);
+  const Vec3 backward = (c - at(x - 1, y)).cross(c - at(x, y - 1));
+  const double nf = forward.norm(), nb = backward.norm();
+  if (!(nf > 0.0) || !(nb > 0.0) || forward.dot(backward) < 0.995 * nf * nb) return false;
+  *n = (forward / nf + backward / nb).normalized();
+  return true;
+}
+
+}  // namespace
+
 bool DepthModality::prepare(const CameraView& view) {
   std::vector<DepthPair>& out = pairs_[view.camera];
   out.clear();
   occluded_[view.camera] = 0;
   if (!view.depth || view.depth->empty() || !view.T_world_link || options_.weight == 0.0) return false;
   const render::RenderOutput& r = *view.render;
-  if (r.ids.empty() || r.depth.empty() || r.points.empty() || r.normals.empty()) return false;
+  if (r.ids.empty() || r.points.empty()) return false;
   const cv::Mat& measured = *view.depth;
   const PinholeCamera& cam = *view.pinhole;
   const Mat3 K_inv = cam.K.inverse();
   const SE3 T_world_cam = cam.T_cam_world.inverse();
-  const Mat3& R_wc = T_world_cam.linear();
   const std::vector<SE3>& T_world_link = *view.T_world_link;
   const int num_links = mechanism_->num_links();
   const double occlusion_m = options_.occlusion_mm * 1e-3, behind_m = options_.max_distance_mm * 1e-3;
@@ -107,9 +133,7 @@ bool DepthModality::prepare(const CameraView& view) {
   // Cell centres, so that the grid does not favour the ROI's top-left edge.
   for (int y = stride / 2; y < r.roi.height; y += stride) {
     const auto* ids = r.ids.ptr<std::uint16_t>(y);
-    const auto* z_model = r.depth.ptr<float>(y);
     const auto* points = r.points.ptr<cv::Vec3f>(y);
-    const auto* normals = r.normals.ptr<cv::Vec3f>(y);
     const int v = r.roi.y + y;
     if (v < 0 || v >= measured.rows) continue;
     const float* z_meas_row = measured.ptr<float>(v);
@@ -118,21 +142,29 @@ bool DepthModality::prepare(const CameraView& view) {
       if (id == 0 || id > num_links || mechanism_->links[id - 1].role != LinkRole::kTracked) continue;
       const int u = r.roi.x + x;
       if (u < 0 || u >= measured.cols) continue;
-      const double zm = z_meas_row[u], z = z_model[x];
-      if (!(zm > 0.0) || !(z > 0.0)) continue;
+      const double zm = z_meas_row[u];
+      if (!(zm > 0.0)) continue;
+      const int link = id - 1;
+      const Vec3 p_link(points[x][0], points[x][1], points[x][2]);
+      const SE3 T_cam_link = cam.T_cam_world * T_world_link[link];
+      const double z = (T_cam_link * p_link).z();
+      if (!(z > 0.0)) continue;
       if (zm < z - occlusion_m) {
         ++occluded_[view.camera];
         continue;
       }
       if (zm > z + behind_m) continue;
+      Vec3 n_link;
+      if (!surface_normal(r.ids, r.points, x, y, id, &n_link)) continue;
+      // Facing the camera, and not seen too obliquely.
       const Vec3 ray = K_inv * Vec3(u, v, 1.0);
-      const Vec3 n_cam(normals[x][0], normals[x][1], normals[x][2]);
-      if (!(std::abs(n_cam.dot(ray)) >= cos_max_grazing_ * ray.norm() * n_cam.norm()) || n_cam.squaredNorm() < 0.25)
-        continue;
+      Vec3 n_cam = T_cam_link.linear() * n_link;
+      if (n_cam.dot(ray) > 0.0) n_link = -n_link, n_cam = -n_cam;
+      if (!(-n_cam.dot(ray) >= cos_max_grazing_ * ray.norm())) continue;
       DepthPair p;
-      p.link = id - 1;
-      p.p_link = Vec3(points[x][0], points[x][1], points[x][2]);
-      p.n_link = T_world_link[p.link].linear().transpose() * (R_wc * n_cam.normalized());
+      p.link = link;
+      p.p_link = p_link;
+      p.n_link = n_link;
       p.q_world = T_world_cam * (zm * ray);
       if (!p.p_link.allFinite() || !p.n_link.allFinite() || !p.q_world.allFinite()) continue;
       out.push_back(p);

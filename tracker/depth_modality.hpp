@@ -9,7 +9,11 @@
 /// that round's render). A pair keeps the model point p and its surface
 /// normal n in the link's frame and the measured point q in the world; its
 /// row is the distance n·(p − q) along the normal at the state the solver
-/// tries. Measured points more than occlusion_mm in front of the model are
+/// tries. The model's Z and normal come from the rendered surface points
+/// (the normal from the points of the 4 neighbours, on the same link and
+/// not across a crease), so the render reads back no depth or normal
+/// buffer. The tracker gives depth to the full-size rounds only, not to
+/// the coarse levels of a start from far (Tracker::level_depth). Measured points more than occlusion_mm in front of the model are
 /// occluders (a hand, another object), more than max_distance_mm behind it
 /// something else (the background past an edge): neither is a row. No
 /// measurement (0) is no row.

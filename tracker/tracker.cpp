@@ -637,22 +637,13 @@ const std::vector<cv::Mat>& Tracker::level_images(Level& level, const std::vecto
   return level.images;
 }
 
-const std::vector<cv::Mat>* Tracker::level_depth(Level& level) {
-  if (!depth_) return nullptr;
-  if (&level == &levels_[0]) return depth_;
-  if (level.depth_frame != frame_) {
-    level.depth.resize(depth_->size());
-    for (std::size_t c = 0; c < depth_->size(); ++c) {
-      if ((*depth_)[c].empty()) {
-        level.depth[c].release();
-        continue;
-      }
-      cv::resize((*depth_)[c], level.depth[c], cv::Size(level.cameras[c].width, level.cameras[c].height), 0, 0,
-                 cv::INTER_NEAREST);
-    }
-    level.depth_frame = frame_;
-  }
-  return &level.depth;
+const std::vector<cv::Mat>* Tracker::level_depth(const Level& level) const {
+  // Projective association pairs a model pixel with the surface measured at
+  // the same pixel: it needs the model near. The coarse levels are for
+  // starts from far, where it paired the model with other surfaces: with
+  // depth there the 640x480 pantograph-free track ran off at its fast
+  // frames (~100) for good, without it base rms 0.65 mm (BENCHMARKS.md "Depth").
+  return &level == &levels_[0] ? depth_ : nullptr;
 }
 
 Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse,

@@ -177,8 +177,6 @@ class Tracker {
     std::vector<std::unique_ptr<Modality>> modalities;
     std::vector<cv::Mat> images;         ///< this frame's images at the level (coarse levels)
     int images_frame = -1;               ///< the frame `images` are of
-    std::vector<cv::Mat> depth;          ///< this frame's depth at the level (coarse levels)
-    int depth_frame = -1;                ///< the frame `depth` is of
   };
   /// What the render-observe-solve rounds of one level did.
   struct Rounds {
@@ -196,9 +194,9 @@ class Tracker {
                     TrackTiming* timing, bool near);
   /// The frame's images at a coarse level (resized once per frame).
   const std::vector<cv::Mat>& level_images(Level& level, const std::vector<cv::Mat>& images);
-  /// This frame's depth at the level (nearest neighbour: depth is not
-  /// averaged across edges), or null when the frame has none.
-  const std::vector<cv::Mat>* level_depth(Level& level);
+  /// This frame's depth at the level: level 0's, none at the coarse levels
+  /// (null, as when the frame has none).
+  const std::vector<cv::Mat>* level_depth(const Level& level) const;
   /// The search over the driving joints (set_assembly) after
   /// `from_prediction` was lost (or on frame 0): candidates until one is
   /// confident, or every one when try_all. *holds_best: in, whether the

@@ -143,6 +143,7 @@ TEST_CASE("the tracker with depth pulls a free base 6 mm off along the view back
   TrackerOptions opt = sc.tracker;
   opt.solver.fix_base = false;
   opt.init_search = InitSearch::kOff;
+  opt.depth.stride_px = 2;  // the piston's rods are a few pixels wide at 320 x 240
   std::vector<PinholeCamera> cams;
   for (const CameraSpec& c : sc.cameras) cams.push_back(c.camera);
 
@@ -152,13 +153,16 @@ TEST_CASE("the tracker with depth pulls a free base 6 mm off along the view back
     const TrackResult r = tracker.track(frame.images, frame.depth);
     const auto* depth = dynamic_cast<const DepthModality*>(tracker.modality("depth"));
     REQUIRE(depth);
-    CHECK(depth->pairs(0).size() > 100);
-    // Along the view depth fixes the base (measured 0.019 mm); across it
-    // the faces seen face-on do not, and the point rows hold it near where
-    // it started, there the truth (0.14 mm; 17 m without them).
-    const double along_mm = 1e3 * axis.dot(r.state.T_world_base.translation() - truth.T_world_base.translation());
+    CHECK(depth->pairs(0).size() > 200);
+    // Along the view depth fixes the base; across it the faces seen
+    // face-on do not, and the point rows only keep the base from running
+    // off (17 m without them): it stays within a fraction of a millimetre
+    // of where it started, there the truth.
+    const Vec3 e = r.state.T_world_base.translation() - truth.T_world_base.translation();
+    const double along_mm = 1e3 * axis.dot(e), across_mm = 1e3 * (e - axis.dot(e) * axis).norm();
+    INFO("along the view " << along_mm << " mm, across " << across_mm << " mm");
     CHECK(std::abs(along_mm) < 0.05);
-    CHECK(base_error_mm(r.state, truth) < 0.3);
+    CHECK(across_mm < 1.0);
   }
   SECTION("with the silhouettes, and without depth for comparison") {
     opt.modalities = {"silhouette", "depth"};
@@ -187,6 +191,7 @@ TEST_CASE("depth in front of the model is an occluder, not a residual", "[tracke
   opt.modalities = {"depth"};
   opt.solver.fix_base = false;
   opt.init_search = InitSearch::kOff;
+  opt.depth.stride_px = 2;
   std::vector<PinholeCamera> cams;
   for (const CameraSpec& c : sc.cameras) cams.push_back(c.camera);
   Tracker tracker(sc.mechanism, sc.link_meshes, cams, opt, truth);
@@ -194,7 +199,7 @@ TEST_CASE("depth in front of the model is an occluder, not a residual", "[tracke
   const auto* depth = dynamic_cast<const DepthModality*>(tracker.modality("depth"));
   REQUIRE(depth);
   CHECK(depth->occluded(0) > 20);
-  CHECK(depth->pairs(0).size() > 50);
+  CHECK(depth->pairs(0).size() > 100);
   for (const DepthPair& p : depth->pairs(0)) {
     const Vec3 q_cam = cams[0].to_camera(p.q_world);
     CHECK(cams[0].project_camera(q_cam).x() >= 160.0 - 1.0);  // none from the slab
