@@ -57,7 +57,7 @@ double grazing_angle_deg(const Vec3& normal, const Vec3& ray_cam) {
 
 }  // namespace
 
-TEST_CASE("exact depth is Z rounded to the nearest step; nothing drawn, below one step and past 65535 steps are 0", "[synth][depth]") {
+TEST_CASE("exact depth is Z rounded to the nearest step, and 0 where nothing is drawn, below one step or past 65535 steps", "[synth][depth]") {
   const Mat3 K = camera_matrix(100, 4, 0);
   // Neighbours far apart in Z: with the noise model off no edge is dropped either.
   const float z[] = {0.0f, 0.5f, 0.123456f, 6.5535f, 6.56f, -0.2f, std::numeric_limits<float>::quiet_NaN(), 0.00004f, 0.00006f};

@@ -130,6 +130,8 @@ scenario("no_cameras", lambda s: s.pop("cameras"))
 scenario("bad_format", lambda s: s.__setitem__("format", "lctrack-scenario/9"))
 scenario("not_rigid", set_cam("T_cam_world", cam=0, value=[2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1]))
 scenario("mechanism_file_missing", lambda s: s.__setitem__("mechanism", "no_such_mechanism.json"))
+scenario("depth_scale_zero", set_cam("depth", {"scale_mm": 0}, cam=1))
+scenario("depth_grazing_95", set_cam("depth", {"noise": {"grazing_deg": 95}}))
 
 
 def mech(mutate):
@@ -240,6 +242,8 @@ intr = "%YAML:1.0\n---\n" + opencv_matrix("M1", 3, 3, K) + opencv_matrix("D1", 1
        opencv_matrix("M2", 3, 3, K) + opencv_matrix("D2", 1, 5, D)
 extr = "%YAML:1.0\n---\n" + opencv_matrix("R", 3, 3, [1, 0, 0, 0, 1, 0, 0, 0, 1]) + opencv_matrix("T", 3, 1, [-0.1, 0, 0])
 stereo = {"intrinsics.yml": intr, "extrinsics.yml": extr}
+sequence_copy("calib_depth_scale", files={"calib.yaml": calib + "depth_scale_mm_0: -1.\n"})
+sequence_copy("calib_depth_K_alone", files={"calib.yaml": calib + opencv_matrix("depth_K_1", 3, 3, K)})
 sequence_copy("stereo_no_M1", drop=["calib.yaml"], files=dict(stereo, **{"intrinsics.yml": intr.replace("M1:", "X1:")}))
 sequence_copy("stereo_R_not_rotation", drop=["calib.yaml"],
               files=dict(stereo, **{"extrinsics.yml": "%YAML:1.0\n---\n" + opencv_matrix("R", 3, 3, [2, 0, 0, 0, 1, 0, 0, 0, 1])
