@@ -75,8 +75,14 @@ cv::Mat simulate_depth(const cv::Mat& z_m, const cv::Mat& normals_cam, const Mat
       rng.fill(gauss, cv::RNG::NORMAL, 0.0, 1.0);
     }
   }
+  if (K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) {
+    throw std::invalid_argument("simulate_depth: expected a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
+  }
+  // K⁻¹ (x, y, 1) = (a x + b y + c, e y + f, 1): K is upper triangular.
   const Mat3 K_inv = K.inverse();
+  const double a = K_inv(0, 0), b = K_inv(0, 1), c = K_inv(0, 2), e = K_inv(1, 1), f = K_inv(1, 2);
   const double cos_min = grazing ? std::cos(noise.grazing_deg * std::numbers::pi / 180.0) : 0.0;
+  const double cos2_min = cos_min * cos_min;
   const double sigma_scale = noise.sigma_mm / (noise.reference_z_m * noise.reference_z_m);  // mm per m²
 
   cv::Mat out(z_m.size(), CV_16UC1, cv::Scalar(0));
@@ -86,13 +92,19 @@ cv::Mat simulate_depth(const cv::Mat& z_m, const cv::Mat& normals_cam, const Mat
     const float* g = gauss.empty() ? nullptr : gauss.ptr<float>(y);
     const cv::Vec3f* n = grazing ? normals_cam.ptr<cv::Vec3f>(y) : nullptr;
     std::uint16_t* o = out.ptr<std::uint16_t>(y);
+    const double ray_y = e * y + f, ray_x0 = b * y + c;
     for (int x = 0; x < z_m.cols; ++x) {
       if (!(z[x] > 0.0f) || drop[x] != 0) continue;
       if (grazing) {
-        const Vec3 ray = K_inv * Vec3(x, y, 1.0);
-        const Vec3 normal(n[x][0], n[x][1], n[x][2]);
-        // The normals face the camera: the angle to the ray back to the camera.
-        if (-normal.dot(ray) < cos_min * ray.norm() * normal.norm()) continue;
+        // The normals face the camera: the angle θ to the ray r back to the
+        // camera has cos θ = −n·r / (|n| |r|); dropped when cos θ < cos_min.
+        const double ray_x = a * x + ray_x0;
+        const double nx = n[x][0], ny = n[x][1], nz = n[x][2];
+        const double cos_nr = -(nx * ray_x + ny * ray_y + nz);  // −n·r, r = (ray_x, ray_y, 1)
+        if (!(cos_nr > 0.0) ||
+            cos_nr * cos_nr < cos2_min * (ray_x * ray_x + ray_y * ray_y + 1.0) * (nx * nx + ny * ny + nz * nz)) {
+          continue;
+        }
       }
       double z_mm = 1e3 * z[x];
       if (g) z_mm += sigma_scale * static_cast<double>(z[x]) * z[x] * g[x];

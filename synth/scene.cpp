@@ -289,7 +289,11 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
     request.depth = camera.depth.enabled;
     request.normals = camera.depth.enabled && depth_needs_normals(camera.depth);
     auto t0 = Clock::now();
-    render::RenderOutput r = renderer_->render(camera.camera, T_world_link, request);
+    // Into buffers kept from the last camera: ids, depth and normals are used
+    // up below; the colour image leaves with `img`, so it is always new.
+    render::RenderOutput& r = buffers_;
+    r.color.release();
+    renderer_->render(camera.camera, T_world_link, request, r);
     render_seconds_ += seconds_since(t0);
     t0 = Clock::now();
     CameraImages img;

@@ -80,6 +80,7 @@ class SceneRenderer {
   std::vector<cv::Mat> background_depth_, background_normals_;
   BackgroundPlane background_plane_;
   cv::Mat background_scaled_, nothing_drawn_;  ///< per-frame scratch
+  render::RenderOutput buffers_;  ///< the last render's ids, depth and normals, reused (no page faults per frame)
   std::vector<Arm> arms_;
   int occluder_ = -1;
   Vec3 object_center_world_ = Vec3::Zero();
