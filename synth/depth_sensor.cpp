@@ -57,6 +57,9 @@ cv::Mat simulate_depth(const cv::Mat& z_m, const cv::Mat& normals_cam, const Mat
     throw std::invalid_argument("simulate_depth: expected CV_32FC3 normals of the depth image's size");
   }
   if (!(spec.scale_mm > 0.0) || !std::isfinite(spec.scale_mm)) throw std::invalid_argument("simulate_depth: expected scale_mm > 0");
+  if (K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) {
+    throw std::invalid_argument("simulate_depth: expected a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
+  }
   const DepthNoise& noise = spec.noise;
 
   cv::Mat dropped(z_m.size(), CV_8UC1, cv::Scalar(0));
@@ -74,9 +77,6 @@ cv::Mat simulate_depth(const cv::Mat& z_m, const cv::Mat& normals_cam, const Mat
       cv::RNG rng(stream_seed(seed, 0));
       rng.fill(gauss, cv::RNG::NORMAL, 0.0, 1.0);
     }
-  }
-  if (K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) {
-    throw std::invalid_argument("simulate_depth: expected a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
   }
   // K⁻¹ (x, y, 1) = (a x + b y + c, e y + f, 1): K is upper triangular.
   const Mat3 K_inv = K.inverse();

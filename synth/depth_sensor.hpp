@@ -35,7 +35,8 @@ bool depth_needs_normals(const DepthSpec& spec);
 /// used when depth_needs_normals(spec) (may be empty otherwise).
 /// K: the camera matrix of that (undistorted) image. The noise field and
 /// the dropout are drawn from two streams of `seed`. Returns CV_16UC1.
-/// Throws std::invalid_argument on mismatched or wrongly typed images.
+/// Throws std::invalid_argument on mismatched or wrongly typed images, a
+/// scale that is not > 0 or a K that is not [fx s cx; 0 fy cy; 0 0 1].
 cv::Mat simulate_depth(const cv::Mat& z_m, const cv::Mat& normals_cam, const Mat3& K, const DepthSpec& spec,
                        std::uint64_t seed);
 

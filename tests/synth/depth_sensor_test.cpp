@@ -83,6 +83,10 @@ TEST_CASE("exact depth is Z rounded to the nearest step, and 0 where nothing is 
     CHECK(worst <= scale / 2 + 1e-9);
   }
   CHECK_THROWS_AS(simulate_depth(cv::Mat(3, 3, CV_64FC1, cv::Scalar(1.0)), cv::Mat(), K, exact_depth(), 1), std::invalid_argument);
+  Mat3 skewed_row = K;
+  skewed_row(1, 0) = 0.5;
+  CHECK_THROWS_AS(simulate_depth(z_m, cv::Mat(), skewed_row, exact_depth(), 1), std::invalid_argument);
+  CHECK_THROWS_AS(simulate_depth(z_m, cv::Mat(), K, exact_depth(0.0), 1), std::invalid_argument);
 }
 
 TEST_CASE("depth noise: the edge_px pixels on each side of a jump above edge_jump_mm are 0, a slope below it is kept", "[synth][depth]") {
