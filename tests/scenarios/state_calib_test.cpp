@@ -77,7 +77,7 @@ TEST_CASE("bad state files name the file and the field", "[scenarios]") {
              Catch::Contains("frames[0].joints[0]: expected a number, got null"));
 }
 
-TEST_CASE("calib.yaml round trip; cv::FileStorage reads it; R, T agree with the two camera poses", "[scenarios]") {
+TEST_CASE("calib.yaml round trip: cv::FileStorage reads it, R and T agree with the two camera poses", "[scenarios]") {
   const Scenario s = load_scenario(test::scenario_path("piston"));
   Calibration c = calibration_from_scenario(s);
   c.cameras[1].D = {0.01, -0.02, 0.001, 0.002, 0.003, 0, 0, 0};  // 8 coefficients (rational model)
