@@ -15,3 +15,8 @@ foreach(dir core scenarios render synth tracker eval apps gates)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Every TEST_CASE name must survive catch_discover_tests: a ';' cuts it, and
+# the cut name runs no test yet passes (label unit: it runs with the unit tests).
+add_test(NAME lint.test_names COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.sh ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(lint.test_names PROPERTIES LABELS unit)

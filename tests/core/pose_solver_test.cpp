@@ -357,7 +357,7 @@ TEST_CASE("a residual block's rows enter the solve exactly as point-on-ray rows 
   CHECK(sb.final_cost == Approx(sa.final_cost).epsilon(1e-6));
 }
 
-TEST_CASE("a heavily weighted block lands its point on its ray; the block's normal equations match finite differences",
+TEST_CASE("a heavily weighted block lands its point on its ray, the block's normal equations match finite differences",
           "[pose_solver][modality]") {
   const Mechanism model = test::slider_crank();
   std::mt19937 rng(17);

@@ -48,7 +48,7 @@ const NamedFigure* find(const std::vector<NamedFigure>& figs, const std::string&
 
 }  // namespace
 
-TEST_CASE("figures with truth and a compare track; angles wrapped with breaks", "[figures]") {
+TEST_CASE("figures with truth and a compare track, angles wrapped with breaks", "[figures]") {
   const Mechanism m = one_joint();
   const StateFile gt = turning(m, 0.0);
   Report r;
@@ -80,7 +80,7 @@ TEST_CASE("figures with truth and a compare track; angles wrapped with breaks", 
   CHECK(err->figure.series[0].y[5] == Approx(1.0));
 }
 
-TEST_CASE("without truth there are no error plots; the PNGs are written", "[figures]") {
+TEST_CASE("without truth there are no error plots, the PNGs are written", "[figures]") {
   const Mechanism m = one_joint();
   Report r;
   r.track = evaluate_track(m, turning(m, 0.0), nullptr, std::nullopt);

@@ -74,7 +74,7 @@ std::filesystem::path scratch(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("known joint offsets give known rms and max; frame 0 is left out", "[report]") {
+TEST_CASE("known joint offsets give known rms and max, frame 0 is left out", "[report]") {
   const Mechanism m = test_mechanism();
   const StateFile gt = make_gt(m, 5);
   StateFile track = gt;
@@ -251,7 +251,7 @@ TEST_CASE("mismatched names or frame counts are input errors naming the file and
   CHECK_THROWS_WITH(check_same_frames(reindexed, "t.json", gt, "gt.json"), Catch::Contains("frames[2].index"));
 }
 
-TEST_CASE("gates: each threshold is one check; a wrong track misses, unmeasured figures miss", "[report][gate]") {
+TEST_CASE("gates: each threshold is one check, a wrong track misses, unmeasured figures miss", "[report][gate]") {
   const Mechanism m = test_mechanism();
   const StateFile gt = make_gt(m, 6);
   StateFile wrong = gt;

@@ -102,7 +102,7 @@ int require_same_with_and_without_culling(Renderer& renderer, const PinholeCamer
 
 }  // namespace
 
-TEST_CASE("closed outward meshes qualify for culling; open, inverted or torn ones do not",
+TEST_CASE("closed outward meshes qualify for culling, open, inverted or torn ones do not",
           "[render]") {
   const TriMesh box = make_box({0.1f, 0.2f, 0.3f});
   CHECK(is_closed_outward(box));

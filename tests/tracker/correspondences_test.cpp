@@ -121,7 +121,7 @@ TEST_CASE("correspondences pair model contour with the nearest segmented contour
   }
 }
 
-TEST_CASE("pairs beyond the distance threshold are dropped; robust weights fall with distance",
+TEST_CASE("pairs beyond the distance threshold are dropped, robust weights fall with distance",
           "[tracker][correspondences]") {
   const lct::PinholeCamera cam = make_camera();
   const lct::ModelProjection model = make_model();
@@ -198,14 +198,17 @@ TEST_CASE("model contour next to a static occluder is not a silhouette edge", "[
   CHECK(with_edge.size() >= corr.size() + 60);
 }
 
-TEST_CASE("an empty segmentation gives no correspondences; bad input throws", "[tracker][correspondences]") {
+TEST_CASE("an empty segmentation gives no correspondences, bad input throws", "[tracker][correspondences]") {
   const lct::PinholeCamera cam = make_camera();
   const lct::ModelProjection model = make_model();
   CHECK(lct::find_correspondences(model, cv::Mat::zeros(model.roi.size(), CV_8UC1), cam).empty());
-  CHECK_THROWS_AS(lct::find_correspondences(model, cv::Mat::zeros(10, 10, CV_8UC1), cam), lct::InputError);
+  // Buffers of the wrong size or type are the caller's bug (std::logic_error),
+  // not the user's input. (This test's name had a ';' that CTest cut: it
+  // had not run, and expected InputError here.)
+  CHECK_THROWS_BUG(lct::find_correspondences(model, cv::Mat::zeros(10, 10, CV_8UC1), cam));
   lct::ModelProjection bad = model;
   bad.points = cv::Mat::zeros(model.roi.size(), CV_32FC1);
-  CHECK_THROWS_AS(lct::find_correspondences(bad, lct::foreground_mask(model.link_id), cam), lct::InputError);
+  CHECK_THROWS_BUG(lct::find_correspondences(bad, lct::foreground_mask(model.link_id), cam));
   lct::CorrespondenceOptions opt;
   opt.sample_stride_px = 0;
   std::string why;

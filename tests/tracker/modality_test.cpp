@@ -90,7 +90,7 @@ TrackRunSummary run_track(const fs::path& seq, const fs::path& out, nlohmann::js
   return track_sequence(run);
 }
 
-TEST_CASE("a toy second modality added through the interface alone: its point lands on its ray; without it the track is as before",
+TEST_CASE("a toy second modality added through the interface alone: its point lands on its ray, without it the track is as before",
           "[tracker][modality]") {
   const Scenario sc = test::piston_scenario(320, 240);
   const fs::path dir = test::scratch("modality_toy");
@@ -164,7 +164,7 @@ std::string read_text(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-TEST_CASE("lctrack track: a bad tracker option exits 2 naming the file (or the flag) and the JSON path; "
+TEST_CASE("lctrack track: a bad tracker option exits 2 naming the file (or the flag) and the JSON path, "
           "every frame's termination is in track.json and eval counts them",
           "[tracker][bad_input]") {
   const fs::path dir = test::scratch("options_cli");

@@ -192,7 +192,7 @@ TEST_CASE("an empty prior returns an empty result without NaN", "[tracker][segme
   CHECK(lct::silhouette_iou(r.mask, r.mask) == 0.0);
 }
 
-TEST_CASE("a large lambda keeps phi at phi0; the paper's lambda lets the data move it", "[tracker][segmentation]") {
+TEST_CASE("a large lambda keeps phi at phi0, the paper's lambda lets the data move it", "[tracker][segmentation]") {
   const Scene s = make_scene(0.6, 5.0 * kDeg, {2.0, -2.0}, 7u);
   const cv::Mat prior = s.prior(s.roi);
   const cv::Mat phi0 = lct::signed_distance(prior);
