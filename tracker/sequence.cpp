@@ -305,8 +305,8 @@ void Sequence::load_init() {
 
 cv::Mat Sequence::decode(const fs::path& file, std::string* error) const {
   // The contract: 8-bit colour, or 8-bit grey (converted). 16-bit frames
-  // are scaled to 8 bits for now, as IMREAD_COLOR did (to be decided with
-  // depth images); an alpha channel is an error.
+  // are scaled to 8 bits, as IMREAD_COLOR does (depth has its own depthN/
+  // folders, decode_depth); an alpha channel is an error.
   cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   if (img.empty()) {
     *error = file.string() + ": unreadable image (expected an 8-bit PNG)";

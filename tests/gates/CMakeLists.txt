@@ -30,6 +30,10 @@ endfunction()
 lctrack_gate(gate.piston ${scen}/piston/scenario.json - 100 320x240 gate ${dressing})
 lctrack_gate(gate.crank3 ${scen}/crank3/scenario.json - 100 320x240 gate ${dressing})
 lctrack_gate(gate.pantograph_free ${scen}/pantograph/scenario.json pantograph-free 100 320x240 gate ${dressing})
+# With depth images (synth --depth) and the depth modality, which the track
+# then uses by default: the same sequence as gate.pantograph_free.
+lctrack_gate(gate.pantograph_free_depth ${scen}/pantograph/scenario.json pantograph-free-depth 100 320x240 gate ${dressing}
+             --depth)
 # Fast motion (up to 46 px per frame): at 640x480, since the contour's motion in
 # pixels is what the tracker must follow; the crank at 66 deg per frame
 # from rest, and swinging +-165 deg every 15 frames (two periods).
@@ -56,4 +60,5 @@ set_tests_properties(gate.wrong_track_misses PROPERTIES LABELS "gate;eval" TIMEO
 # The paper's sequences at full length and 640x480 (label long).
 lctrack_gate(long.piston ${scen}/piston/scenario.json piston 730 640x480 long)
 lctrack_gate(long.pantograph_free ${scen}/pantograph/scenario.json pantograph-free 250 640x480 long)
+lctrack_gate(long.pantograph_free_depth ${scen}/pantograph/scenario.json pantograph-free-depth 250 640x480 long --depth)
 lctrack_gate(long.pantograph_plane ${scen}/pantograph/scenario.json pantograph-plane 585 640x480 long)
