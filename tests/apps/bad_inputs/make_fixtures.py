@@ -244,6 +244,15 @@ extr = "%YAML:1.0\n---\n" + opencv_matrix("R", 3, 3, [1, 0, 0, 0, 1, 0, 0, 0, 1]
 stereo = {"intrinsics.yml": intr, "extrinsics.yml": extr}
 sequence_copy("calib_depth_scale", files={"calib.yaml": calib + "depth_scale_mm_0: -1.\n"})
 sequence_copy("calib_depth_K_alone", files={"calib.yaml": calib + opencv_matrix("depth_K_1", 3, 3, K)})
+
+# --- depth images: the tiny sequence again with --depth --------------------
+seq_depth = J(fx, "seq_depth")
+run("synth", "--scenario", J(src, "scenarios/piston/scenario.json"), "--out", seq_depth, "--frames", "3", "--size",
+    "64x48", "--threads", "1", "--depth")
+# depth0/ and depth1/ beside a calib.yaml without their scales.
+d = J(fx, "depth_no_scale")
+shutil.copytree(seq_depth, d, symlinks=True)
+shutil.copy(J(seq, "calib.yaml"), J(d, "calib.yaml"))
 sequence_copy("stereo_no_M1", drop=["calib.yaml"], files=dict(stereo, **{"intrinsics.yml": intr.replace("M1:", "X1:")}))
 sequence_copy("stereo_R_not_rotation", drop=["calib.yaml"],
               files=dict(stereo, **{"extrinsics.yml": "%YAML:1.0\n---\n" + opencv_matrix("R", 3, 3, [2, 0, 0, 0, 1, 0, 0, 0, 1])
