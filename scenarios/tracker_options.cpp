@@ -70,6 +70,7 @@ void visit_depth(O& o, V&& v) {
   v("max_grazing_deg", o.max_grazing_deg);
   v("robust", o.robust);
   v("robust_scale_mm", o.robust_scale_mm);
+  v("contours", o.contours);
 }
 
 /// SolverOptions below "solver" (constraints, constraint_weight and

@@ -123,6 +123,18 @@ struct DepthOptions {
   /// CorrespondenceOptions.
   RobustLoss robust = RobustLoss::kHuber;
   double robust_scale_mm = 3.0;    ///< s of the robust weight, mm
+  /// Also pair the model's contour with the depth image's silhouette (the
+  /// pixels at the model's depth), as point-on-ray rows beside the colour
+  /// silhouette's, and judge the solved model against that silhouette for
+  /// the lost flag (tracker/depth_modality.hpp). Off by default: on the
+  /// 640×480 pantograph-free (RESULTS.md "Depth") it takes the base rms from
+  /// 0.65 to 0.51 mm (x, across the views, 0.61 -> 0.46 mm), but the joint
+  /// rms from 0.135° to 0.152° and the CPU mean from +26 % to +55 % over
+  /// silhouettes alone. Without its verdict, the contour rows made a
+  /// coarse-to-fine retry of a lost frame end 10° off and be kept. Tracked
+  /// links beside a static occluder at their depth (the piston in its
+  /// housing) are left as the model has them: depth cannot tell them apart.
+  bool contours = false;
 
   std::optional<OptionError> check() const;
   /// As SegmentationOptions::is_valid, "DepthOptions.<key> ...".

@@ -1,9 +1,16 @@
 #include "tracker/depth_modality.hpp"
 
 #include <cmath>
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
 
 #include "core/se3.hpp"
+#include "tracker/image_ops.hpp"
+#include "tracker/tracker_camera.hpp"
 
 namespace lct {
 
@@ -69,8 +76,13 @@ void DepthBlock::linearize(const ChainData& data, LinkSystem& system) {
 DepthModality::DepthModality(const ModalityContext& context)
     : mechanism_(context.mechanism), options_(context.options->depth) {
   cos_max_grazing_ = std::cos(options_.max_grazing_deg * M_PI / 180.0);
-  pairs_.resize(context.cameras->size());
-  occluded_.assign(context.cameras->size(), 0);
+  const std::size_t n = context.cameras->size();
+  pairs_.resize(n);
+  contours_.resize(n);
+  occluded_.assign(n, 0);
+  cams_.resize(n);
+  for (Camera& c : cams_) c.finder = std::make_unique<CorrespondenceFinder>(context.options->correspondences);
+  for (const Link& l : mechanism_->links) roles_.push_back(l.role);
 }
 
 RenderNeeds DepthModality::render_needs() const {
@@ -79,11 +91,14 @@ RenderNeeds DepthModality::render_needs() const {
   RenderNeeds n;
   n.ids = true;
   n.points = true;
+  n.tracked_ids = options_.contours;
   return n;
 }
 
 void DepthModality::begin_round() {
+  for (Camera& c : cams_) c.has_mask = false;
   for (auto& p : pairs_) p.clear();
+  for (auto& c : contours_) c.clear();
   all_.clear();
   block_added_ = false;
 }
@@ -118,7 +133,11 @@ bool surface_normal(const cv::Mat& ids, const cv::Mat& points, int x, int y, int
 bool DepthModality::prepare(const CameraView& view) {
   std::vector<DepthPair>& out = pairs_[view.camera];
   out.clear();
+  contours_[view.camera].clear();
   occluded_[view.camera] = 0;
+  Camera& state = cams_[view.camera];
+  state.z_min = std::numeric_limits<double>::infinity();
+  state.z_max = 0.0;
   if (!view.depth || view.depth->empty() || !view.T_world_link || options_.weight == 0.0) return false;
   const render::RenderOutput& r = *view.render;
   if (r.ids.empty() || r.points.empty()) return false;
@@ -142,13 +161,16 @@ bool DepthModality::prepare(const CameraView& view) {
       if (id == 0 || id > num_links || mechanism_->links[id - 1].role != LinkRole::kTracked) continue;
       const int u = r.roi.x + x;
       if (u < 0 || u >= measured.cols) continue;
-      const double zm = z_meas_row[u];
-      if (!(zm > 0.0)) continue;
       const int link = id - 1;
       const Vec3 p_link(points[x][0], points[x][1], points[x][2]);
       const SE3 T_cam_link = cam.T_cam_world * T_world_link[link];
       const double z = (T_cam_link * p_link).z();
       if (!(z > 0.0)) continue;
+      // The model's depth range, for the depth silhouette: every sample.
+      state.z_min = std::min(state.z_min, z);
+      state.z_max = std::max(state.z_max, z);
+      const double zm = z_meas_row[u];
+      if (!(zm > 0.0)) continue;
       if (zm < z - occlusion_m) {
         ++occluded_[view.camera];
         continue;
@@ -170,10 +192,100 @@ bool DepthModality::prepare(const CameraView& view) {
       out.push_back(p);
     }
   }
-  return !out.empty();
+  if (out.empty()) return false;
+  if (options_.contours) {
+    static const cv::Mat kNone;
+    const cv::Mat& tracked = view.tracked ? view.tracked->ids : kNone;
+    split_link_ids(r.ids, tracked.empty() || tracked.size() != r.ids.size() ? kNone : tracked, roles_,
+                   state.projection.link_id, state.projection.occluded, state.fg);
+    state.projection.roi = r.roi;
+    state.projection.points = r.points;
+    state.ids = r.ids;
+  }
+  return true;
+}
+
+void DepthModality::observe(const CameraView& view, ObserveTiming* timing) {
+  if (!options_.contours) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  Camera& s = cams_[view.camera];
+  s.has_mask = false;
+  const cv::Rect& roi = s.projection.roi;
+  const cv::Rect image(0, 0, view.depth->cols, view.depth->rows);
+  if ((roi & image) != roi) return;
+  const cv::Mat measured = (*view.depth)(roi);
+  const float lo = static_cast<float>(s.z_min - options_.occlusion_mm * 1e-3);
+  const float hi = static_cast<float>(s.z_max + options_.max_distance_mm * 1e-3);
+  s.known_fg.create(roi.size(), CV_8UC1);
+  s.known_bg.create(roi.size(), CV_8UC1);
+  for (int y = 0; y < roi.height; ++y) {
+    const float* z = measured.ptr<float>(y);
+    std::uint8_t* f = s.known_fg.ptr<std::uint8_t>(y);
+    std::uint8_t* b = s.known_bg.ptr<std::uint8_t>(y);
+    for (int x = 0; x < roi.width; ++x) {
+      const bool valid = z[x] > 0.0f;
+      f[x] = valid && z[x] >= lo && z[x] <= hi ? 255 : 0;
+      b[x] = valid && !(z[x] >= lo && z[x] <= hi) ? 255 : 0;
+    }
+  }
+  // The pixels without a measurement take the side they touch alone: a
+  // band straddling a depth edge splits at the edge. Two passes cover a
+  // band of two pixels on each side.
+  for (int pass = 0; pass < 2; ++pass) {
+    cv::dilate(s.known_fg, s.grown_fg, cv::Mat());
+    cv::dilate(s.known_bg, s.grown_bg, cv::Mat());
+    for (int y = 0; y < roi.height; ++y) {
+      std::uint8_t* f = s.known_fg.ptr<std::uint8_t>(y);
+      std::uint8_t* b = s.known_bg.ptr<std::uint8_t>(y);
+      const std::uint8_t* gf = s.grown_fg.ptr<std::uint8_t>(y);
+      const std::uint8_t* gb = s.grown_bg.ptr<std::uint8_t>(y);
+      for (int x = 0; x < roi.width; ++x) {
+        if (f[x] || b[x]) continue;
+        if (gf[x] && !gb[x]) f[x] = 255;
+        else if (gb[x] && !gf[x]) b[x] = 255;
+      }
+    }
+  }
+  // As the model has it, so that it pulls neither way: what is still
+  // unknown (between both sides, or far from either), and the model's
+  // links that are not tracked (a static occluder is at the model's depth
+  // too, but it is not the tracked links' silhouette).
+  s.mask.create(roi.size(), CV_8UC1);
+  for (int y = 0; y < roi.height; ++y) {
+    const std::uint8_t* f = s.known_fg.ptr<std::uint8_t>(y);
+    const std::uint8_t* b = s.known_bg.ptr<std::uint8_t>(y);
+    const std::uint8_t* model = s.fg.ptr<std::uint8_t>(y);
+    const std::uint16_t* ids = s.ids.ptr<std::uint16_t>(y);
+    std::uint8_t* m = s.mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < roi.width; ++x) {
+      const bool untracked = ids[x] != 0 && !model[x];
+      m[x] = untracked ? model[x] : f[x] ? 255 : b[x] ? 0 : model[x];
+    }
+  }
+  timing->segment_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const auto t1 = std::chrono::steady_clock::now();
+  s.has_mask = true;
+  s.finder->find(s.projection, s.mask, *view.pinhole, &contours_[view.camera]);
+  timing->correspond_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+}
+
+std::optional<CameraAgreement> DepthModality::agreement(int camera, bool converged, const FinalRender& render_final) {
+  Camera& s = cams_[camera];
+  if (!options_.contours || !s.has_mask || pairs_[camera].empty()) return std::nullopt;
+  const cv::Mat* model = &s.fg;
+  if (!converged) {
+    const render::RenderOutput& r = render_final(camera, s.projection.roi);
+    split_link_ids(r.ids, cv::Mat(), roles_, s.final_ids, s.final_occluded, s.final_fg);
+    model = &s.final_fg;
+  }
+  CameraAgreement a;
+  a.iou = silhouette_iou(*model, s.mask);
+  a.gap_px = unconfirmed_gap_px(*model, s.mask);
+  return a;
 }
 
 void DepthModality::add_residuals(int camera, SolveInput& input) {
+  append_to_solver(contours_[camera], input.point_on_ray);
   all_.insert(all_.end(), pairs_[camera].begin(), pairs_[camera].end());
   if (block_added_) return;
   block_.set(&all_, options_.weight, options_.point_weight, options_.robust, options_.robust_scale_mm * 1e-3);

@@ -18,11 +18,22 @@
 /// something else (the background past an edge): neither is a row. No
 /// measurement (0) is no row.
 ///
+/// With DepthOptions::contours it also makes a silhouette of the depth
+/// image: the ROI's pixels whose measured Z lies in the model's Z range
+/// (widened by occlusion_mm in front and max_distance_mm behind), the
+/// pixels without a measurement given to the side they touch (a sensor
+/// leaves a band at depth edges empty, on both sides of the edge), and pairs
+/// its contour with the model's as the silhouette modality does with its
+/// segmentation (CorrespondenceFinder): point-on-ray rows beside the
+/// silhouette's, which colour clutter does not move.
+///
 /// It gives no verdict for the lost flag (agreement() is empty): the
 /// silhouette's gap and colours judge the frame.
+#include <memory>
 #include <vector>
 
 #include "core/pose_solver.hpp"
+#include "tracker/correspondences.hpp"
 #include "tracker/modality.hpp"
 
 namespace lct {
@@ -72,23 +83,46 @@ class DepthModality final : public Modality {
   /// Pairs the camera's model pixels with its measured depth; false when
   /// the camera has no depth image or no pair was found.
   bool prepare(const CameraView& view) override;
-  /// Nothing is left to do per pixel after prepare().
-  void observe(const CameraView& /*view*/, ObserveTiming* /*timing*/) override {}
+  /// With DepthOptions::contours: the contour pairs of the depth
+  /// silhouette (below).
+  void observe(const CameraView& view, ObserveTiming* timing) override;
   void add_residuals(int camera, SolveInput& input) override;
-  int observations(int camera) const override { return static_cast<int>(pairs_[camera].size()); }
-  std::optional<CameraAgreement> agreement(int /*camera*/, bool /*converged*/, const FinalRender& /*render*/) override {
-    return std::nullopt;
+  int observations(int camera) const override {
+    return static_cast<int>(pairs_[camera].size() + contours_[camera].size());
   }
+  /// With contours: the solved model's silhouette against the last round's
+  /// depth silhouette (IoU and unconfirmed gap, as the silhouette modality
+  /// does with its segmentation); without: no verdict.
+  std::optional<CameraAgreement> agreement(int camera, bool converged, const FinalRender& render_final) override;
 
   /// The pairs of camera c in the last round (tests, debug output).
   const std::vector<DepthPair>& pairs(int camera) const { return pairs_[camera]; }
   /// Model samples of camera c's last round that met a measured point in front of them.
   int occluded(int camera) const { return occluded_[camera]; }
+  /// The depth silhouette's contour pairs of camera c in the last round.
+  const std::vector<ContourCorrespondence>& contours(int camera) const { return contours_[camera]; }
+  /// The depth silhouette of camera c's last round (CV_8UC1 over its ROI, 255 inside).
+  const cv::Mat& silhouette(int camera) const { return cams_[camera].mask; }
+  /// The image rectangle silhouette(camera) covers.
+  const cv::Rect& silhouette_roi(int camera) const { return cams_[camera].projection.roi; }
 
  private:
   const Mechanism* mechanism_;
   DepthOptions options_;
   double cos_max_grazing_ = 0.0;
+  /// Per camera: the model's projection and the depth silhouette's scratch.
+  struct Camera {
+    ModelProjection projection;
+    cv::Mat ids;  ///< the round's render's ids (a header of it)
+    cv::Mat fg, mask, known_fg, known_bg, grown_fg, grown_bg;
+    cv::Mat final_ids, final_occluded, final_fg;  ///< agreement()'s scratch
+    bool has_mask = false;  ///< observe() made `mask` this round
+    double z_min = 0.0, z_max = 0.0;  ///< the model's Z range over its pairs, m
+    std::unique_ptr<CorrespondenceFinder> finder;
+  };
+  std::vector<Camera> cams_;
+  std::vector<LinkRole> roles_;
+  std::vector<std::vector<ContourCorrespondence>> contours_;  ///< per camera
   std::vector<std::vector<DepthPair>> pairs_;  ///< per camera
   std::vector<int> occluded_;                  ///< per camera
   std::vector<DepthPair> all_;                 ///< every camera's pairs of the round, for the block

@@ -9,38 +9,35 @@
 
 namespace lct {
 
+void split_link_ids(const cv::Mat& ids, const cv::Mat& tracked_ids, const std::vector<LinkRole>& roles,
+                    cv::Mat& link_id, cv::Mat& occluded, cv::Mat& fg) {
+  link_id.create(ids.size(), CV_16UC1);
+  if (tracked_ids.empty()) {
+    occluded.release();
+  } else {
+    occluded.create(ids.size(), CV_8UC1);
+  }
+  fg.create(ids.size(), CV_8UC1);
+  for (int y = 0; y < ids.rows; ++y) {
+    const uint16_t* in = ids.ptr<uint16_t>(y);
+    const uint16_t* behind = tracked_ids.empty() ? nullptr : tracked_ids.ptr<uint16_t>(y);
+    uint16_t* out = link_id.ptr<uint16_t>(y);
+    uchar* occ = behind ? occluded.ptr<uchar>(y) : nullptr;
+    uchar* f = fg.ptr<uchar>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      const int k = static_cast<int>(in[x]) - 1;
+      const LinkRole role = (k >= 0 && k < static_cast<int>(roles.size())) ? roles[k] : LinkRole::kHidden;
+      const bool tracked = k >= 0 && role == LinkRole::kTracked;
+      out[x] = tracked ? in[x] : 0;
+      f[x] = tracked ? 255 : 0;
+      if (occ) occ[x] = (k >= 0 && !tracked && behind[x] != 0) ? 255 : 0;
+    }
+  }
+}
+
 struct CameraStage::Impl {
   Impl(const SegmentationOptions& seg, const CorrespondenceOptions& corr, std::vector<LinkRole> r)
       : roles(std::move(r)), segmenter(seg), finder(corr) {}
-
-  /// Splits a full render's ids into visible tracked-link ids (others 0), the
-  /// silhouette and the occluded mask (occluder in front of a tracked link
-  /// of `tracked_ids`; left empty, meaning none, when tracked_ids is).
-  void split_ids(const cv::Mat& ids, const cv::Mat& tracked_ids, cv::Mat& link_id, cv::Mat& occluded,
-                 cv::Mat& fg) const {
-    link_id.create(ids.size(), CV_16UC1);
-    if (tracked_ids.empty()) {
-      occluded.release();
-    } else {
-      occluded.create(ids.size(), CV_8UC1);
-    }
-    fg.create(ids.size(), CV_8UC1);
-    for (int y = 0; y < ids.rows; ++y) {
-      const uint16_t* in = ids.ptr<uint16_t>(y);
-      const uint16_t* behind = tracked_ids.empty() ? nullptr : tracked_ids.ptr<uint16_t>(y);
-      uint16_t* out = link_id.ptr<uint16_t>(y);
-      uchar* occ = behind ? occluded.ptr<uchar>(y) : nullptr;
-      uchar* f = fg.ptr<uchar>(y);
-      for (int x = 0; x < ids.cols; ++x) {
-        const int k = static_cast<int>(in[x]) - 1;
-        const LinkRole role = (k >= 0 && k < static_cast<int>(roles.size())) ? roles[k] : LinkRole::kHidden;
-        const bool tracked = k >= 0 && role == LinkRole::kTracked;
-        out[x] = tracked ? in[x] : 0;
-        f[x] = tracked ? 255 : 0;
-        if (occ) occ[x] = (k >= 0 && !tracked && behind[x] != 0) ? 255 : 0;
-      }
-    }
-  }
 
   std::vector<LinkRole> roles;
   Segmenter segmenter;
@@ -70,7 +67,7 @@ bool CameraStage::set_projection(const render::RenderOutput& full, const render:
   if (!tracked.ids.empty() && tracked.roi != full.roi)
     throw std::logic_error("CameraStage::set_projection: the two renders cover different ROIs");
   s.projection.roi = full.roi;
-  s.split_ids(full.ids, tracked.ids, s.projection.link_id, s.projection.occluded, s.silhouette);
+  split_link_ids(full.ids, tracked.ids, s.roles, s.projection.link_id, s.projection.occluded, s.silhouette);
   s.projection.points = full.points;
   s.segmented = false;
   return cv::countNonZero(s.silhouette) > 0;
@@ -92,7 +89,7 @@ void CameraStage::correspond(const PinholeCamera& camera, std::vector<ContourCor
 
 double CameraStage::iou_with(const render::RenderOutput& render) {
   Impl& s = *impl_;
-  s.split_ids(render.ids, cv::Mat(), s.iou_ids, s.iou_occluded, s.iou_fg);
+  split_link_ids(render.ids, cv::Mat(), s.roles, s.iou_ids, s.iou_occluded, s.iou_fg);
   if (!s.segmented) return 0.0;
   if (render.roi != s.seg.roi) throw std::logic_error("CameraStage::iou_with: the render's ROI differs from the segmentation's");
   return silhouette_iou(s.iou_fg, s.seg.mask);

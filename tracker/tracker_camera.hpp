@@ -18,6 +18,14 @@
 
 namespace lct {
 
+/// Splits a render's ids (link k + 1, every label) into the visible
+/// tracked-link ids (others 0), the tracked links' mask `fg` (255), and the
+/// occluded mask: 255 where a link that is not tracked (a static occluder)
+/// is drawn in front of a tracked link of `tracked_ids` (the tracked links'
+/// render alone); released, meaning none, when tracked_ids is empty.
+void split_link_ids(const cv::Mat& ids, const cv::Mat& tracked_ids, const std::vector<LinkRole>& roles,
+                    cv::Mat& link_id, cv::Mat& occluded, cv::Mat& fg);
+
 /// Per-camera state of the image side; owns the segmenter's and the
 /// correspondence finder's scratch buffers. Not thread-safe.
 class CameraStage {

@@ -117,17 +117,21 @@ TEST_CASE("calib.yaml round trip: cv::FileStorage reads it, R and T agree with t
   CHECK(r.pinhole(0).project(Vec3(0, 0, 0.1)).isApprox(s.cameras[0].camera.project(Vec3(0, 0, 0.1))));
 }
 
+/// read_calib_yaml's message for a calib.yaml of `text` (after the YAML
+/// header) written into `dir`, or "(no error)".
+static std::string calib_error(const std::filesystem::path& dir, const std::string& text) {
+  test::write_file(dir / "calib.yaml", "%YAML:1.0\n---\n" + text);
+  try {
+    read_calib_yaml(dir / "calib.yaml");
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
+  return std::string("(no error)");
+}
+
 TEST_CASE("bad calib.yaml files name the key", "[scenarios]") {
   const auto dir = test::scratch("calib_bad");
-  const auto error = [&](const std::string& text) {
-    test::write_file(dir / "calib.yaml", "%YAML:1.0\n---\n" + text);
-    try {
-      read_calib_yaml(dir / "calib.yaml");
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
+  const auto error = [&](const std::string& text) { return calib_error(dir, text); };
   const std::string K = "K_0: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n";
   const std::string T = "T_cam_world_0: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n   data: [ 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1. ]\n";
   const std::string head = "num_cameras: 1\nimage_width: 640\nimage_height: 480\n";
@@ -223,15 +227,7 @@ TEST_CASE("calib.yaml depth: a registered and an unregistered depth camera round
 
 TEST_CASE("bad depth keys in calib.yaml name the file and the key", "[scenarios]") {
   const auto dir = test::scratch("calib_depth_bad");
-  const auto error = [&](const std::string& text) {
-    test::write_file(dir / "calib.yaml", "%YAML:1.0\n---\n" + text);
-    try {
-      read_calib_yaml(dir / "calib.yaml");
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
+  const auto error = [&](const std::string& text) { return calib_error(dir, text); };
   const auto matrix = [](const std::string& key, int rows, int cols, const std::string& data) {
     return key + ": !!opencv-matrix\n   rows: " + std::to_string(rows) + "\n   cols: " + std::to_string(cols) + "\n   dt: d\n   data: [ " +
            data + " ]\n";

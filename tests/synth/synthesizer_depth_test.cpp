@@ -1,4 +1,5 @@
 #include "synth/synthesizer.hpp"
+#include "tests/synth/file_tree.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -49,21 +50,8 @@ cv::Mat read_image(const fs::path& dir, const std::string& folder, int c, int f)
   return cv::imread((dir / (folder + std::to_string(c)) / frame_file(f)).string(), cv::IMREAD_UNCHANGED);
 }
 
-std::string bytes_of(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// Every regular file below `dir`, relative path → bytes.
-std::map<std::string, std::string> tree(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = bytes_of(e.path());
-  }
-  return out;
-}
+using test::bytes_of;
+using test::tree;
 
 /// The 160x120 piston on a plain background without dressing, depth on for
 /// both cameras with the noise model on or off.

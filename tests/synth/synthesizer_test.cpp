@@ -1,4 +1,5 @@
 #include "synth/synthesizer.hpp"
+#include "tests/synth/file_tree.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -52,21 +53,8 @@ Scenario small_piston(int frames, bool dressed) {
   return s;
 }
 
-std::string bytes_of(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// Every regular file below `dir`, relative path → bytes.
-std::map<std::string, std::string> tree(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = bytes_of(e.path());
-  }
-  return out;
-}
+using test::bytes_of;
+using test::tree;
 
 }  // namespace
 

@@ -5,6 +5,9 @@
 
 #include <random>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "core/kinematics.hpp"
 #include "core/se3.hpp"
 #include "scenarios/ground_truth.hpp"
@@ -205,6 +208,64 @@ TEST_CASE("depth in front of the model is an occluder, not a residual", "[tracke
     CHECK(cams[0].project_camera(q_cam).x() >= 160.0 - 1.0);  // none from the slab
   }
   CHECK(base_error_mm(r.state, truth) < 0.05);
+}
+
+TEST_CASE("the depth silhouette's contour rows move the model across the view, where the depth rows do not",
+          "[tracker][depth]") {
+  // The pantograph stands free (the piston's links sit in its housing, a
+  // static occluder at their depth, which the depth silhouette cannot tell
+  // from them; it leaves them as the model has them).
+  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/pantograph/scenario.json",
+                              "pantograph-free");
+  for (CameraSpec& c : sc.cameras) {
+    // Half the size: pixel centres at integers, (u + 0.5) scales.
+    c.camera.K.topRows<2>() *= 0.5;
+    c.camera.K(0, 2) -= 0.25;
+    c.camera.K(1, 2) -= 0.25;
+    c.camera.width /= 2;
+    c.camera.height /= 2;
+  }
+  const State truth = ground_truth_state(sc, 0);
+  RenderedFrame frame = render_frame(sc, truth);
+  for (cv::Mat& d : frame.depth) {
+    // What a structured-light sensor does at the model's outline: no depth
+    // one pixel on either side of the edge (the silhouette splits the band).
+    const cv::Mat fg = d > 0.0f;
+    cv::Mat inner, outer;
+    cv::erode(fg, inner, cv::Mat());
+    cv::dilate(fg, outer, cv::Mat());
+    d.setTo(0.0f, outer & ~inner);
+  }
+  TrackerOptions opt = sc.tracker;
+  opt.modalities = {"depth"};
+  opt.depth.stride_px = 2;
+  opt.solver.fix_base = false;
+  opt.init_search = InitSearch::kOff;
+  std::vector<PinholeCamera> cams;
+  for (const CameraSpec& c : sc.cameras) cams.push_back(c.camera);
+  // 4 mm (about 2.5 px) off across camera 0's view.
+  State start = truth;
+  start.T_world_base.translation() += 0.004 * sc.cameras[0].camera.T_cam_world.linear().row(0).transpose();
+  const auto base_error_after = [&](bool contours) {
+    TrackerOptions o = opt;
+    o.depth.contours = contours;
+    Tracker tracker(sc.mechanism, sc.link_meshes, cams, o, start);
+    const TrackResult r = tracker.track(frame.images, frame.depth);
+    const auto* depth = dynamic_cast<const DepthModality*>(tracker.modality("depth"));
+    REQUIRE(depth);
+    if (contours) {
+      CHECK(depth->contours(0).size() > 30);
+      CHECK(depth->silhouette(0).size() == depth->silhouette_roi(0).size());
+
+    } else {
+      CHECK(depth->contours(0).empty());
+    }
+    return base_error_mm(r.state, truth);
+  };
+  const double with = base_error_after(true), without = base_error_after(false);
+  INFO("base error with the depth silhouette " << with << " mm, depth rows alone " << without << " mm (from 4 mm)");
+  CHECK(with < 1.0);
+  CHECK(without > 3.0);
 }
 
 }  // namespace
