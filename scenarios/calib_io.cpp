@@ -138,6 +138,9 @@ SE3 read_rigid(const cv::FileStorage& fs, const std::filesystem::path& path, con
   return out;
 }
 
+/// A depth scale calib.yaml can hold: finite, in (0, kMaxDepthScaleMm] mm (reader and writer).
+bool is_depth_scale(double mm) { return std::isfinite(mm) && mm > 0.0 && mm <= limits::kMaxDepthScaleMm; }
+
 std::string scale_range_text() {
   std::ostringstream os;
   os << "(0, " << limits::kMaxDepthScaleMm << "]";
@@ -165,7 +168,7 @@ std::optional<DepthCalibration> read_depth(const cv::FileStorage& fs, const std:
   const cv::FileNode scale = fs[scale_key];
   if (!scale.isReal() && !scale.isInt()) fail(path, scale_key, "expected a number of millimetres per unit in " + scale_range_text());
   depth.scale_mm = static_cast<double>(scale);
-  if (!std::isfinite(depth.scale_mm) || !(depth.scale_mm > 0) || depth.scale_mm > limits::kMaxDepthScaleMm) {
+  if (!is_depth_scale(depth.scale_mm)) {
     std::ostringstream got;
     got << depth.scale_mm;
     fail(path, scale_key, "expected millimetres per unit in " + scale_range_text() + ", got " + got.str());
@@ -245,7 +248,7 @@ void write_calib_yaml(const Calibration& calib, const std::filesystem::path& pat
   for (std::size_t i = 0; i < calib.cameras.size(); ++i) {
     const std::optional<DepthCalibration>& d = calib.cameras[i].depth;
     if (!d) continue;
-    if (!std::isfinite(d->scale_mm) || !(d->scale_mm > 0) || d->scale_mm > limits::kMaxDepthScaleMm) {
+    if (!is_depth_scale(d->scale_mm)) {
       throw InputError("write_calib_yaml(" + path.string() + "): camera " + std::to_string(i) + ": expected a depth scale in " +
                        scale_range_text() + " mm");
     }

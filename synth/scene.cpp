@@ -285,6 +285,8 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
   const int num_links = scenario_.mechanism.num_links();
   for (std::size_t c = 0; c < scenario_.cameras.size(); ++c) {
     const CameraSpec& camera = scenario_.cameras[c];
+    // The seed of this frame's and camera's noise (the depth noise mixes in a stream of its own).
+    const std::uint64_t camera_seed = mix(mix(scene.seed, static_cast<std::uint64_t>(frame)), c);
     // Depth and normals only for a camera with depth: nothing more to draw otherwise.
     request.depth = camera.depth.enabled;
     request.normals = camera.depth.enabled && depth_needs_normals(camera.depth);
@@ -315,15 +317,14 @@ std::vector<CameraImages> SceneRenderer::render(int frame, const std::vector<SE3
       // The plane's depth and normals where nothing nearer is drawn, as its colour.
       background_depth_[c].copyTo(r.depth, nothing_drawn_);
       if (request.normals) background_normals_[c].copyTo(r.normals, nothing_drawn_);
-      img.depth = simulate_depth(r.depth, r.normals, camera.camera.K, camera.depth,
-                                 mix(mix(mix(scene.seed, static_cast<std::uint64_t>(frame)), c), kDepthNoiseStream));
+      img.depth = simulate_depth(r.depth, r.normals, camera.camera.K, camera.depth, mix(camera_seed, kDepthNoiseStream));
     }
     if (!distortion_[c].map_x.empty()) {
       img.color = apply_distortion(img.color, distortion_[c]);
       img.mask = apply_distortion(img.mask, distortion_[c]);
       if (!img.depth.empty()) img.depth = apply_distortion_to_depth(img.depth, distortion_[c]);
     }
-    add_gaussian_noise(img.color, scene.noise_sigma, mix(mix(scene.seed, static_cast<std::uint64_t>(frame)), c));
+    add_gaussian_noise(img.color, scene.noise_sigma, camera_seed);
     dressing_seconds_ += seconds_since(t0);
     out.push_back(std::move(img));
   }

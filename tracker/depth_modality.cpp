@@ -147,6 +147,9 @@ bool DepthModality::prepare(const CameraView& view) {
   const SE3 T_world_cam = cam.T_cam_world.inverse();
   const std::vector<SE3>& T_world_link = *view.T_world_link;
   const int num_links = mechanism_->num_links();
+  // Each link's pose in the camera once, not per sampled pixel.
+  state.T_cam_link.resize(T_world_link.size());
+  for (std::size_t k = 0; k < T_world_link.size(); ++k) state.T_cam_link[k] = cam.T_cam_world * T_world_link[k];
   const double occlusion_m = options_.occlusion_mm * 1e-3, behind_m = options_.max_distance_mm * 1e-3;
   const int stride = options_.stride_px;
   // Cell centres, so that the grid does not favour the ROI's top-left edge.
@@ -158,12 +161,12 @@ bool DepthModality::prepare(const CameraView& view) {
     const float* z_meas_row = measured.ptr<float>(v);
     for (int x = stride / 2; x < r.roi.width; x += stride) {
       const int id = ids[x];
-      if (id == 0 || id > num_links || mechanism_->links[id - 1].role != LinkRole::kTracked) continue;
+      if (id == 0 || id > num_links || roles_[id - 1] != LinkRole::kTracked) continue;
       const int u = r.roi.x + x;
       if (u < 0 || u >= measured.cols) continue;
       const int link = id - 1;
       const Vec3 p_link(points[x][0], points[x][1], points[x][2]);
-      const SE3 T_cam_link = cam.T_cam_world * T_world_link[link];
+      const SE3& T_cam_link = state.T_cam_link[link];
       const double z = (T_cam_link * p_link).z();
       if (!(z > 0.0)) continue;
       // The model's depth range, for the depth silhouette: every sample.

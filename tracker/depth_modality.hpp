@@ -117,7 +117,8 @@ class DepthModality final : public Modality {
     cv::Mat fg, mask, known_fg, known_bg, grown_fg, grown_bg;
     cv::Mat final_ids, final_occluded, final_fg;  ///< agreement()'s scratch
     bool has_mask = false;  ///< observe() made `mask` this round
-    double z_min = 0.0, z_max = 0.0;  ///< the model's Z range over its pairs, m
+    double z_min = 0.0, z_max = 0.0;  ///< the model's Z range over its samples, m
+    std::vector<SE3> T_cam_link;      ///< prepare()'s link poses in this camera
     std::unique_ptr<CorrespondenceFinder> finder;
   };
   std::vector<Camera> cams_;

@@ -985,9 +985,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   SequenceFrame frame;
   std::vector<cv::Mat> undistorted(seq.num_cameras());
   // Depth only for the depth modality (and none when it is not used).
-  const bool use_depth =
-      std::find(options.modalities.begin(), options.modalities.end(), "depth") != options.modalities.end();
-  std::vector<cv::Mat> depth(use_depth ? seq.num_cameras() : 0);
+  std::vector<cv::Mat> depth(depth_modality ? seq.num_cameras() : 0);
   summary.modalities = options.modalities;
   bool previous_lost = false;
   while (seq.next(&frame)) {

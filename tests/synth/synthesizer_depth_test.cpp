@@ -1,5 +1,5 @@
 #include "synth/synthesizer.hpp"
-#include "tests/synth/file_tree.hpp"
+#include "tests/synth/synth_test_util.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -357,13 +357,7 @@ TEST_CASE("synth depth: shards equal a single run, --force clears depth folders,
   single.out = scratch("single");
   synth::synthesize(s, single);
   const fs::path sharded = scratch("sharded");
-  for (int i = 0; i < 3; ++i) {
-    synth::SynthOptions shard;
-    shard.out = sharded;
-    shard.shard_index = i;
-    shard.shard_count = 3;
-    CHECK(synth::synthesize(s, shard).frames_written == (i < 2 ? 2 : 1));
-  }
+  CHECK(test::synthesize_in_shards(s, sharded, 3) == std::vector<int>{2, 2, 1});
   const auto files = tree(single.out);
   CHECK(files == tree(sharded));
   CHECK(files.count("depth1/000004.png") == 1);

@@ -1,5 +1,5 @@
 #include "synth/synthesizer.hpp"
-#include "tests/synth/file_tree.hpp"
+#include "tests/synth/synth_test_util.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -174,13 +174,7 @@ TEST_CASE("shards written into one directory equal a single run byte for byte", 
   single.out = scratch("single");
   synth::synthesize(s, single);
   const fs::path sharded = scratch("sharded");
-  for (int i = 0; i < 3; ++i) {
-    synth::SynthOptions shard;
-    shard.out = sharded;
-    shard.shard_index = i;
-    shard.shard_count = 3;
-    CHECK(synth::synthesize(s, shard).frames_written == (i < 2 ? 2 : 1));
-  }
+  CHECK(test::synthesize_in_shards(s, sharded, 3) == std::vector<int>{2, 2, 1});
   CHECK(tree(single.out) == tree(sharded));
 }
 

@@ -113,12 +113,8 @@ RenderedFrame render_frame(const Scenario& sc, const State& truth) {
   renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
   ChainData data = make_chain_data(sc.mechanism);
   forward_kinematics(sc.mechanism, truth, data);
-  render::RenderRequest req;
-  req.color = true;
-  req.ids = false;
+  render::RenderRequest req = test::colour_request();
   req.depth = true;
-  req.background_bgr = cv::Vec3b(150, 135, 120);
-  req.lighting.direction_world = Vec3(0.4, 0.8, -0.45).normalized();
   RenderedFrame out;
   for (const CameraSpec& c : sc.cameras) {
     render::RenderOutput r = renderer.render(c.camera, data.T_world_link, req);

@@ -53,13 +53,9 @@ struct SequenceSpec {
   std::function<State(const Scenario&)> init_state;
 };
 
-/// Renders the sequence into dir; returns the states the images show.
-inline std::vector<State> write_sequence(const std::filesystem::path& dir, const Scenario& sc,
-                                         const SequenceSpec& spec) {
-  namespace fs = std::filesystem;
-  auto image_state = spec.image_state ? spec.image_state : [](const Scenario& s, int f) { return ground_truth_state(s, f); };
-  render::Renderer renderer(sc.cameras[0].camera.width, sc.cameras[0].camera.height);
-  renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
+/// The colour render of the test sequences: a plain background, one light
+/// from above the rig.
+inline render::RenderRequest colour_request() {
   render::RenderRequest req;
   req.color = true;
   req.ids = false;
@@ -67,6 +63,17 @@ inline std::vector<State> write_sequence(const std::filesystem::path& dir, const
   req.background_bgr = cv::Vec3b(150, 135, 120);
   req.lighting.direction_world = Vec3(0.4, 0.8, -0.45).normalized();
   req.lighting.ambient = 0.3;
+  return req;
+}
+
+/// Renders the sequence into dir; returns the states the images show.
+inline std::vector<State> write_sequence(const std::filesystem::path& dir, const Scenario& sc,
+                                         const SequenceSpec& spec) {
+  namespace fs = std::filesystem;
+  auto image_state = spec.image_state ? spec.image_state : [](const Scenario& s, int f) { return ground_truth_state(s, f); };
+  render::Renderer renderer(sc.cameras[0].camera.width, sc.cameras[0].camera.height);
+  renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
+  const render::RenderRequest req = colour_request();
   std::vector<State> states;
   ChainData data = make_chain_data(sc.mechanism);
   cv::RNG rng(12345);
