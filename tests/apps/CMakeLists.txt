@@ -20,11 +20,24 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${bad_inputs}/cas
 add_test(NAME bad_inputs.fixtures
          COMMAND ${Python3_EXECUTABLE} ${bad_inputs}/make_fixtures.py $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR} ${bad_inputs_fx})
 set_tests_properties(bad_inputs.fixtures PROPERTIES FIXTURES_SETUP bad_inputs LABELS apps TIMEOUT 300)
-file(STRINGS ${bad_inputs}/cases.tsv bad_input_lines REGEX "^[^#\t][^\t]*\t")
+# Read as text and split by hand: a CMake list would treat '[', ']' and ';'
+# in a case's fields as list syntax and silently drop the cases after them.
+file(READ ${bad_inputs}/cases.tsv bad_inputs_text)
+string(REGEX REPLACE "[][;]" "_" bad_inputs_text "${bad_inputs_text}")
+string(REPLACE "\n" ";" bad_input_lines "${bad_inputs_text}")
+set(bad_input_cases 0)
 foreach(line IN LISTS bad_input_lines)
+  if(NOT line MATCHES "^[^#\t][^\t]*\t")
+    continue()
+  endif()
+  math(EXPR bad_input_cases "${bad_input_cases} + 1")
   string(REGEX MATCH "^[^\t]+" case "${line}")
   add_test(NAME bad_inputs.${case}
            COMMAND ${bad_inputs}/run_case.sh ${bad_inputs}/cases.tsv ${case} $<TARGET_FILE:lctrack>
                    ${PROJECT_SOURCE_DIR} ${bad_inputs_fx} ${bad_inputs_scratch})
   set_tests_properties(bad_inputs.${case} PROPERTIES FIXTURES_REQUIRED bad_inputs LABELS apps TIMEOUT 150)
 endforeach()
+# Every case line became a test: counted again outside CMake.
+add_test(NAME bad_inputs.catalogue_complete
+         COMMAND ${bad_inputs}/count_cases.sh ${bad_inputs}/cases.tsv ${bad_input_cases})
+set_tests_properties(bad_inputs.catalogue_complete PROPERTIES LABELS apps)
