@@ -23,6 +23,7 @@ struct SynthArgs {
   double noise = -1.0;
   double blur = -1.0;
   bool force = false;
+  bool resume = false;
   bool depth = false;
   int threads = 0;
 };
@@ -104,7 +105,11 @@ std::function<int()> setup(CLI::App& app) {
                 "(docs/sequence.md)");
   sub->add_option("--shard", args->shard, "I/N: write every N-th frame starting at I");
   sub->add_option("--threads", args->threads, "PNG encoder threads (default: number of cores)");
-  sub->add_flag("--force", args->force, "Write into a non-empty directory");
+  CLI::Option* force = sub->add_flag("--force", args->force, "Write into a non-empty directory (clears an earlier sequence)");
+  sub->add_flag("--resume", args->resume,
+                "Continue a killed run of this --out (and --shard) with the same scenario and flags: keeps the frames "
+                "already written, renders the rest, marks the sequence complete (docs/sequence.md); not with --force")
+      ->excludes(force);
   return [args, sub]() {
     if (sub->count("--seed") && args->seed < 0) throw InputError("--seed: expected a number >= 0");
     Scenario scenario = load_scenario(args->scenario, args->preset);
@@ -113,6 +118,7 @@ std::function<int()> setup(CLI::App& app) {
     synth::SynthOptions options;
     options.out = args->out;
     options.force = args->force;
+    options.resume = args->resume;
     options.threads = args->threads;
     if (!args->shard.empty()) {
       int i = -1, n = -1;

@@ -514,6 +514,50 @@ Scenario load_scenario(const std::filesystem::path& path, const std::string& pre
   return sc;
 }
 
+namespace {
+
+/// The first path below `path` where a and b differ, with both values ("" if equal).
+std::string first_difference(const json& a, const json& b, const std::string& path) {
+  if (a == b) return "";
+  const auto shown = [](const json& j) {
+    std::string t = j.dump();
+    return t.size() > 80 ? t.substr(0, 77) + "..." : t;
+  };
+  if (a.is_object() && b.is_object()) {
+    for (auto it = b.begin(); it != b.end(); ++it) {
+      const auto other = a.find(it.key());
+      if (other == a.end()) return jr::join(path, it.key()) + ": missing, expected " + shown(*it);
+      const std::string d = first_difference(*other, *it, jr::join(path, it.key()));
+      if (!d.empty()) return d;
+    }
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (!b.contains(it.key())) return jr::join(path, it.key()) + ": " + shown(*it) + ", expected no such key";
+    }
+  }
+  if (a.is_array() && b.is_array()) {
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+      const std::string d = first_difference(a[i], b[i], jr::join(path, i));
+      if (!d.empty()) return d;
+    }
+    if (a.size() != b.size()) {
+      return (path.empty() ? std::string("(root)") : path) + ": " + std::to_string(a.size()) + " elements, expected " + std::to_string(b.size());
+    }
+  }
+  return (path.empty() ? std::string("(root)") : path) + ": " + shown(a) + ", expected " + shown(b);
+}
+
+}  // namespace
+
+std::string scenario_text_difference(const std::string& a, const std::string& b, const std::string& a_source) {
+  if (a == b) return "";
+  jr::check_nesting(a, a_source);
+  const json ja = json::parse(a, nullptr, false, true), jb = json::parse(b, nullptr, false, true);
+  if (ja.is_discarded() || jb.is_discarded()) return std::string(ja.is_discarded() ? "the first" : "the second") + " text is not JSON";
+  const std::string d = first_difference(ja, jb, "");
+  // Equal JSON in other text (spacing, number spelling): still not the same file.
+  return d.empty() ? "the same JSON, written differently" : d;
+}
+
 std::string scenario_text(const Scenario& sc, const std::filesystem::path& path) {
   const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
   ojson j;

@@ -197,6 +197,12 @@ Scenario load_scenario(const std::filesystem::path& path, const std::string& pre
 void save_scenario(const Scenario& scenario, const std::filesystem::path& path);
 /// The text save_scenario would write to `path`.
 std::string scenario_text(const Scenario& scenario, const std::filesystem::path& path);
+/// Where two scenario texts (e.g. a sequence's scenario.json and the
+/// scenario_text of a run) first differ: "motion.frames: 40, expected 60"
+/// (the JSON path, a's value, b's value); "" when they are equal. A text
+/// that is not JSON is named as such; a nested too deep throws InputError
+/// naming a_source (json_read's check_nesting).
+std::string scenario_text_difference(const std::string& a, const std::string& b, const std::string& a_source);
 
 /// Camera pose looking from `eye` at `target` (world, m) with `up` roughly up
 /// in the image: OpenCV axes (z forward, y down, x right). Throws InputError

@@ -1,10 +1,12 @@
 #include "synth/synthesizer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 
@@ -14,6 +16,7 @@
 #include "render/osmesa_context.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
+#include "scenarios/sequence_manifest.hpp"
 #include "scenarios/state_io.hpp"
 #include "synth/png_writer.hpp"
 #include "synth/scene.hpp"
@@ -62,15 +65,149 @@ void copy_mesh_files(const Scenario& scenario, const Scenario& seq, const fs::pa
   }
 }
 
+/// The files every shard writes, outside the frame folders.
+constexpr const char* kCommonFiles[] = {"scenario.json", "calib.yaml", "init.json", "gt.json"};
+
+bool is_frame_folder(const std::string& name) {
+  return name.rfind("cam", 0) == 0 || name.rfind("mask", 0) == 0 || name.rfind("depth", 0) == 0;
+}
+
 void remove_previous_outputs(const fs::path& out) {
-  for (const char* f : {"scenario.json", "calib.yaml", "init.json", "gt.json"}) fs::remove(out / f);
+  for (const char* f : kCommonFiles) fs::remove(out / f);
   for (const auto& entry : fs::directory_iterator(out)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_directory() &&
-        (name.rfind("cam", 0) == 0 || name.rfind("mask", 0) == 0 || name.rfind("depth", 0) == 0 || name == "meshes")) {
+    if (entry.is_directory() && (is_frame_folder(name) || name == "meshes")) {
       fs::remove_all(entry.path());
+    } else if (!entry.is_directory() && is_manifest_name(name)) {
+      fs::remove(entry.path());
     }
   }
+}
+
+/// A shard run: the manifests of other shard counts (an earlier run of the
+/// directory, split otherwise) no longer describe it.
+void remove_other_shard_counts(const fs::path& out, int shard_count) {
+  std::vector<fs::path> stale;
+  for (const auto& entry : fs::directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_directory() || !is_manifest_name(name)) continue;
+    bool ours = false;
+    for (int i = 0; i < shard_count && !ours; ++i) ours = name == manifest_path(out, i, shard_count).filename().string();
+    if (!ours) stale.push_back(entry.path());
+  }
+  for (const fs::path& p : stale) fs::remove(p);
+}
+
+/// The frame of a frame folder's file name (NNNNNN.png), or -1.
+int frame_of(const std::string& file) {
+  if (file.size() != 10 || file.compare(6, 4, ".png") != 0) return -1;
+  int f = 0;
+  for (int i = 0; i < 6; ++i) {
+    if (file[i] < '0' || file[i] > '9') return -1;
+    f = 10 * f + (file[i] - '0');
+  }
+  return f;
+}
+
+/// --resume: removes the temporaries (NAME.tmp.PID.N) a killed run of this
+/// shard left behind: of the common files, meshes/, its manifest and its
+/// frames. Those of other shards' frames are theirs (they may be running).
+int remove_stray_temporaries(const fs::path& out, int shard_index, int shard_count) {
+  const auto final_name = [](const std::string& name) {
+    const std::size_t at = name.find(".tmp.");
+    return at == std::string::npos ? std::string() : name.substr(0, at);
+  };
+  const std::string manifest_name = manifest_path(out, shard_index, shard_count).filename().string();
+  std::vector<fs::path> stray;
+  for (const auto& entry : fs::directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_directory()) {
+      const bool frames = is_frame_folder(name);
+      if (!frames && name != "meshes") continue;
+      for (const auto& inner : fs::directory_iterator(entry.path())) {
+        const std::string base = final_name(inner.path().filename().string());
+        if (base.empty() || inner.is_directory()) continue;
+        const int f = frame_of(base);
+        if (!frames || (f >= 0 && f % shard_count == shard_index)) stray.push_back(inner.path());
+      }
+      continue;
+    }
+    const std::string base = final_name(name);
+    if (base.empty()) continue;
+    bool ours = base == manifest_name;
+    for (const char* c : kCommonFiles) ours = ours || base == c;
+    if (ours) stray.push_back(entry.path());
+  }
+  for (const fs::path& p : stray) fs::remove(p);
+  return static_cast<int>(stray.size());
+}
+
+/// The files of frame f, relative to the sequence directory, in the order the
+/// manifest lists them.
+std::vector<std::string> frame_files(const Scenario& scenario, int f) {
+  std::vector<std::string> files;
+  const std::string name = frame_name(f);
+  for (std::size_t c = 0; c < scenario.cameras.size(); ++c) {
+    const std::string i = std::to_string(c);
+    files.push_back("cam" + i + "/" + name);
+    files.push_back("mask" + i + "/" + name);
+    if (scenario.cameras[c].depth.enabled) files.push_back("depth" + i + "/" + name);
+  }
+  return files;
+}
+
+/// The complete manifest of a shard: every file it wrote, with its size
+/// (one stat each, after the last write).
+SequenceManifest complete_manifest(const Scenario& scenario, const Scenario& seq, const SynthOptions& options) {
+  SequenceManifest m;
+  m.status = ManifestStatus::kComplete;
+  m.frames_total = scenario.motion.frames;
+  m.shard_index = options.shard_index;
+  m.shard_count = options.shard_count;
+  m.frames_in_shard = shard_frame_count(m.frames_total, m.shard_index, m.shard_count);
+  std::vector<std::string> paths(std::begin(kCommonFiles), std::end(kCommonFiles));
+  for (std::size_t k = 0; k < scenario.link_mesh_files.size(); ++k) {
+    if (!scenario.link_mesh_files[k].empty()) paths.push_back(seq.link_mesh_files[k].lexically_relative(options.out).generic_string());
+  }
+  for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) {
+    for (std::string& p : frame_files(scenario, f)) paths.push_back(std::move(p));
+  }
+  m.files.reserve(paths.size());
+  for (std::string& p : paths) {
+    std::error_code ec;
+    const std::uintmax_t bytes = fs::file_size(options.out / p, ec);
+    if (ec) throw std::runtime_error("cannot stat " + (options.out / p).string() + " for its manifest: " + ec.message());
+    m.files.push_back({std::move(p), bytes});
+  }
+  return m;
+}
+
+/// --resume: the directory must hold this shard's manifest and this run's
+/// scenario.json; returns the manifest. Throws InputError naming what differs.
+SequenceManifest check_resumable(const Scenario& scenario, const Scenario& seq, const SynthOptions& options) {
+  const fs::path& out = options.out;
+  const fs::path manifest_file = manifest_path(out, options.shard_index, options.shard_count);
+  const std::string shard = options.shard_count > 1 ? " of shard " + std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count) : "";
+  if (!fs::is_directory(out)) throw InputError("--resume: " + out.string() + ": no such directory (expected the output of a killed synth to continue)");
+  if (!fs::exists(manifest_file)) {
+    throw InputError("--resume: " + manifest_file.string() + ": missing (expected the in-progress manifest" + shard +
+                     " that a killed synth leaves; nothing to resume: run without --resume, with --force to overwrite)");
+  }
+  const SequenceManifest m = read_manifest(manifest_file);
+  const fs::path scenario_file = out / "scenario.json";
+  if (!fs::exists(scenario_file)) {
+    throw InputError("--resume: " + scenario_file.string() + ": missing (the run was killed before any frame was written: run again with --force)");
+  }
+  const std::string diff = scenario_text_difference(read_text_file(scenario_file), scenario_text(seq, scenario_file), scenario_file.string());
+  if (!diff.empty()) {
+    throw InputError("--resume: " + scenario_file.string() + ": differs from this run's scenario: " + diff +
+                     " (expected the --scenario, --preset and overrides of the killed run)");
+  }
+  if (m.frames_total != scenario.motion.frames) {
+    throw InputError("--resume: " + manifest_file.string() + ": frames_total: " + std::to_string(m.frames_total) + ", expected " +
+                     std::to_string(scenario.motion.frames) + " (this run's --frames)");
+  }
+  return m;
 }
 
 }  // namespace
@@ -139,11 +276,17 @@ void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
 }
 
 std::string SynthSummary::one_line() const {
-  char buf[512];
+  if (already_complete) {
+    return "synth: " + manifest.string() + " says complete: nothing to resume, nothing written (" + std::to_string(frames_skipped) +
+           " frames present)";
+  }
+  char skipped[96] = "";
+  if (frames_skipped > 0) std::snprintf(skipped, sizeof(skipped), " (resumed: %d frames already present, skipped)", frames_skipped);
+  char buf[640];
   std::snprintf(buf, sizeof(buf),
-                "synth: wrote %d of %d frames in %.1f s (%.1f frames/s; ground truth %.2f s, render %.2f s, "
+                "synth: wrote %d of %d frames%s in %.1f s (%.1f frames/s; ground truth %.2f s, render %.2f s, "
                 "dressing %.2f s, PNG encode+write %.2f s summed over threads)",
-                frames_written, frames_total, seconds, seconds > 0 ? frames_written / seconds : 0.0,
+                frames_written, frames_total, skipped, seconds, seconds > 0 ? frames_written / seconds : 0.0,
                 ground_truth_seconds, render_seconds, dressing_seconds, encode_seconds);
   return buf;
 }
@@ -162,9 +305,23 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   // must be empty, hold shards of this very sequence, or be overwritten with
   // --force; the cameras must share one size and be renderable, and the
   // encoder threads must start.
+  if (options.resume && options.force) {
+    throw InputError("--resume: not with --force (--force starts the sequence over, --resume continues a killed run)");
+  }
   const Scenario seq = sequence_scenario(scenario, out);
+  SynthSummary summary;
+  summary.frames_total = scenario.motion.frames;
+  summary.manifest = manifest_path(out, options.shard_index, options.shard_count);
+  const int frames_in_shard = shard_frame_count(scenario.motion.frames, options.shard_index, options.shard_count);
   bool clear_previous = false;
-  if (fs::exists(out) && !is_directory_empty(out)) {
+  if (options.resume) {
+    if (check_resumable(scenario, seq, options).status == ManifestStatus::kComplete) {
+      summary.already_complete = true;
+      summary.frames_skipped = frames_in_shard;
+      summary.seconds = seconds_since(t_start);
+      return summary;
+    }
+  } else if (fs::exists(out) && !is_directory_empty(out)) {
     bool same_sequence = false;
     if (options.shard_count > 1 && fs::exists(out / "scenario.json")) {
       same_sequence = read_text_file(out / "scenario.json") == scenario_text(seq, out / "scenario.json");
@@ -177,8 +334,6 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
       clear_previous = options.shard_count == 1;
     }
   }
-  SynthSummary summary;
-  summary.frames_total = scenario.motion.frames;
 
   // Ground truth of every frame (each frame solved from the same deterministic
   // guess, so shards agree bit for bit); every shard writes the same gt.json.
@@ -197,6 +352,22 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
 
   fs::create_directories(out);
   if (clear_previous) remove_previous_outputs(out);
+  if (options.shard_count > 1) remove_other_shard_counts(out, options.shard_count);
+  if (options.resume) {
+    remove_stray_temporaries(out, options.shard_index, options.shard_count);
+  } else {
+    // The first file written: until the complete manifest replaces it, the
+    // directory says it is unfinished (track and eval refuse it).
+    SequenceManifest in_progress;
+    in_progress.status = ManifestStatus::kInProgress;
+    in_progress.frames_total = scenario.motion.frames;
+    in_progress.shard_index = options.shard_index;
+    in_progress.shard_count = options.shard_count;
+    in_progress.frames_in_shard = frames_in_shard;
+    write_manifest(in_progress, out);
+  }
+  // Written again on --resume: the same bytes, and present even when the
+  // killed run did not get to them.
   copy_mesh_files(scenario, seq, out);
   save_scenario(seq, out / "scenario.json");
   write_calib_yaml(calibration, out / "calib.yaml");
@@ -212,10 +383,18 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
     if (scenario.cameras[static_cast<std::size_t>(c)].depth.enabled) fs::create_directories(out / ("depth" + std::to_string(c)));
   }
 
-  int frames_in_shard = 0;
-  for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) ++frames_in_shard;
   int done = 0;
   for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) {
+    if (options.resume) {
+      // Every file is renamed into place whole: one under its final name is complete.
+      const std::vector<std::string> files = frame_files(scenario, f);
+      if (std::all_of(files.begin(), files.end(), [&](const std::string& p) { return fs::exists(out / p); })) {
+        ++summary.frames_skipped;
+        ++done;
+        if (progress) progress({done, frames_in_shard, seconds_since(t_start)});
+        continue;
+      }
+    }
     const std::vector<CameraImages> images = scene.render(f, gt.frames[static_cast<std::size_t>(f)].T_world_link);
     for (int c = 0; c < num_cameras; ++c) {
       pool.submit(out / ("cam" + std::to_string(c)) / frame_name(f), images[c].color);
@@ -226,7 +405,8 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
     if (progress) progress({done, frames_in_shard, seconds_since(t_start)});
   }
   pool.finish();
-  summary.frames_written = done;
+  write_manifest(complete_manifest(scenario, seq, options), out);
+  summary.frames_written = done - summary.frames_skipped;
   summary.render_seconds = scene.render_seconds();
   summary.dressing_seconds = scene.dressing_seconds();
   summary.encode_seconds = pool.busy_seconds();

@@ -3,8 +3,10 @@
 /// states, renders and dresses every camera, and writes the sequence
 /// directory of the contract (DESIGN.md): scenario.json, calib.yaml,
 /// init.json, gt.json, camN/ and maskN/ PNGs, and depthN/ for a camera with
-/// depth (docs/sequence.md). Streams: memory stays flat in
-/// the number of frames; PNGs are encoded on a pool of threads.
+/// depth (docs/sequence.md), marked by manifest.json (in progress from the
+/// first write, complete after the last; scenarios/sequence_manifest.hpp).
+/// Streams: memory stays flat in the number of frames; PNGs are encoded on a
+/// pool of threads.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -41,6 +43,11 @@ struct SynthOptions {
   int shard_index = 0;  ///< this process writes frames f with f % shard_count == shard_index
   int shard_count = 1;
   bool force = false;   ///< write into a non-empty directory
+  /// Continue a killed run of this shard: the directory's in-progress
+  /// manifest and scenario.json must be this run's; frames whose files all
+  /// exist are kept, the rest rendered (the result is byte-identical to an
+  /// uninterrupted run). Not with force.
+  bool resume = false;
   int threads = 0;      ///< encoder threads; 0 = number of cores
 };
 
@@ -51,7 +58,11 @@ struct SynthProgress {
 };
 
 struct SynthSummary {
-  int frames_written = 0;
+  int frames_written = 0;   ///< rendered and written by this run
+  int frames_skipped = 0;   ///< --resume: already present, kept as they were
+  /// --resume of a shard whose manifest says complete: nothing was written.
+  bool already_complete = false;
+  std::filesystem::path manifest;  ///< the shard's manifest
   int frames_total = 0;  ///< frames of the whole sequence
   double seconds = 0.0;
   double ground_truth_seconds = 0.0;
@@ -63,7 +74,8 @@ struct SynthSummary {
 
 /// Writes the sequence (or this shard of it). Throws InputError for an
 /// unusable output directory (non-empty without --force, or holding another
-/// scenario's shards) and for scenarios that cannot be rendered.
+/// scenario's shards; with resume: without this shard's manifest, or holding
+/// another scenario) and for scenarios that cannot be rendered.
 SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
                         const std::function<void(const SynthProgress&)>& progress = {});
 

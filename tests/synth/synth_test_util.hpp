@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "scenarios/sequence_manifest.hpp"
 #include "synth/synthesizer.hpp"
 
 namespace lct::test {
@@ -26,6 +27,15 @@ inline std::map<std::string, std::string> tree(const std::filesystem::path& dir)
   std::map<std::string, std::string> out;
   for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
     if (e.is_regular_file()) out[std::filesystem::relative(e.path(), dir).string()] = bytes_of(e.path());
+  return out;
+}
+
+/// tree() without the manifests: a run in shards writes one per shard
+/// (manifest.shard-I-of-N.json), a single run manifest.json; every other
+/// file is the same.
+inline std::map<std::string, std::string> tree_without_manifests(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> out = tree(dir);
+  std::erase_if(out, [](const auto& file) { return file.first.find('/') == std::string::npos && is_manifest_name(file.first); });
   return out;
 }
 

@@ -358,8 +358,9 @@ TEST_CASE("synth depth: shards equal a single run, --force clears depth folders,
   synth::synthesize(s, single);
   const fs::path sharded = scratch("sharded");
   CHECK(test::synthesize_in_shards(s, sharded, 3) == std::vector<int>{2, 2, 1});
-  const auto files = tree(single.out);
-  CHECK(files == tree(sharded));
+  const auto files = test::tree_without_manifests(single.out);
+  CHECK(files == test::tree_without_manifests(sharded));
+  CHECK(check_sequence_complete(sharded).manifests == 3);
   CHECK(files.count("depth1/000004.png") == 1);
 
   // Overwritten with --force by a sequence without depth: no depth folder is left behind.

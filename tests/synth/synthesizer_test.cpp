@@ -175,7 +175,12 @@ TEST_CASE("shards written into one directory equal a single run byte for byte", 
   synth::synthesize(s, single);
   const fs::path sharded = scratch("sharded");
   CHECK(test::synthesize_in_shards(s, sharded, 3) == std::vector<int>{2, 2, 1});
-  CHECK(tree(single.out) == tree(sharded));
+  CHECK(test::tree_without_manifests(single.out) == test::tree_without_manifests(sharded));
+  // Each shard keeps its own manifest; together they mark the directory complete.
+  for (int i = 0; i < 3; ++i) CHECK(read_manifest(manifest_path(sharded, i, 3)).status == ManifestStatus::kComplete);
+  CHECK_FALSE(fs::exists(sharded / "manifest.json"));
+  CHECK(check_sequence_complete(sharded).manifests == 3);
+  CHECK(check_sequence_complete(single.out).manifests == 1);
 }
 
 TEST_CASE("a non-empty output directory is refused without --force", "[synth]") {
