@@ -12,6 +12,7 @@
 #include "core/kinematics.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/mechanism_io.hpp"
+#include "scenarios/sequence_manifest.hpp"
 #include "scenarios/track_extras.hpp"
 
 namespace lct::eval {
@@ -520,6 +521,8 @@ EvalInputs load_eval_inputs(const EvalOptions& options) {
   if (!std::filesystem::is_directory(options.sequence)) {
     throw InputError(options.sequence.string() + ": expected a sequence directory");
   }
+  // The ground truth of an unfinished synth run may claim frames it never wrote.
+  check_sequence_complete(options.sequence);
   if (std::filesystem::exists(scenario_path)) {
     in.scenario = load_scenario(scenario_path);
     in.has_scenario = true;

@@ -166,9 +166,10 @@ struct EvalInputs {
   std::optional<StateFile> compare;
 };
 
-/// Reads the sequence's scenario, the model, gt.json when present, the track
-/// and the compare track, and checks that they agree. Throws InputError
-/// naming the file and field on any mismatch.
+/// Checks the sequence's manifests (check_sequence_complete: a synth run
+/// unfinished or altered since is refused), reads its scenario, the model,
+/// gt.json when present, the track and the compare track, and checks that
+/// they agree. Throws InputError naming the file and field on any mismatch.
 EvalInputs load_eval_inputs(const EvalOptions& options);
 
 /// The report of loaded inputs. With `gate`, also checks the scenario's

@@ -17,6 +17,7 @@
 #include "scenarios/input_limits.hpp"
 #include "scenarios/json_read.hpp"
 #include "scenarios/mechanism_io.hpp"
+#include "scenarios/sequence_manifest.hpp"
 #include "scenarios/state_io.hpp"
 
 namespace lct {
@@ -80,6 +81,8 @@ Sequence::Sequence(const SequenceOptions& options) : options_(options) {
   if (options_.prefetch_depth < 1) throw InputError("sequence prefetch depth: expected ≥ 1");
   if (!fs::is_directory(options_.dir))
     throw InputError(options_.dir.string() + ": expected a sequence directory");
+  // A synthesised sequence unfinished or changed since: refused before any of its files is read.
+  check_sequence_complete(options_.dir);
   find_images();
   load_calibration();
   find_depth();

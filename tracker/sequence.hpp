@@ -56,7 +56,9 @@ struct SequenceFrame {
 /// model and init.json matching it. Frames are then decoded on worker threads.
 class Sequence {
  public:
-  /// Throws InputError naming the file and what was expected.
+  /// Throws InputError naming the file and what was expected; first of all
+  /// for a synth sequence its manifests say is unfinished or whose files
+  /// differ from them (check_sequence_complete, docs/sequence.md).
   explicit Sequence(const SequenceOptions& options);
   ~Sequence();
   Sequence(const Sequence&) = delete;

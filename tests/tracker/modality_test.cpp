@@ -199,7 +199,9 @@ TEST_CASE("lctrack track: a bad tracker option exits 2 naming the file (or the f
                 dir / "typo.err") == 2);
   CHECK_THAT(read_text(dir / "typo.err"), Contains("tracker.segmentaton: not a tracker option"));
 
-  // The same option in the sequence's own scenario.json.
+  // The same option in the sequence's own scenario.json (edited: no longer
+  // the file synth listed in its manifest, which goes too).
+  fs::remove(seq / "manifest.json");
   nlohmann::json sj = nlohmann::json::parse(std::ifstream(seq / "scenario.json"), nullptr, true, true);
   sj["tracker"]["segmentation"]["window_px"] = 30;
   std::ofstream(seq / "scenario.json") << sj.dump(2);
