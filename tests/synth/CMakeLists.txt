@@ -25,3 +25,9 @@ add_test(NAME synth.cli.depth
          COMMAND ${CMAKE_COMMAND} -DLCTRACK=$<TARGET_FILE:lctrack> -DSRC=${CMAKE_SOURCE_DIR} -DTMP=${synth_out}/depth
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/synth_depth_cli.cmake)
 set_tests_properties(synth.cli.depth PROPERTIES LABELS synth)
+
+# A synth killed with SIGKILL: track and eval refuse the directory (exit 2),
+# `synth --resume` completes it byte for byte as an uninterrupted run.
+add_test(NAME synth.cli.kill_resume
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_kill_resume.sh $<TARGET_FILE:lctrack> ${CMAKE_SOURCE_DIR} ${synth_out}/kill_resume)
+set_tests_properties(synth.cli.kill_resume PROPERTIES LABELS synth TIMEOUT 300)

@@ -55,10 +55,14 @@ run("track", "--sequence", seq, "--out", J(fx, "track"), "--decode-threads", "1"
 base_scenario = load(J(seq, "scenario.json"))
 
 
-def sequence_copy(name, drop=(), files=None):
-    """A copy of the sequence with `drop` removed and `files` {relative path: content} written."""
+def sequence_copy(name, drop=(), files=None, keep_manifest=False):
+    """A copy of the sequence with `drop` removed and `files` {relative path: content} written.
+    Its manifest.json goes too (an edited sequence is no longer synth's: read unmarked, as
+    before manifests), unless keep_manifest."""
     d = J(fx, name)
     shutil.copytree(seq, d, symlinks=True)
+    if not keep_manifest:
+        os.remove(J(d, "manifest.json"))
     for rel in drop:
         p = J(d, rel)
         shutil.rmtree(p) if os.path.isdir(p) else os.remove(p)
@@ -253,6 +257,7 @@ run("synth", "--scenario", J(src, "scenarios/piston/scenario.json"), "--out", se
 d = J(fx, "depth_no_scale")
 shutil.copytree(seq_depth, d, symlinks=True)
 shutil.copy(J(seq, "calib.yaml"), J(d, "calib.yaml"))
+os.remove(J(d, "manifest.json"))  # edited: read unmarked
 sequence_copy("stereo_no_M1", drop=["calib.yaml"], files=dict(stereo, **{"intrinsics.yml": intr.replace("M1:", "X1:")}))
 sequence_copy("stereo_R_not_rotation", drop=["calib.yaml"],
               files=dict(stereo, **{"extrinsics.yml": "%YAML:1.0\n---\n" + opencv_matrix("R", 3, 3, [2, 0, 0, 0, 1, 0, 0, 0, 1])
@@ -370,6 +375,26 @@ t = json.loads(json.dumps(track)); t["frames"] = t["frames"][:2]
 dump(J(tdir, "two_frames.json"), t)
 t = json.loads(json.dumps(track)); t["links"] = t["links"][:-1]
 dump(J(tdir, "links_short.json"), t)
+
+# --- incomplete sequences: synth's manifest.json (docs/sequence.md) -----------
+manifest = load(J(seq, "manifest.json"))
+assert manifest["status"] == "complete", "the fixture sequence's manifest.json is not complete"
+sequence_copy("seq_unmarked")
+# What a killed synth leaves: the in-progress manifest, frames 0 and 1 only.
+m = dict(manifest, status="in_progress", files=[])
+sequence_copy("manifest_in_progress", keep_manifest=True, drop=["cam0/000002.png", "cam1/000002.png", "mask0/000002.png"],
+              files={"manifest.json": json.dumps(m, indent=1) + "\n"})
+sequence_copy("manifest_frame_deleted", keep_manifest=True, drop=["cam1/000001.png"])
+sequence_copy("manifest_frame_truncated", keep_manifest=True,
+              files={"cam0/000002.png": open(J(seq, "cam0/000002.png"), "rb").read()[:10]})
+# Two shards of the same sequence, then the second shard's manifest removed.
+seq_shards = J(fx, "seq_shards")
+for i in range(2):
+    run("synth", "--scenario", J(src, "scenarios/piston/scenario.json"), "--out", seq_shards, "--frames", "3", "--size",
+        "64x48", "--threads", "1", "--shard", "%d/2" % i)
+d = J(fx, "manifest_shard_missing")
+shutil.copytree(seq_shards, d, symlinks=True)
+os.remove(J(d, "manifest.shard-1-of-2.json"))
 
 # --- plain files where directories are expected ---------------------------
 write(J(fx, "a_file"), "not a directory\n")
