@@ -1,7 +1,10 @@
 #include "scenarios/gltf_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <set>
 #include <sstream>
 
 // Debian's libtinygltf is a shared library: the implementation is in it, so
@@ -12,8 +15,10 @@
 #include <Eigen/Geometry>
 
 #include "core/error.hpp"
+#include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/json_read.hpp"
+#include "scenarios/mesh_io.hpp"
 
 namespace lct {
 namespace {
@@ -59,28 +64,90 @@ void check_accessor_bounds(const tinygltf::BufferView& view, std::size_t buffer_
   }
 }
 
-/// Reads `count` elements of `components` floats from an accessor.
+const tinygltf::BufferView& checked_view(const tinygltf::Model& model, int index, const std::vector<unsigned char>** data,
+                                        const std::filesystem::path& path, const std::string& what) {
+  if (index < 0 || index >= static_cast<int>(model.bufferViews.size())) fail(path, what + ": missing buffer view");
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(index)];
+  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) fail(path, what + ": missing buffer");
+  *data = &model.buffers[static_cast<std::size_t>(view.buffer)].data;
+  return view;
+}
+
+/// The accessor's `count` elements of `elem` bytes, tightly packed: read
+/// from its buffer view (zeros when it has none, which only a sparse
+/// accessor may), then the sparse substitution applied (values[i] replaces
+/// element indices[i]). Every range is checked before it is read, and no
+/// more than `max_count` elements (a mesh limit) are allocated.
+std::vector<unsigned char> accessor_bytes(const tinygltf::Model& model, const tinygltf::Accessor& acc, std::size_t elem,
+                                          long long max_count, const std::filesystem::path& path, const std::string& what) {
+  if (acc.count > static_cast<std::size_t>(max_count)) {
+    fail(path, what + ": accessor count " + std::to_string(acc.count) + " exceeds the mesh limit (expected at most " + std::to_string(max_count) + ")");
+  }
+  const std::size_t count = acc.count;
+  std::vector<unsigned char> out(count * elem, 0);
+  if (acc.bufferView >= 0) {
+    const std::vector<unsigned char>* data = nullptr;
+    const tinygltf::BufferView& view = checked_view(model, acc.bufferView, &data, path, what);
+    const std::size_t stride = view.byteStride ? static_cast<std::size_t>(view.byteStride) : elem;
+    check_accessor_bounds(view, data->size(), acc.byteOffset, count, elem, stride, path, what);
+    const std::size_t begin = view.byteOffset + acc.byteOffset;
+    for (std::size_t i = 0; i < count; ++i) std::memcpy(&out[i * elem], &(*data)[begin + i * stride], elem);
+  } else if (!acc.sparse.isSparse) {
+    fail(path, what + ": missing buffer view (only a sparse accessor may have none)");
+  }
+  if (!acc.sparse.isSparse) return out;
+
+  const std::string sp = what + ".sparse";
+  if (acc.sparse.count < 1 || static_cast<std::size_t>(acc.sparse.count) > count) {
+    fail(path, sp + ": count " + std::to_string(acc.sparse.count) + " (expected 1.." + std::to_string(count) + ", the accessor's count)");
+  }
+  const auto n = static_cast<std::size_t>(acc.sparse.count);
+  std::size_t index_size = 0;
+  switch (acc.sparse.indices.componentType) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: index_size = 1; break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: index_size = 2; break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: index_size = 4; break;
+    default: fail(path, sp + ".indices: expected unsigned byte, short or int components");
+  }
+  if (acc.sparse.indices.byteOffset < 0) fail(path, sp + ".indices: negative byteOffset");
+  if (acc.sparse.values.byteOffset < 0) fail(path, sp + ".values: negative byteOffset");
+  // Sparse indices and values are tightly packed (their buffer views have no byteStride).
+  const std::vector<unsigned char>* idata = nullptr;
+  const tinygltf::BufferView& iview = checked_view(model, acc.sparse.indices.bufferView, &idata, path, sp + ".indices");
+  const auto ioffset = static_cast<std::size_t>(acc.sparse.indices.byteOffset);
+  check_accessor_bounds(iview, idata->size(), ioffset, n, index_size, index_size, path, sp + ".indices");
+  const std::vector<unsigned char>* vdata = nullptr;
+  const tinygltf::BufferView& vview = checked_view(model, acc.sparse.values.bufferView, &vdata, path, sp + ".values");
+  const auto voffset = static_cast<std::size_t>(acc.sparse.values.byteOffset);
+  check_accessor_bounds(vview, vdata->size(), voffset, n, elem, elem, path, sp + ".values");
+  const unsigned char* indices = idata->data() + iview.byteOffset + ioffset;
+  const unsigned char* values = vdata->data() + vview.byteOffset + voffset;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t target = 0;
+    if (index_size == 1) target = indices[i];
+    if (index_size == 2) { std::uint16_t v; std::memcpy(&v, indices + 2 * i, 2); target = v; }
+    if (index_size == 4) std::memcpy(&target, indices + 4 * i, 4);
+    if (target >= count) {
+      fail(path, sp + ".indices: index " + std::to_string(target) + " out of range (" + std::to_string(count) + " elements)");
+    }
+    std::memcpy(&out[target * elem], values + i * elem, elem);
+  }
+  return out;
+}
+
+/// Reads `count` elements of `components` floats from an accessor (plain or sparse).
 std::vector<float> read_float_accessor(const tinygltf::Model& model, int index, int components,
                                        const std::filesystem::path& path, const std::string& what) {
   if (index < 0 || index >= static_cast<int>(model.accessors.size())) fail(path, what + ": accessor index out of range");
   const tinygltf::Accessor& acc = model.accessors[static_cast<std::size_t>(index)];
-  if (acc.sparse.isSparse) fail(path, what + ": sparse accessors are not supported (expected plain float data)");
   if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) fail(path, what + ": expected float components");
   if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != components) {
     fail(path, what + ": expected " + std::to_string(components) + " components per element");
   }
-  if (acc.bufferView < 0 || acc.bufferView >= static_cast<int>(model.bufferViews.size())) fail(path, what + ": missing buffer view");
-  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(acc.bufferView)];
-  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) fail(path, what + ": missing buffer");
-  const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(view.buffer)].data;
-  const std::size_t elem = sizeof(float) * static_cast<std::size_t>(components);
-  const std::size_t stride = view.byteStride ? view.byteStride : elem;
-  check_accessor_bounds(view, data.size(), acc.byteOffset, acc.count, elem, stride, path, what);
-  const std::size_t begin = view.byteOffset + acc.byteOffset;
-  std::vector<float> out(acc.count * static_cast<std::size_t>(components));
-  for (std::size_t i = 0; i < acc.count; ++i) {
-    std::memcpy(&out[i * static_cast<std::size_t>(components)], &data[begin + i * stride], elem);
-  }
+  const std::vector<unsigned char> bytes =
+      accessor_bytes(model, acc, sizeof(float) * static_cast<std::size_t>(components), limits::kMaxMeshVertices, path, what);
+  std::vector<float> out(bytes.size() / sizeof(float));
+  if (!out.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());
   return out;
 }
 
@@ -88,11 +155,7 @@ std::vector<std::uint32_t> read_index_accessor(const tinygltf::Model& model, int
                                                const std::filesystem::path& path) {
   if (index < 0 || index >= static_cast<int>(model.accessors.size())) fail(path, "indices: accessor index out of range");
   const tinygltf::Accessor& acc = model.accessors[static_cast<std::size_t>(index)];
-  if (acc.type != TINYGLTF_TYPE_SCALAR || acc.sparse.isSparse) fail(path, "indices: expected a plain scalar accessor");
-  if (acc.bufferView < 0 || acc.bufferView >= static_cast<int>(model.bufferViews.size())) fail(path, "indices: missing buffer view");
-  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(acc.bufferView)];
-  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) fail(path, "indices: missing buffer");
-  const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(view.buffer)].data;
+  if (acc.type != TINYGLTF_TYPE_SCALAR) fail(path, "indices: expected a scalar accessor");
   std::size_t size = 0;
   switch (acc.componentType) {
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: size = 1; break;
@@ -100,15 +163,100 @@ std::vector<std::uint32_t> read_index_accessor(const tinygltf::Model& model, int
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: size = 4; break;
     default: fail(path, "indices: expected unsigned byte, short or int components");
   }
-  const std::size_t stride = view.byteStride ? view.byteStride : size;
-  check_accessor_bounds(view, data.size(), acc.byteOffset, acc.count, size, stride, path, "indices");
-  const std::size_t begin = view.byteOffset + acc.byteOffset;
+  const std::vector<unsigned char> bytes = accessor_bytes(model, acc, size, 3 * limits::kMaxMeshTriangles, path, "indices");
   std::vector<std::uint32_t> out(acc.count);
   for (std::size_t i = 0; i < acc.count; ++i) {
-    const unsigned char* p = &data[begin + i * stride];
+    const unsigned char* p = &bytes[i * size];
     if (size == 1) out[i] = *p;
     if (size == 2) { std::uint16_t v; std::memcpy(&v, p, 2); out[i] = v; }
     if (size == 4) std::memcpy(&out[i], p, 4);
+  }
+  return out;
+}
+
+/// The glTF's JSON text: the whole .gltf, or a .glb's first (JSON) chunk
+/// (empty when the header is malformed: tinygltf reports that). Nesting is
+/// checked first, as tinygltf converts extras and extensions recursively.
+std::string gltf_json(const std::filesystem::path& path, const std::string& bytes) {
+  if (mesh_extension(path) == ".gltf") {
+    json_read::check_nesting(bytes, path.string());
+    return bytes;
+  }
+  if (bytes.size() >= 20 && bytes.compare(0, 4, "glTF") == 0 && bytes.compare(16, 4, "JSON") == 0) {
+    std::uint32_t json_length = 0;
+    std::memcpy(&json_length, bytes.data() + 12, 4);  // little-endian, as glTF and our targets are
+    std::string text = bytes.substr(20, json_length);
+    json_read::check_nesting(text, path.string() + " (JSON chunk)");
+    return text;
+  }
+  return {};
+}
+
+/// A URI decoded as tinygltf decodes it before opening the file ('+' is a
+/// space, %XX a byte).
+std::string decode_uri(const std::string& uri) {
+  const auto hex = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return 0;
+  };
+  std::string out;
+  for (std::size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '+') {
+      out += ' ';
+    } else if (uri[i] == '%' && i + 2 < uri.size()) {
+      out += static_cast<char>((hex(uri[i + 1]) << 4) | hex(uri[i + 2]));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+struct ExternalFile {
+  std::filesystem::path relative;  ///< as named by the glTF, decoded, normalised
+  std::filesystem::path absolute;  ///< lexically normal
+};
+struct ExternalFiles {
+  std::set<std::string> files;  ///< absolute, lexically normal: what tinygltf may read
+};
+
+/// The glTF's external files (buffers[*].uri and images[*].uri that are not
+/// data: URIs), each checked: relative, inside the glTF's folder (also after
+/// following symbolic links), a regular file.
+std::vector<ExternalFile> external_files(const std::filesystem::path& path, const std::string& bytes) {
+  const std::string text = gltf_json(path, bytes);
+  if (text.empty()) return {};
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (!j.is_object()) return {};  // tinygltf reports the syntax error
+  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path().lexically_normal();
+  std::vector<ExternalFile> out;
+  for (const char* array : {"buffers", "images"}) {
+    const auto it = j.find(array);
+    if (it == j.end() || !it->is_array()) continue;
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const nlohmann::json& item = (*it)[i];
+      if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
+      const std::string uri = item["uri"].get<std::string>();
+      if (uri.rfind("data:", 0) == 0) continue;
+      const std::string at = std::string(array) + "[" + std::to_string(i) + "].uri '" + uri + "'";
+      const std::filesystem::path rel = std::filesystem::path(decode_uri(uri)).lexically_normal();
+      if (rel.empty() || decode_uri(uri).find('\0') != std::string::npos) fail(path, at + ": expected a file name");
+      if (rel.has_root_path()) fail(path, at + ": an absolute path (expected a file relative to the glTF's folder)");
+      if (*rel.begin() == "..") fail(path, at + ": leaves the glTF's folder (expected a file in it or below it)");
+      const std::filesystem::path abs = (dir / rel).lexically_normal();
+      std::error_code ec;
+      if (!std::filesystem::exists(abs, ec)) fail(path, at + ": file not found: " + abs.string());
+      if (!std::filesystem::is_regular_file(abs, ec)) fail(path, at + ": not a regular file (expected a buffer or image file, not a device or folder)");
+      const std::filesystem::path real = std::filesystem::canonical(abs, ec);
+      const std::filesystem::path real_dir = std::filesystem::canonical(dir, ec);
+      if (ec || std::mismatch(real_dir.begin(), real_dir.end(), real.begin(), real.end()).first != real_dir.end()) {
+        fail(path, at + ": a symbolic link out of the glTF's folder (expected a file in it or below it)");
+      }
+      out.push_back({rel, abs});
+    }
   }
   return out;
 }
@@ -192,6 +340,12 @@ void compute_vertex_normals(TriMesh& mesh) {
 }
 
 void check_mesh(const TriMesh& mesh, const std::string& what) {
+  if (mesh.positions.size() > static_cast<std::size_t>(limits::kMaxMeshVertices) ||
+      mesh.num_triangles() > static_cast<std::size_t>(limits::kMaxMeshTriangles)) {
+    throw InputError(what + ": " + std::to_string(mesh.positions.size()) + " vertices and " + std::to_string(mesh.num_triangles()) +
+                     " triangles (expected at most " + std::to_string(limits::kMaxMeshVertices) + " and " +
+                     std::to_string(limits::kMaxMeshTriangles) + ")");
+  }
   if (mesh.indices.empty()) throw InputError(what + ": the mesh has no triangles (expected at least one)");
   if (mesh.indices.size() % 3 != 0) throw InputError(what + ": expected 3 indices per triangle");
   for (std::uint32_t i : mesh.indices)
@@ -204,31 +358,49 @@ void check_mesh(const TriMesh& mesh, const std::string& what) {
   if (!mesh.base_color.allFinite()) throw InputError(what + ": non-finite base colour");
 }
 
-TriMesh load_mesh(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "mesh file does not exist (expected a .glb or .gltf file)");
+TriMesh load_gltf_mesh(const std::filesystem::path& path) {
+  const std::string ext = mesh_extension(path);
+  if (ext != ".glb" && ext != ".gltf") fail(path, "unsupported glTF extension '" + path.extension().string() + "' (expected .glb or .gltf)");
+  const std::string bytes = read_mesh_bytes(path);
+  // Every external file is checked (and recorded) first; tinygltf then reads
+  // through file system callbacks that open those files and nothing else.
+  ExternalFiles allowed;
+  for (const ExternalFile& f : external_files(path, bytes)) allowed.files.insert(f.absolute.string());
+  tinygltf::FsCallbacks fs{};
+  fs.FileExists = [](const std::string& file, void* user) {
+    return static_cast<ExternalFiles*>(user)->files.count(std::filesystem::path(file).lexically_normal().string()) > 0;
+  };
+  fs.ExpandFilePath = [](const std::string& file, void*) { return file; };  // no shell expansion
+  fs.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user) {
+    const std::filesystem::path p = std::filesystem::path(file).lexically_normal();
+    if (!static_cast<ExternalFiles*>(user)->files.count(p.string())) {
+      if (err) *err += "refused to read " + file + " (not a checked file of this glTF)\n";
+      return false;
+    }
+    try {
+      const std::string data = read_mesh_bytes(p);
+      out->assign(data.begin(), data.end());
+      return true;
+    } catch (const InputError& e) {
+      if (err) *err += std::string(e.what()) + "\n";
+      return false;
+    }
+  };
+  fs.WriteWholeFile = [](std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err += "writing is not allowed while loading a mesh\n";
+    return false;
+  };
+  fs.user_data = &allowed;
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  loader.SetFsCallbacks(fs);
   std::string err, warn;
-  const std::string ext = path.extension().string();
-  bool ok = false;
-  if (ext != ".glb" && ext != ".gltf") fail(path, "unsupported mesh extension '" + ext + "' (expected .glb or .gltf)");
-  // tinygltf converts the JSON's extras and extensions recursively: nesting
-  // is checked first (a .glb's JSON is its first chunk; a malformed header is
-  // left to tinygltf to report).
-  const std::string bytes = read_text_file(path);
-  if (ext == ".gltf") {
-    json_read::check_nesting(bytes, path.string());
-  } else if (bytes.size() >= 20 && bytes.compare(0, 4, "glTF") == 0 && bytes.compare(16, 4, "JSON") == 0) {
-    std::uint32_t json_length = 0;
-    std::memcpy(&json_length, bytes.data() + 12, 4);  // little-endian, as glTF and our targets are
-    json_read::check_nesting(bytes.substr(20, json_length), path.string() + " (JSON chunk)");
-  }
-  if (ext == ".glb") {
-    ok = loader.LoadBinaryFromFile(&model, &err, &warn, path.string());
-  } else {
-    ok = loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
-  }
+  const std::string base_dir = std::filesystem::absolute(path).parent_path().lexically_normal().string();
+  if (bytes.size() > std::numeric_limits<unsigned int>::max()) fail(path, "file too large for tinygltf");
+  const bool ok = ext == ".glb"
+                      ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                    static_cast<unsigned int>(bytes.size()), base_dir)
+                      : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()), base_dir);
   if (!ok) fail(path, "not a loadable glTF 2.0 file: " + (err.empty() ? warn : err));
 
   TriMesh mesh;
@@ -291,6 +463,14 @@ TriMesh load_mesh(const std::filesystem::path& path) {
   }
   check_mesh(mesh, path.string());
   return mesh;
+}
+
+std::vector<std::filesystem::path> gltf_dependencies(const std::filesystem::path& path) {
+  std::vector<std::filesystem::path> out;
+  for (const ExternalFile& f : external_files(path, read_mesh_bytes(path))) {
+    if (std::find(out.begin(), out.end(), f.relative) == out.end()) out.push_back(f.relative);
+  }
+  return out;
 }
 
 void save_mesh_glb(const TriMesh& mesh, const std::filesystem::path& path) {

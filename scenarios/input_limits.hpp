@@ -39,6 +39,14 @@ inline constexpr double kMaxDepthScaleMm = 100.0;
 /// --decode-threads`): more is a typo, and the OS would refuse them anyway.
 inline constexpr int kMaxThreads = 256;
 
+/// Vertices and triangles of one mesh file (after triangulation), and the
+/// bytes of each file a mesh is read from (the mesh itself, a glTF's
+/// external buffers and images): a scan with more is decimated first; the
+/// renderer draws every triangle of every link per camera and per hypothesis.
+inline constexpr long long kMaxMeshVertices = 10000000;
+inline constexpr long long kMaxMeshTriangles = 20000000;
+inline constexpr long long kMaxMeshFileBytes = 1LL << 30;
+
 /// Holes per tracked mesh of `mesh-defects --holes` (each hole is tested
 /// against every triangle of the subdivided mesh).
 inline constexpr int kMaxMeshHoles = 1000;

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/se3.hpp"
 #include "scenarios/gltf_io.hpp"
+#include "scenarios/mesh_io.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/mechanism_json.hpp"
 
@@ -18,6 +19,12 @@ using ojson = nlohmann::ordered_json;
 namespace jr = json_read;
 
 constexpr double kDeg = M_PI / 180.0;
+
+// A link's mesh transform: the keys its reader and writer share.
+constexpr const char* kMeshTransform = "mesh_transform";
+constexpr const char* kMeshScale = "scale";
+constexpr const char* kMeshRotation = "rotation_rpy_deg";
+constexpr const char* kMeshTranslation = "translation_m";
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string name_list(const std::vector<std::string>& names) {
@@ -74,6 +81,39 @@ Joint parse_joint(const jr::Context& ctx, const json& j, const std::string& path
     jr::fail(ctx, jr::join(path, "type"), "expected \"revolute\" or \"prismatic\", got \"" + type + "\"");
   }
   return joint;
+}
+
+MeshTransform parse_mesh_transform(const jr::Context& ctx, const json& j, const std::string& path) {
+  jr::expect_object(ctx, j, path, {kMeshScale, kMeshRotation, kMeshTranslation});
+  MeshTransform t;
+  if (const json* s = jr::optional(j, kMeshScale)) {
+    const std::string sp = jr::join(path, kMeshScale);
+    if (s->is_array()) {
+      const std::vector<double> v = jr::numbers(ctx, *s, sp, 3);
+      t.scale = Eigen::Vector3d(v[0], v[1], v[2]);
+    } else if (s->is_number()) {
+      t.scale.setConstant(jr::number(ctx, *s, sp));
+    } else {
+      jr::fail(ctx, sp, "expected a number or [sx, sy, sz] (file units to metres, e.g. 0.001 for a mesh in millimetres)");
+    }
+    if (!(t.scale.array() > 0.0).all()) {
+      jr::fail(ctx, sp, "expected positive scale factors (file units to metres, e.g. 0.001 for a mesh in millimetres)");
+    }
+  }
+  if (const json* r = jr::optional(j, kMeshRotation)) t.rotation_rpy_deg = jr::vec3(ctx, *r, jr::join(path, kMeshRotation));
+  if (const json* tr = jr::optional(j, kMeshTranslation)) t.translation_m = jr::vec3(ctx, *tr, jr::join(path, kMeshTranslation));
+  return t;
+}
+
+ojson mesh_transform_to_json(const MeshTransform& t) {
+  ojson j = ojson::object();
+  if (t.scale != Eigen::Vector3d::Ones()) {
+    j[kMeshScale] = t.scale.x() == t.scale.y() && t.scale.y() == t.scale.z() ? ojson(t.scale.x())
+                                                                             : ojson::array({t.scale.x(), t.scale.y(), t.scale.z()});
+  }
+  if (!t.rotation_rpy_deg.isZero(0.0)) j[kMeshRotation] = json_read::to_array(t.rotation_rpy_deg);
+  if (!t.translation_m.isZero(0.0)) j[kMeshTranslation] = json_read::to_array(t.translation_m);
+  return j;
 }
 
 int find_link(const jr::Context& ctx, const std::map<std::string, int>& index, const std::vector<std::string>& names,
@@ -176,7 +216,7 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
   for (std::size_t k = 0; k < links.size(); ++k) {
     const std::string lp = jr::join(links_path, k);
     const json& lj = links[k];
-    jr::expect_object(ctx, lj, lp, {"name", "parent", "mesh", "color", "role", "pose_zero", "joint", "description"});
+    jr::expect_object(ctx, lj, lp, {"name", "parent", "mesh", kMeshTransform, "color", "role", "pose_zero", "joint", "description"});
     Link link;
     link.name = names[k];
     link.parent = parent[k];
@@ -186,16 +226,27 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
 
     TriMesh mesh;
     std::filesystem::path mesh_file;
+    MeshTransform mesh_transform;
+    const json* mt = jr::optional(lj, kMeshTransform);
+    if (mt) mesh_transform = parse_mesh_transform(ctx, *mt, jr::join(lp, kMeshTransform));
     if (const json* m = jr::optional(lj, "mesh")) {
       const std::string rel = jr::string(ctx, *m, jr::join(lp, "mesh"));
       mesh_file = std::filesystem::absolute(base_dir / rel).lexically_normal();
       try {
         mesh = load_mesh(mesh_file);
       } catch (const InputError& e) {
-        jr::fail(ctx, jr::join(lp, "mesh"), std::string("expected a glTF mesh with triangles: ") + e.what());
+        jr::fail(ctx, jr::join(lp, "mesh"), std::string("expected a mesh file with triangles: ") + e.what());
+      }
+      apply_mesh_transform(mesh_transform, mesh);
+      try {
+        check_mesh(mesh, mesh_file.string() + " after the mesh transform");  // e.g. a scale that overflows float
+      } catch (const InputError& e) {
+        jr::fail(ctx, jr::join(lp, kMeshTransform), e.what());
       }
     } else if (link.role != LinkRole::kHidden) {
-      jr::fail(ctx, jr::join(lp, "mesh"), "missing required field (expected a .glb/.gltf file; only \"hidden\" links may have none)");
+      jr::fail(ctx, jr::join(lp, "mesh"), "missing required field (expected a .glb, .gltf, .obj, .ply or .stl file; only \"hidden\" links may have none)");
+    } else if (mt) {
+      jr::fail(ctx, jr::join(lp, kMeshTransform), "a link without a \"mesh\" has nothing to transform (expected \"mesh\" too)");
     }
     bool color_given = false;
     if (const json* c = jr::optional(lj, "color")) {
@@ -207,6 +258,7 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
     }
     model.link_meshes.push_back(std::move(mesh));
     model.link_mesh_files.push_back(mesh_file);
+    model.link_mesh_transforms.push_back(mesh_transform);
     model.link_color_given.push_back(color_given);
 
     const json* jj = jr::optional(lj, "joint");
@@ -339,6 +391,9 @@ nlohmann::ordered_json mechanism_to_json(const MechanismModel& model, const std:
     lj["role"] = role_name(link.role);
     if (ks < model.link_mesh_files.size() && !model.link_mesh_files[ks].empty()) {
       lj["mesh"] = std::filesystem::proximate(model.link_mesh_files[ks], dir).generic_string();
+      if (ks < model.link_mesh_transforms.size() && !model.link_mesh_transforms[ks].is_identity()) {
+        lj[kMeshTransform] = mesh_transform_to_json(model.link_mesh_transforms[ks]);
+      }
     }
     if (ks < model.link_color_given.size() && model.link_color_given[ks]) {
       const Eigen::Vector3f& c = model.link_meshes[ks].base_color;

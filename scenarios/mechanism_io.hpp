@@ -8,6 +8,7 @@
 
 #include "core/mechanism.hpp"
 #include "core/mesh.hpp"
+#include "scenarios/mesh_io.hpp"
 
 namespace lct {
 
@@ -43,6 +44,10 @@ struct MechanismModel {
   std::vector<TriMesh> link_meshes;
   /// Absolute path of each link's mesh file (empty when none).
   std::vector<std::filesystem::path> link_mesh_files;
+  /// Each link's "mesh_transform" (identity when none; may be shorter than
+  /// the links: a missing entry is the identity). link_meshes already have
+  /// it applied; it is kept to write the file back as it was read.
+  std::vector<MeshTransform> link_mesh_transforms;
   /// True when the link's colour comes from the mechanism file ("color").
   std::vector<bool> link_color_given;
   AssemblySpec assembly;

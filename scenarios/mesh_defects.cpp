@@ -171,6 +171,8 @@ std::vector<MeshDefectReport> write_mesh_defects_variant(const MechanismModel& m
     const std::filesystem::path file = mesh_dir / (model.mechanism.links[k].name + ".glb");
     save_mesh_glb(variant.link_meshes[k], file);
     variant.link_mesh_files[k] = file;
+    // The mesh written is in the link frame already: no transform on reading it back.
+    if (k < variant.link_mesh_transforms.size()) variant.link_mesh_transforms[k] = MeshTransform{};
   }
   save_mechanism(variant, out);
   return reports;

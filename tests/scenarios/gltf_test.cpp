@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "scenarios/gltf_io.hpp"
+#include "scenarios/mesh_io.hpp"
 #include "test_util.hpp"
 
 using namespace lct;

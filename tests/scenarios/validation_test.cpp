@@ -114,7 +114,7 @@ TEST_CASE("a cycle of parents is reported with the loop", "[scenarios]") {
 TEST_CASE("a mesh that does not load or has no triangles is reported at its link", "[scenarios]") {
   json j = valid_scenario();
   j["mechanism"]["links"][1]["mesh"] = "missing.glb";
-  CHECK(contains(load_error("mesh_missing", j), "scenario.json: mechanism.links[1].mesh: expected a glTF mesh with triangles:"));
+  CHECK(contains(load_error("mesh_missing", j), "scenario.json: mechanism.links[1].mesh: expected a mesh file with triangles:"));
   CHECK(contains(load_error("mesh_missing", j), "missing.glb: mesh file does not exist"));
   const auto dir = setup("mesh_empty");
   test::write_file(dir / "empty.gltf", R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{}]})");
@@ -124,12 +124,12 @@ TEST_CASE("a mesh that does not load or has no triangles is reported at its link
     load_scenario(dir / "scenario.json");
     FAIL("expected an InputError");
   } catch (const std::invalid_argument& e) {
-    CHECK(contains(e.what(), "mechanism.links[1].mesh: expected a glTF mesh with triangles"));
+    CHECK(contains(e.what(), "mechanism.links[1].mesh: expected a mesh file with triangles"));
     CHECK(contains(e.what(), "the mesh has no triangles"));
   }
   j = valid_scenario();
   j["mechanism"]["links"][1].erase("mesh");
-  CHECK(contains(load_error("mesh_absent", j), "mechanism.links[1].mesh: missing required field (expected a .glb/.gltf file; only \"hidden\" links may have none)"));
+  CHECK(contains(load_error("mesh_absent", j), "mechanism.links[1].mesh: missing required field (expected a .glb, .gltf, .obj, .ply or .stl file; only \"hidden\" links may have none)"));
 }
 
 TEST_CASE("zero and non-finite directions are rejected with their path", "[scenarios]") {

@@ -1,0 +1,188 @@
+#include "scenarios/mesh_io.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include <assimp/IOStream.hpp>
+#include <assimp/IOSystem.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/config.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include "core/error.hpp"
+#include "scenarios/gltf_io.hpp"
+#include "scenarios/input_limits.hpp"
+#include "scenarios/io_util.hpp"
+
+namespace lct {
+namespace {
+
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
+  throw InputError(path.string() + ": " + what);
+}
+
+constexpr const char* kExpected = "expected .glb, .gltf, .obj, .ply or .stl";
+
+/// The file system assimp sees: nothing. The mesh itself is handed over in
+/// memory (read_mesh_bytes checked it), so a file that names another one (an
+/// OBJ's mtllib, whose materials we do not use) cannot make assimp read
+/// anything else; the OBJ reader goes on without its .mtl.
+class NoFilesIOSystem : public Assimp::IOSystem {
+ public:
+  bool Exists(const char*) const override { return false; }
+  char getOsSeparator() const override { return '/'; }
+  Assimp::IOStream* Open(const char*, const char*) override { return nullptr; }
+  void Close(Assimp::IOStream* stream) override { delete stream; }
+};
+
+Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
+  Eigen::Matrix4d e;
+  e << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3, m.d4;
+  return e;
+}
+
+/// OBJ, PLY and STL through assimp: triangulated, identical vertices joined,
+/// points and lines dropped, the data structure validated (indices in
+/// range), node transforms applied.
+TriMesh load_assimp_mesh(const std::filesystem::path& path, const std::string& ext) {
+  const std::string bytes = read_mesh_bytes(path);
+  Assimp::Importer importer;
+  importer.SetIOHandler(new NoFilesIOSystem);  // the importer owns it
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
+                         aiProcess_ValidateDataStructure;
+  const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, ext.c_str() + 1);
+  const std::string format = ext == ".obj" ? "Wavefront OBJ" : ext == ".ply" ? "PLY" : "STL";
+  if (!scene) fail(path, "not a loadable " + format + " file: " + importer.GetErrorString());
+  if (!scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) fail(path, "the " + format + " file holds no triangle mesh (expected at least one triangle)");
+
+  // Counts first: nothing is copied from a mesh beyond the limits.
+  long long vertices = 0, triangles = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    vertices += scene->mMeshes[m]->mNumVertices;
+    triangles += scene->mMeshes[m]->mNumFaces;
+  }
+  if (vertices > limits::kMaxMeshVertices || triangles > limits::kMaxMeshTriangles) {
+    fail(path, std::to_string(vertices) + " vertices and " + std::to_string(triangles) + " triangles (expected at most " +
+                   std::to_string(limits::kMaxMeshVertices) + " and " + std::to_string(limits::kMaxMeshTriangles) + ")");
+  }
+
+  TriMesh mesh;
+  struct Pending {
+    const aiNode* node;
+    Eigen::Matrix4d parent;
+  };
+  std::vector<Pending> stack{{scene->mRootNode, Eigen::Matrix4d::Identity()}};
+  while (!stack.empty()) {  // assimp builds the node tree itself: no cycles
+    const Pending item = stack.back();
+    stack.pop_back();
+    const Eigen::Matrix4d M = item.parent * to_eigen(item.node->mTransformation);
+    if (!M.allFinite()) fail(path, "non-finite node transform");
+    const Eigen::Matrix3d normal_matrix = M.topLeftCorner<3, 3>().inverse().transpose();
+    for (unsigned i = 0; i < item.node->mNumMeshes; ++i) {
+      const aiMesh* am = scene->mMeshes[item.node->mMeshes[i]];
+      if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+      TriMesh part;
+      bool normals_ok = am->HasNormals();
+      for (unsigned v = 0; v < am->mNumVertices; ++v) {
+        const aiVector3D& p = am->mVertices[v];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+          fail(path, "vertex " + std::to_string(v) + " has a non-finite coordinate (expected finite numbers)");
+        }
+        part.positions.emplace_back((M * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>().cast<float>());
+        if (normals_ok) {
+          const aiVector3D& n = am->mNormals[v];
+          const Eigen::Vector3d q = normal_matrix * Eigen::Vector3d(n.x, n.y, n.z);
+          if (!q.allFinite() || q.norm() == 0.0) {
+            normals_ok = false;  // recomputed below
+          } else {
+            part.normals.emplace_back(q.normalized().cast<float>());
+          }
+        }
+      }
+      if (!normals_ok) part.normals.clear();
+      for (unsigned f = 0; f < am->mNumFaces; ++f) {
+        const aiFace& face = am->mFaces[f];
+        if (face.mNumIndices != 3) continue;
+        for (int k = 0; k < 3; ++k) part.indices.push_back(face.mIndices[k]);
+      }
+      if (M.topLeftCorner<3, 3>().determinant() < 0) {  // a mirroring transform flips the winding
+        for (std::size_t t = 0; t + 2 < part.indices.size(); t += 3) std::swap(part.indices[t + 1], part.indices[t + 2]);
+      }
+      check_mesh(part, path.string());  // indices in range before normals are computed from them
+      if (part.normals.empty()) compute_vertex_normals(part);
+      const auto offset = static_cast<std::uint32_t>(mesh.positions.size());
+      mesh.positions.insert(mesh.positions.end(), part.positions.begin(), part.positions.end());
+      mesh.normals.insert(mesh.normals.end(), part.normals.begin(), part.normals.end());
+      for (std::uint32_t idx : part.indices) mesh.indices.push_back(idx + offset);
+    }
+    for (unsigned c = item.node->mNumChildren; c-- > 0;) stack.push_back({item.node->mChildren[c], M});
+  }
+  check_mesh(mesh, path.string());
+  return mesh;
+}
+
+}  // namespace
+
+std::string mesh_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return ext;
+}
+
+std::string read_mesh_bytes(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) fail(path, std::string("mesh file does not exist (") + kExpected + " file)");
+  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "not a regular file (expected a mesh file, not a device, folder or pipe)");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) fail(path, "cannot read the file size: " + ec.message());
+  if (size > static_cast<std::uintmax_t>(limits::kMaxMeshFileBytes)) {
+    fail(path, std::to_string(size) + " bytes (expected at most " + std::to_string(limits::kMaxMeshFileBytes) + " bytes per mesh file)");
+  }
+  return read_text_file(path);
+}
+
+TriMesh load_mesh(const std::filesystem::path& path) {
+  const std::string ext = mesh_extension(path);
+  if (ext == ".glb" || ext == ".gltf") return load_gltf_mesh(path);
+  if (ext == ".obj" || ext == ".ply" || ext == ".stl") return load_assimp_mesh(path, ext);
+  fail(path, "unsupported mesh extension '" + path.extension().string() + "' (" + kExpected + ")");
+}
+
+std::vector<std::filesystem::path> mesh_dependencies(const std::filesystem::path& path) {
+  const std::string ext = mesh_extension(path);
+  if (ext == ".glb" || ext == ".gltf") return gltf_dependencies(path);
+  return {};
+}
+
+bool MeshTransform::is_identity() const {
+  return scale == Eigen::Vector3d::Ones() && rotation_rpy_deg.isZero(0.0) && translation_m.isZero(0.0);
+}
+
+Eigen::Affine3d MeshTransform::matrix() const {
+  constexpr double kDeg = M_PI / 180.0;
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(rotation_rpy_deg.z() * kDeg, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(rotation_rpy_deg.y() * kDeg, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(rotation_rpy_deg.x() * kDeg, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  Eigen::Affine3d T = Eigen::Affine3d::Identity();
+  T.linear() = R * scale.asDiagonal();
+  T.translation() = translation_m;
+  return T;
+}
+
+void apply_mesh_transform(const MeshTransform& t, TriMesh& mesh) {
+  if (t.is_identity()) return;
+  const Eigen::Affine3d T = t.matrix();
+  const Eigen::Matrix3d normal_matrix = T.linear().inverse().transpose();
+  for (Eigen::Vector3f& p : mesh.positions) p = (T * p.cast<double>()).cast<float>();
+  for (Eigen::Vector3f& n : mesh.normals) {
+    const Eigen::Vector3d q = normal_matrix * n.cast<double>();
+    const double len = q.norm();
+    n = (len > 0 ? Eigen::Vector3d(q / len) : Eigen::Vector3d::UnitZ()).cast<float>();
+  }
+}
+
+}  // namespace lct

@@ -1,0 +1,401 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <tuple>
+
+#include "core/error.hpp"
+#include "scenarios/gltf_io.hpp"
+#include "scenarios/mechanism_io.hpp"
+#include "scenarios/mesh_io.hpp"
+#include "scenarios/mesh_primitives.hpp"
+#include "mesh_files.hpp"
+#include "test_util.hpp"
+
+using namespace lct;
+namespace fs = std::filesystem;
+
+namespace {
+
+const Vec3 kCenter(10, 20, 30), kSize(40, 60, 80);  // a box in mm, as a scanner writes it
+
+TriMesh known_box() {
+  TriMesh m;
+  meshgen::add_box(m, kCenter, kSize);
+  return m;
+}
+
+std::string load_error(const fs::path& p) {
+  try {
+    load_mesh(p);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+/// The loaded mesh is the known box: 12 outward triangles, its bounding box,
+/// its 8 corners and nothing else.
+void check_box(const TriMesh& m, double unit = 1.0, const Eigen::Affine3d& T = Eigen::Affine3d::Identity()) {
+  REQUIRE(m.num_triangles() == 12);
+  REQUIRE(m.normals.size() == m.positions.size());
+  std::set<std::tuple<long, long, long>> corners;
+  for (const auto& p : m.positions) {
+    const Eigen::Vector3d q = T.inverse() * p.cast<double>() / unit;  // back in the file's mm
+    corners.insert({std::lround(q.x()), std::lround(q.y()), std::lround(q.z())});
+    for (int k = 0; k < 3; ++k) CHECK(std::abs(std::abs(q[k] - kCenter[k]) - kSize[k] / 2) < 1e-3);
+  }
+  CHECK(corners.size() == 8);
+  const Eigen::Vector3d c = T * (kCenter * unit);
+  for (std::size_t t = 0; t < m.indices.size(); t += 3) {
+    const Eigen::Vector3d a = m.positions[m.indices[t]].cast<double>();
+    const Eigen::Vector3d n = (m.positions[m.indices[t + 1]].cast<double>() - a).cross(m.positions[m.indices[t + 2]].cast<double>() - a);
+    CHECK(n.dot(a - c) > 0);  // counter-clockwise seen from outside
+  }
+}
+
+}  // namespace
+
+TEST_CASE("OBJ, PLY (ascii, binary) and STL (ascii, binary) files of a box load as that box", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_formats");
+  const TriMesh box = known_box();
+  // The OBJ names a material library that exists and would colour it red: it is not read.
+  test::write_bytes(dir / "box.mtl", "newmtl red\nKd 1 0 0\n");
+  test::write_bytes(dir / "box.obj", test::obj_text(box, true, "mtllib box.mtl\nusemtl red\n"));
+  test::write_bytes(dir / "box_ascii.ply", test::ply_ascii(box));
+  test::write_bytes(dir / "box_binary.ply", test::ply_binary(box));
+  test::write_bytes(dir / "box_ascii.stl", test::stl_ascii(box));
+  test::write_bytes(dir / "box_binary.stl", test::stl_binary(box));
+  for (const char* name : {"box.obj", "box_ascii.ply", "box_binary.ply", "box_ascii.stl", "box_binary.stl"}) {
+    INFO(name);
+    const TriMesh m = load_mesh(dir / name);
+    check_box(m);
+    CHECK(m.base_color == TriMesh{}.base_color);
+    CHECK(mesh_dependencies(dir / name).empty());
+  }
+  // Identical vertices are joined: add_box writes 24 (4 per face); OBJ and
+  // PLY carry positions only, so they become the 8 corners; STL's 36 facet
+  // corners become 24 (position and facet normal equal).
+  CHECK(load_mesh(dir / "box.obj").positions.size() == 8);
+  CHECK(load_mesh(dir / "box_binary.ply").positions.size() == 8);
+  CHECK(load_mesh(dir / "box_ascii.ply").positions.size() == 8);
+  CHECK(load_mesh(dir / "box_binary.stl").positions.size() == 24);
+  CHECK(load_mesh(dir / "box_ascii.stl").positions.size() == 24);
+}
+
+TEST_CASE("identical vertices of a triangle soup are joined", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_join");
+  TriMesh soup;
+  const TriMesh box = known_box();
+  for (std::uint32_t i : box.indices) {  // every triangle its own three vertices
+    soup.indices.push_back(static_cast<std::uint32_t>(soup.positions.size()));
+    soup.positions.push_back(box.positions[i]);
+  }
+  test::write_bytes(dir / "soup.ply", test::ply_binary(soup));
+  const TriMesh m = load_mesh(dir / "soup.ply");
+  check_box(m);
+  CHECK(m.positions.size() == 8);  // 36 vertices in the file, 8 distinct
+}
+
+TEST_CASE("mesh file extensions are case-insensitive", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_case");
+  const TriMesh box = known_box();
+  save_mesh_glb(box, dir / "BOX_PISTON.GLB");
+  test::write_bytes(dir / "Scan.PLY", test::ply_binary(box));
+  test::write_bytes(dir / "part.Stl", test::stl_binary(box));
+  test::write_bytes(dir / "part.Obj", test::obj_text(box, false));
+  for (const char* name : {"BOX_PISTON.GLB", "Scan.PLY", "part.Stl", "part.Obj"}) {
+    INFO(name);
+    check_box(load_mesh(dir / name));
+  }
+  CHECK(mesh_extension("a/B.GlTf") == ".gltf");
+  CHECK(contains(load_error(dir / "box.3DS"), "box.3DS: unsupported mesh extension '.3DS' (expected .glb, .gltf, .obj, .ply or .stl)"));
+}
+
+TEST_CASE("a glTF with an external .bin loads and names the .bin as its dependency", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_gltf_bin");
+  const TriMesh box = known_box();
+  test::write_bytes(dir / "box.gltf", test::gltf_external(box, "buffers/box%20data.bin", dir / "buffers" / "box data.bin"));
+  const TriMesh m = load_mesh(dir / "box.gltf");
+  check_box(m);
+  CHECK(m.positions == box.positions);
+  CHECK(m.indices == box.indices);
+  const std::vector<fs::path> deps = mesh_dependencies(dir / "box.gltf");
+  REQUIRE(deps.size() == 1);
+  CHECK(deps[0] == fs::path("buffers/box data.bin"));
+  // Without the .bin the error names the glTF and the missing file.
+  fs::remove(dir / "buffers" / "box data.bin");
+  const std::string e = load_error(dir / "box.gltf");
+  CHECK(contains(e, "box.gltf: buffers[0].uri 'buffers/box%20data.bin': file not found"));
+}
+
+TEST_CASE("a glTF buffer or image outside its folder, absolute or a device is an InputError, nothing read", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_gltf_uri");
+  const TriMesh box = known_box();
+  const std::string good = test::gltf_external(box, "box.bin", dir / "sub" / "box.bin");
+  fs::create_directories(dir / "sub" / "folder");
+  fs::create_symlink("/dev/zero", dir / "sub" / "zero.bin");
+  fs::create_symlink(dir / "box.bin", dir / "sub" / "outside.bin");
+  test::write_bytes(dir / "box.bin", "outside");
+  const auto with_uri = [&](const std::string& name, const std::string& uri) {
+    std::string text = good;
+    text.replace(text.find("\"box.bin\""), 9, "\"" + uri + "\"");
+    test::write_bytes(dir / "sub" / name, text);
+    return load_error(dir / "sub" / name);
+  };
+  CHECK(contains(with_uri("dev_zero.gltf", "/dev/zero"), "dev_zero.gltf: buffers[0].uri '/dev/zero': an absolute path"));
+  CHECK(contains(with_uri("encoded.gltf", "%2Fdev%2Fzero"), "encoded.gltf: buffers[0].uri '%2Fdev%2Fzero': an absolute path"));
+  CHECK(contains(with_uri("passwd.gltf", "../../etc/passwd"), "passwd.gltf: buffers[0].uri '../../etc/passwd': leaves the glTF's folder"));
+  CHECK(contains(with_uri("up.gltf", "../box.bin"), "up.gltf: buffers[0].uri '../box.bin': leaves the glTF's folder"));
+  CHECK(contains(with_uri("link_dev.gltf", "zero.bin"), "link_dev.gltf: buffers[0].uri 'zero.bin': not a regular file"));
+  CHECK(contains(with_uri("link_out.gltf", "outside.bin"), "link_out.gltf: buffers[0].uri 'outside.bin': a symbolic link out of the glTF's folder"));
+  CHECK(contains(with_uri("folder.gltf", "folder"), "folder.gltf: buffers[0].uri 'folder': not a regular file"));
+  CHECK_THROWS_AS(mesh_dependencies(dir / "sub" / "passwd.gltf"), InputError);
+  // An image URI is checked as a buffer's is.
+  std::string img = good;
+  img.insert(img.rfind('}'), R"(, "images": [{"uri": "/etc/passwd"}])");
+  test::write_bytes(dir / "sub" / "image.gltf", img);
+  CHECK(contains(load_error(dir / "sub" / "image.gltf"), "image.gltf: images[0].uri '/etc/passwd': an absolute path"));
+  // The mesh file itself must be a regular file too.
+  CHECK(contains(load_error("/dev/zero.ply"), "/dev/zero.ply"));
+  fs::create_symlink("/dev/zero", dir / "zero.stl");
+  CHECK(contains(load_error(dir / "zero.stl"), "zero.stl: not a regular file"));
+}
+
+namespace {
+
+/// A one-buffer glTF of one triangle primitive (data: URI of `bin`) with the
+/// given accessors and buffer views.
+std::string gltf_with(const std::string& bin, const std::string& accessors, const std::string& views, bool indices) {
+  static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string padded = bin;
+  while (padded.size() % 3) padded.push_back('\0');
+  std::string enc;
+  for (std::size_t i = 0; i < padded.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(padded[i]) << 16) | (static_cast<unsigned char>(padded[i + 1]) << 8) |
+                       static_cast<unsigned char>(padded[i + 2]);
+    for (int s = 18; s >= 0; s -= 6) enc += b64[(v >> s) & 63];
+  }
+  return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0})" + std::string(indices ? R"(, "indices": 1)" : "") + R"(}]}],
+    "buffers": [{"byteLength": )" + std::to_string(padded.size()) + R"(, "uri": "data:application/octet-stream;base64,)" + enc + R"("}],
+    "bufferViews": )" + views + R"(, "accessors": )" + accessors + "}";
+}
+
+}  // namespace
+
+TEST_CASE("sparse glTF accessors for positions and indices are substituted, out-of-range ones refused", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_sparse");
+  // bytes 0..35: 3 base positions (all zero); 36..43: sparse indices 1, 2
+  // (uint32); 44..67: their values (1,0,0) and (0,1,0); 68..79: triangle
+  // indices 0 0 0 as uint32; 80..81 sparse index for them (uint16 2, pad);
+  // 84..87 its value 2 -> indices 0 0 2; and (uint32) 88..: index 1 at slot 1.
+  std::string bin;
+  for (int i = 0; i < 9; ++i) test::append_raw<float>(bin, 0.0f);
+  test::append_raw<std::uint32_t>(bin, 1);
+  test::append_raw<std::uint32_t>(bin, 2);
+  for (float v : {1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) test::append_raw<float>(bin, v);
+  for (int i = 0; i < 3; ++i) test::append_raw<std::uint32_t>(bin, 0);
+  test::append_raw<std::uint16_t>(bin, 1);
+  test::append_raw<std::uint16_t>(bin, 2);
+  test::append_raw<std::uint32_t>(bin, 1);
+  test::append_raw<std::uint32_t>(bin, 2);
+  const std::string views = R"([{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 8},
+      {"buffer": 0, "byteOffset": 44, "byteLength": 24}, {"buffer": 0, "byteOffset": 68, "byteLength": 12},
+      {"buffer": 0, "byteOffset": 80, "byteLength": 4}, {"buffer": 0, "byteOffset": 84, "byteLength": 8}])";
+  const auto positions = [](const std::string& view, const std::string& sparse_extra) {
+    return R"({)" + view + R"("componentType": 5126, "count": 3, "type": "VEC3",
+      "sparse": {"count": 2, "indices": {"bufferView": 1, "componentType": 5125)" + sparse_extra + R"(}, "values": {"bufferView": 2}}})";
+  };
+  const std::string indices = R"({"bufferView": 3, "componentType": 5125, "count": 3, "type": "SCALAR",
+      "sparse": {"count": 2, "indices": {"bufferView": 4, "componentType": 5123}, "values": {"bufferView": 5}}})";
+  const auto list = [](const std::string& a, const std::string& b = "") {  // a JSON array of one or two items
+    std::string s("[");
+    s += a;
+    if (!b.empty()) s += ", " + b;
+    s += "]";
+    return s;
+  };
+  // With a base buffer view, and without one (zeros, then the substitution).
+  for (const std::string base : {R"("bufferView": 0, )", ""}) {
+    test::write_bytes(dir / "sparse.gltf", gltf_with(bin, list(positions(base, ""), indices), views, true));
+    const TriMesh m = load_mesh(dir / "sparse.gltf");
+    REQUIRE(m.num_triangles() == 1);
+    CHECK(m.positions[0] == Eigen::Vector3f(0, 0, 0));
+    CHECK(m.positions[1] == Eigen::Vector3f(1, 0, 0));
+    CHECK(m.positions[2] == Eigen::Vector3f(0, 1, 0));
+    CHECK(m.indices == std::vector<std::uint32_t>{0, 1, 2});
+  }
+  // A sparse index past the accessor's count (the values 1, 2 read as one
+  // uint32 at byte offset 2 = 0x00020000) and a sparse range past its view.
+  test::write_bytes(dir / "bad_index.gltf", gltf_with(bin, list(positions("", R"(, "byteOffset": 2)")), views, false));
+  CHECK(contains(load_error(dir / "bad_index.gltf"), "bad_index.gltf: POSITION.sparse.indices: "));
+  std::string wide = positions("", "");
+  wide.replace(wide.find("\"count\": 2"), 10, "\"count\": 3");
+  test::write_bytes(dir / "bad_count.gltf", gltf_with(bin, list(wide), views, false));
+  CHECK(contains(load_error(dir / "bad_count.gltf"), "bad_count.gltf: POSITION.sparse.indices: accessor count 3 runs past the end of its buffer view"));
+  std::string huge = positions("", "");
+  huge.replace(huge.find("\"count\": 3"), 10, "\"count\": 4611686018427387905");
+  test::write_bytes(dir / "huge.gltf", gltf_with(bin, list(huge), views, false));
+  CHECK(contains(load_error(dir / "huge.gltf"), "huge.gltf: POSITION: accessor count 4611686018427387905 exceeds the mesh limit"));
+  std::string target = positions("", "");
+  target.replace(target.find("\"count\": 3"), 10, "\"count\": 2");
+  test::write_bytes(dir / "out_of_range.gltf", gltf_with(bin, list(target), views, false));
+  CHECK(contains(load_error(dir / "out_of_range.gltf"), "out_of_range.gltf: POSITION.sparse.indices: index 2 out of range (2 elements)"));
+}
+
+TEST_CASE("broken OBJ, PLY and STL files are InputErrors naming the file", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_bad");
+  const TriMesh box = known_box();
+  const std::string stl = test::stl_binary(box);
+  test::write_bytes(dir / "truncated.stl", stl.substr(0, stl.size() - 30));
+  CHECK(contains(load_error(dir / "truncated.stl"), "truncated.stl: not a loadable STL file"));
+  TriMesh bad_index = box;
+  bad_index.indices[4] = 99;
+  test::write_bytes(dir / "bad_index.ply", test::ply_binary(bad_index));
+  CHECK(contains(load_error(dir / "bad_index.ply"), "bad_index.ply: "));
+  test::write_bytes(dir / "bad_index_ascii.ply", test::ply_ascii(bad_index));
+  CHECK(contains(load_error(dir / "bad_index_ascii.ply"), "bad_index_ascii.ply: "));
+  TriMesh nan = box;
+  nan.positions[3].y() = std::numeric_limits<float>::quiet_NaN();
+  test::write_bytes(dir / "nan.ply", test::ply_binary(nan));
+  CHECK(contains(load_error(dir / "nan.ply"), "nan.ply: vertex 3 has a non-finite coordinate"));
+  TriMesh inf = box;
+  inf.positions[0].x() = std::numeric_limits<float>::infinity();
+  test::write_bytes(dir / "inf.stl", test::stl_binary(inf));
+  CHECK(contains(load_error(dir / "inf.stl"), "inf.stl: "));
+  CHECK(contains(load_error(dir / "inf.stl"), "non-finite"));
+  test::write_bytes(dir / "points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1 2 3\n");
+  CHECK(contains(load_error(dir / "points.obj"), "points.obj: "));
+  test::write_bytes(dir / "empty.ply", "");
+  CHECK(contains(load_error(dir / "empty.ply"), "empty.ply: "));
+  test::write_bytes(dir / "junk.obj", std::string("\x01\x02\x03 not an obj", 17));
+  CHECK(contains(load_error(dir / "junk.obj"), "junk.obj: "));
+  CHECK(contains(load_error(dir / "missing.ply"), "missing.ply: mesh file does not exist"));
+}
+
+namespace {
+
+const char* kMechanism = R"({"format": "lctrack-mechanism/1", "name": "scan", "links": [
+  {"name": "base", "mesh": "box.glb", "role": "static_occluder"},
+  {"name": "arm", "parent": "base", "mesh": "scan_mm.PLY", "role": "tracked", "mesh_transform": TRANSFORM,
+   "joint": {"type": "revolute", "axis": [0, 0, 1], "point_m": [0, 0, 0]}}]})";
+
+std::string mechanism_with(const std::string& transform) {
+  std::string s = kMechanism;
+  s.replace(s.find("TRANSFORM"), 9, transform);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a link's mesh_transform scales mm to metres, rotates and translates vertices and normals", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_transform");
+  const TriMesh box = known_box();
+  TriMesh metres = box;
+  for (auto& p : metres.positions) p *= 1e-3f;
+  save_mesh_glb(metres, dir / "box.glb");
+  test::write_bytes(dir / "scan_mm.PLY", test::ply_binary(box));
+  test::write_file(dir / "mechanism.json",
+                   mechanism_with(R"({"scale": 0.001, "rotation_rpy_deg": [10, -20, 90], "translation_m": [0.1, 0, -0.05]})"));
+  std::vector<std::string> warnings;
+  const MechanismModel model = load_mechanism(dir / "mechanism.json", &warnings);
+  CHECK(warnings.empty());
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-20 * M_PI / 180, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  Eigen::Affine3d T = Eigen::Affine3d::Identity();
+  T.linear() = R;
+  T.translation() = Eigen::Vector3d(0.1, 0, -0.05);
+  REQUIRE(model.link_mesh_transforms.size() == 2);
+  CHECK(model.link_mesh_transforms[0].is_identity());
+  CHECK(model.link_mesh_transforms[1].matrix().isApprox(T * Eigen::Scaling(1e-3), 1e-12));
+  const TriMesh& arm = model.link_meshes[1];
+  check_box(arm, 1e-3, T);
+  const TriMesh file = load_mesh(dir / "scan_mm.PLY");
+  REQUIRE(arm.positions.size() == file.positions.size());
+  for (std::size_t i = 0; i < arm.positions.size(); ++i) {
+    CHECK((arm.positions[i].cast<double>() - T * (1e-3 * file.positions[i].cast<double>())).norm() < 1e-7);
+    CHECK((arm.normals[i].cast<double>() - R * file.normals[i].cast<double>()).norm() < 1e-6);
+  }
+
+  // Round trip: save_mechanism writes the transform back, loading it gives the same model.
+  save_mechanism(model, dir / "copy" / "mechanism.json");
+  const MechanismModel back = load_mechanism(dir / "copy" / "mechanism.json");
+  CHECK(back.link_mesh_transforms == model.link_mesh_transforms);
+  CHECK(back.link_meshes[1].positions == arm.positions);
+  CHECK(back.link_meshes[1].normals == arm.normals);
+}
+
+TEST_CASE("a non-uniform mesh_transform scale maps normals by the inverse transpose", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_transform_nonuniform");
+  // A tetrahedron (smooth vertex normals, not axis-aligned) scaled [1, 3, 0.5].
+  TriMesh tet;
+  tet.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  tet.indices = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  const auto face_dirs = [](const TriMesh& m, std::uint32_t v) {  // unit normals of the faces around v
+    std::vector<Eigen::Vector3d> n;
+    for (std::size_t t = 0; t < m.indices.size(); t += 3)
+      if (m.indices[t] == v || m.indices[t + 1] == v || m.indices[t + 2] == v) n.push_back(test::face_normal(m, t).cast<double>());
+    return n;
+  };
+  test::write_bytes(dir / "tet.stl", test::stl_binary(tet));
+  save_mesh_glb(tet, dir / "box.glb");
+  test::write_bytes(dir / "scan_mm.PLY", test::ply_binary(tet));
+  test::write_file(dir / "mechanism.json", mechanism_with(R"({"scale": [1, 3, 0.5]})"));
+  const MechanismModel model = load_mechanism(dir / "mechanism.json");
+  const TriMesh& m = model.link_meshes[1];
+  REQUIRE(m.positions.size() == 4);
+  const Eigen::Matrix3d S = Eigen::Vector3d(1, 3, 0.5).asDiagonal();
+  const TriMesh file = load_mesh(dir / "scan_mm.PLY");
+  for (std::uint32_t v = 0; v < 4; ++v) {
+    CHECK((m.positions[v].cast<double>() - S * file.positions[v].cast<double>()).norm() < 1e-6);
+    const Eigen::Vector3d expected = (S.inverse().transpose() * file.normals[v].cast<double>()).normalized();
+    CHECK((m.normals[v].cast<double>() - expected).norm() < 1e-6);
+  }
+  // The inverse transpose keeps a face's normal perpendicular to its scaled edges.
+  TriMesh one_face;
+  one_face.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 1}};
+  one_face.indices = {0, 1, 2};
+  compute_vertex_normals(one_face);
+  MeshTransform t;
+  t.scale = Eigen::Vector3d(1, 3, 0.5);
+  apply_mesh_transform(t, one_face);
+  const Eigen::Vector3d n = one_face.normals[0].cast<double>();
+  CHECK(std::abs(n.dot((one_face.positions[1] - one_face.positions[0]).cast<double>())) < 1e-6);
+  CHECK(std::abs(n.dot((one_face.positions[2] - one_face.positions[0]).cast<double>())) < 1e-6);
+  CHECK(face_dirs(m, 0).size() == 3);
+  save_mechanism(model, dir / "copy.json");
+  CHECK(load_mechanism(dir / "copy.json").link_mesh_transforms == model.link_mesh_transforms);
+}
+
+TEST_CASE("a bad mesh_transform is an InputError naming its JSON path", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_transform_bad");
+  const TriMesh box = known_box();
+  save_mesh_glb(box, dir / "box.glb");
+  test::write_bytes(dir / "scan_mm.PLY", test::ply_binary(box));
+  const auto error = [&](const std::string& transform, std::vector<std::string>* warnings = nullptr) {
+    test::write_file(dir / "mechanism.json", mechanism_with(transform));
+    try {
+      load_mechanism(dir / "mechanism.json", warnings);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  CHECK(contains(error(R"({"scale": 0})"), "mechanism.json: links[1].mesh_transform.scale: expected positive scale factors"));
+  CHECK(contains(error(R"({"scale": [1, -1, 1]})"), "links[1].mesh_transform.scale: expected positive scale factors"));
+  CHECK(contains(error(R"({"scale": "mm"})"), "links[1].mesh_transform.scale: expected a number or [sx, sy, sz]"));
+  CHECK(contains(error(R"({"scale": [1, 2]})"), "links[1].mesh_transform.scale"));
+  CHECK(contains(error(R"({"rotation_rpy_deg": [0, 0]})"), "links[1].mesh_transform.rotation_rpy_deg"));
+  CHECK(contains(error(R"({"translation_m": [0, null, 0]})"), "links[1].mesh_transform.translation_m"));
+  CHECK(contains(error(R"([0.001])"), "links[1].mesh_transform:"));
+  CHECK(contains(error(R"({"scale": 1e38})"), "links[1].mesh_transform: "));
+  CHECK(contains(error(R"({"scale": 1e38})"), "non-finite"));
+  std::vector<std::string> warnings;
+  CHECK(error(R"({"scale": 0.001, "unit": "mm"})", &warnings) == "(no error)");
+  REQUIRE(warnings.size() == 1);
+  CHECK(contains(warnings[0], "links[1].mesh_transform.unit"));
+}
