@@ -14,6 +14,7 @@
 #include "render/osmesa_context.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
+#include "scenarios/mesh_io.hpp"
 #include "scenarios/state_io.hpp"
 #include "synth/png_writer.hpp"
 #include "synth/scene.hpp"
@@ -42,23 +43,34 @@ std::string frame_name(int frame) {
 bool is_directory_empty(const fs::path& dir) { return fs::is_directory(dir) && fs::directory_iterator(dir) == fs::directory_iterator(); }
 
 /// The sequence's own copy of the scenario: meshes copied into DIR/meshes so
-/// the directory is self-contained.
+/// the directory is self-contained. A self-contained mesh file becomes
+/// meshes/<link>_<file>; a mesh that needs other files (a .gltf and its
+/// external buffers) gets its own folder meshes/<link>/, where the files keep
+/// the names the mesh gives them, so links cannot overwrite each other's.
 Scenario sequence_scenario(const Scenario& scenario, const fs::path& out) {
   Scenario copy = scenario;
   for (std::size_t k = 0; k < copy.link_mesh_files.size(); ++k) {
     const fs::path& src = copy.link_mesh_files[k];
     if (src.empty()) continue;
-    copy.link_mesh_files[k] = out / "meshes" / (copy.mechanism.links[k].name + "_" + src.filename().string());
+    const std::string& link = copy.mechanism.links[k].name;
+    copy.link_mesh_files[k] = mesh_dependencies(src).empty() ? out / "meshes" / (link + "_" + src.filename().string())
+                                                             : out / "meshes" / link / src.filename();
   }
   return copy;
 }
 
-/// Copies each link's mesh file to where sequence_scenario placed it.
+/// Copies each link's mesh file, and every file it needs, to where
+/// sequence_scenario placed it.
 void copy_mesh_files(const Scenario& scenario, const Scenario& seq, const fs::path& out) {
   fs::create_directories(out / "meshes");
   for (std::size_t k = 0; k < scenario.link_mesh_files.size(); ++k) {
-    if (scenario.link_mesh_files[k].empty()) continue;
-    write_text_atomic(seq.link_mesh_files[k], read_text_file(scenario.link_mesh_files[k]));
+    const fs::path& src = scenario.link_mesh_files[k];
+    if (src.empty()) continue;
+    const fs::path& dst = seq.link_mesh_files[k];
+    write_text_atomic(dst, read_mesh_bytes(src));
+    for (const fs::path& dep : mesh_dependencies(src)) {
+      write_text_atomic(dst.parent_path() / dep, read_mesh_bytes(src.parent_path() / dep));
+    }
   }
 }
 

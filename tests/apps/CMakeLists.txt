@@ -41,3 +41,11 @@ endforeach()
 add_test(NAME bad_inputs.catalogue_complete
          COMMAND ${bad_inputs}/count_cases.sh ${bad_inputs}/cases.tsv ${bad_input_cases})
 set_tests_properties(bad_inputs.catalogue_complete PROPERTIES LABELS apps)
+
+# Meshes from other tools (issue 15): the piston with a PLY in millimetres
+# (mesh_transform) and a .gltf with an external .bin, synthesised, tracked
+# from its own self-contained sequence and evaluated.
+add_test(NAME meshes.piston_ply_mm_gltf_bin_e2e
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/meshes/e2e_piston_meshes.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
+                 ${LCTRACK_TEST_TMP}/meshes_e2e)
+set_tests_properties(meshes.piston_ply_mm_gltf_bin_e2e PROPERTIES LABELS apps TIMEOUT 600)

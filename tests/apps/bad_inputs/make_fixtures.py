@@ -201,7 +201,45 @@ deep_extras = '"extras": ' + nested(100000)
 mesh_scenario("gltf_deep_extras", "deep_extras.gltf", (json.dumps(gltf([{"mesh": 0}]))[:-1] + ", " + deep_extras + "}").encode())
 mesh_scenario("glb_deep_extras", "deep_extras.glb", glb(gltf([{"mesh": 0}]), tri, deep_extras))
 mesh_scenario("glb_truncated", "truncated.glb", glb(gltf([{"mesh": 0}]), tri)[:40])
-mesh_scenario("mesh_obj", "tri.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+mesh_scenario("mesh_dae", "tri.dae", b"<COLLADA/>\n")
+
+# --- meshes from other tools (issue 15) -----------------------------------
+mesh_scenario("mesh_obj", "tri.obj", b"v 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nf 1 2 3\n")
+
+
+def ply_binary(values, faces, nverts):
+    header = ("ply\nformat binary_little_endian 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
+              "property float z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n" % (nverts, len(faces)))
+    return header.encode() + struct.pack("<%df" % len(values), *values) + b"".join(struct.pack("<B3i", 3, *f) for f in faces)
+
+
+mesh_scenario("ply_upper_case", "TRI.PLY", ply_binary([0, 0, 0, 10, 0, 0, 0, 10, 0], [(0, 1, 2)], 3))
+scenario("ply_mm_transform", mech(lambda m: link("rod")(m).update({"mesh": "meshes/TRI.PLY", "mesh_transform": {"scale": 0.001}})))
+scenario("mesh_transform_zero_scale", mech(lambda m: link("rod")(m).update({"mesh": "meshes/TRI.PLY", "mesh_transform": {"scale": 0}})))
+scenario("mesh_transform_string_scale", mech(lambda m: link("rod")(m).update({"mesh": "meshes/TRI.PLY", "mesh_transform": {"scale": "mm"}})))
+mesh_scenario("ply_nan", "nan.ply", ply_binary([0, 0, 0, float("nan"), 0, 0, 0, 10, 0], [(0, 1, 2)], 3))
+mesh_scenario("ply_face_out_of_range", "face_range.ply",
+              b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+              b"element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+stl = b"binary STL".ljust(80, b" ") + struct.pack("<I", 1000) + struct.pack("<12fH", 0, 0, 1, *struct.unpack("<9f", tri), 0)
+mesh_scenario("stl_truncated", "truncated.stl", stl)
+
+
+def gltf_uri(uri):
+    doc = gltf([{"mesh": 0}])
+    doc["buffers"][0]["uri"] = uri
+    return doc
+
+
+mesh_scenario("gltf_uri_dev_zero", "dev_zero.gltf", gltf_uri("/dev/zero"))
+mesh_scenario("gltf_uri_passwd", "passwd.gltf", gltf_uri("../../../../../../etc/passwd"))
+mesh_scenario("gltf_uri_missing", "missing_bin.gltf", gltf_uri("tri_missing.bin"))
+write(J(scen, "meshes", "ext", "tri_ext.bin"), tri)
+mesh_scenario("gltf_external_bin", "ext/tri_ext.gltf", gltf_uri("tri_ext.bin"))
+sparse = gltf([{"mesh": 0}])
+sparse["accessors"][0]["sparse"] = {"count": 1, "indices": {"bufferView": 0, "byteOffset": 12, "componentType": 5125},
+                                    "values": {"bufferView": 0}}
+mesh_scenario("gltf_sparse_index_out_of_range", "sparse_range.gltf", sparse)
 
 # --- mechanism files (track --model) --------------------------------------
 mdir = J(fx, "mech")
