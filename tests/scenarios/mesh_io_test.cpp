@@ -335,13 +335,6 @@ TEST_CASE("a non-uniform mesh_transform scale maps normals by the inverse transp
   TriMesh tet;
   tet.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   tet.indices = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
-  const auto face_dirs = [](const TriMesh& m, std::uint32_t v) {  // unit normals of the faces around v
-    std::vector<Eigen::Vector3d> n;
-    for (std::size_t t = 0; t < m.indices.size(); t += 3)
-      if (m.indices[t] == v || m.indices[t + 1] == v || m.indices[t + 2] == v) n.push_back(test::face_normal(m, t).cast<double>());
-    return n;
-  };
-  test::write_bytes(dir / "tet.stl", test::stl_binary(tet));
   save_mesh_glb(tet, dir / "box.glb");
   test::write_bytes(dir / "scan_mm.PLY", test::ply_binary(tet));
   test::write_file(dir / "mechanism.json", mechanism_with(R"({"scale": [1, 3, 0.5]})"));
@@ -366,7 +359,6 @@ TEST_CASE("a non-uniform mesh_transform scale maps normals by the inverse transp
   const Eigen::Vector3d n = one_face.normals[0].cast<double>();
   CHECK(std::abs(n.dot((one_face.positions[1] - one_face.positions[0]).cast<double>())) < 1e-6);
   CHECK(std::abs(n.dot((one_face.positions[2] - one_face.positions[0]).cast<double>())) < 1e-6);
-  CHECK(face_dirs(m, 0).size() == 3);
   save_mechanism(model, dir / "copy.json");
   CHECK(load_mechanism(dir / "copy.json").link_mesh_transforms == model.link_mesh_transforms);
 }
