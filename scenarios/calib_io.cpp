@@ -53,11 +53,27 @@ cv::FileStorage open_for_reading(const std::filesystem::path& path) {
   return fs;
 }
 
-/// A rows × cols double matrix under `key` (cols < 0: any number of columns,
-/// for a row or column vector with rows × |cols| elements allowed).
-cv::Mat read_mat(const cv::FileStorage& fs, const std::filesystem::path& path, const std::string& key, int rows, int cols) {
-  const cv::FileNode node = fs[key];
-  if (node.empty()) fail(path, key, "missing (expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix)");
+/// The most rows or columns of any calibration matrix (4x4 poses, 1x14
+/// distortion vectors).
+constexpr int kMaxCalibMatrixSide = 16;
+
+/// The opencv-matrix under a present `key`, as CV_64F. Its rows, cols and
+/// number of data values are checked before OpenCV reads it: OpenCV would
+/// allocate whatever `rows` says (a mangled "rows:" reads as INT_MAX, 51 GB
+/// for a 3-column matrix) before it looks at the data.
+cv::Mat read_opencv_matrix(const cv::FileNode& node, const std::filesystem::path& path, const std::string& key) {
+  if (!node.isMap()) fail(path, key, "expected an opencv-matrix (a mapping with rows, cols, dt and data)");
+  for (const char* side : {"rows", "cols"}) {
+    const cv::FileNode n = node[side];
+    if (!n.isInt() || static_cast<int>(n) < 1 || static_cast<int>(n) > kMaxCalibMatrixSide) {
+      fail(path, key + "." + side, "expected an integer in 1.." + std::to_string(kMaxCalibMatrixSide));
+    }
+  }
+  const cv::FileNode data = node["data"];
+  const std::size_t expected = static_cast<std::size_t>(static_cast<int>(node["rows"])) * static_cast<int>(node["cols"]);
+  if (!data.isSeq() || data.size() != expected) {
+    fail(path, key + ".data", "expected a sequence of rows x cols = " + std::to_string(expected) + " numbers");
+  }
   cv::Mat m;
   try {
     node >> m;
@@ -66,6 +82,15 @@ cv::Mat read_mat(const cv::FileStorage& fs, const std::filesystem::path& path, c
   }
   if (m.empty() || m.channels() != 1) fail(path, key, "expected a single-channel opencv-matrix");
   m.convertTo(m, CV_64F);
+  return m;
+}
+
+/// A rows × cols double matrix under `key` (cols < 0: any number of columns,
+/// for a row or column vector with rows × |cols| elements allowed).
+cv::Mat read_mat(const cv::FileStorage& fs, const std::filesystem::path& path, const std::string& key, int rows, int cols) {
+  const cv::FileNode node = fs[key];
+  if (node.empty()) fail(path, key, "missing (expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix)");
+  const cv::Mat m = read_opencv_matrix(node, path, key);
   if (m.rows != rows || m.cols != cols) {
     fail(path, key, "expected " + std::to_string(rows) + "x" + std::to_string(cols) + ", got " + std::to_string(m.rows) + "x" +
                         std::to_string(m.cols));
@@ -77,13 +102,7 @@ cv::Mat read_mat(const cv::FileStorage& fs, const std::filesystem::path& path, c
 std::vector<double> read_distortion(const cv::FileStorage& fs, const std::filesystem::path& path, const std::string& key) {
   const cv::FileNode node = fs[key];
   if (node.empty()) fail(path, key, "missing (expected 4, 5, 8, 12 or 14 distortion coefficients)");
-  cv::Mat m;
-  try {
-    node >> m;
-  } catch (const cv::Exception& e) {
-    fail(path, key, std::string("expected an opencv-matrix: ") + e.what());
-  }
-  m.convertTo(m, CV_64F);
+  const cv::Mat m = read_opencv_matrix(node, path, key);
   if ((m.rows != 1 && m.cols != 1) || !is_opencv_distortion_size(m.total())) {
     fail(path, key, "expected a 1xN or Nx1 vector with N = 4, 5, 8, 12 or 14, got " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
   }
