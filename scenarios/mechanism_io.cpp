@@ -41,6 +41,18 @@ LinkRole parse_role(const jr::Context& ctx, const json& link, const std::string&
   jr::fail(ctx, jr::join(path, "role"), "expected \"tracked\", \"static_occluder\" or \"hidden\", got \"" + role + "\"");
 }
 
+/// A link name that is safe as a file name: synth copies the link's mesh to
+/// DIR/meshes/<link>_<file> (or DIR/meshes/<link>/), so '/', '..' or a
+/// leading '.' would write outside meshes/ or hide the copy.
+bool is_safe_link_name(const std::string& name) {
+  if (name.empty() || name.size() > 64 || name[0] == '.') return false;
+  for (const char ch : name) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
+    if (!ok) return false;
+  }
+  return true;
+}
+
 const char* role_name(LinkRole role) {
   switch (role) {
     case LinkRole::kTracked: return "tracked";
@@ -172,7 +184,11 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
     const std::string lp = jr::join(links_path, k);
     if (!links[k].is_object()) jr::fail(ctx, lp, "expected a link object");
     const std::string name = jr::string(ctx, jr::require(ctx, links[k], lp, "name", "the link's name"), jr::join(lp, "name"));
-    if (name.empty()) jr::fail(ctx, jr::join(lp, "name"), "expected a non-empty name");
+    if (!is_safe_link_name(name)) {
+      jr::fail(ctx, jr::join(lp, "name"),
+               "expected 1..64 letters, digits, '_', '-' or '.' not starting with '.' (a link's name also names its mesh's copy "
+               "in a sequence's meshes/), got '" + name + "'");
+    }
     if (index.count(name)) jr::fail(ctx, jr::join(lp, "name"), "duplicate link name '" + name + "' (expected unique names)");
     index[name] = static_cast<int>(k);
     names.push_back(name);
