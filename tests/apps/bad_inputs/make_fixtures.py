@@ -153,6 +153,8 @@ def link(name):
 scenario("mech_parent_cycle", mech(lambda m: link("crank")(m).__setitem__("parent", "piston")))
 scenario("mech_axis_zero", mech(lambda m: link("rod")(m)["joint"].__setitem__("axis", [0, 0, 0])))
 scenario("mech_unknown_parent", mech(lambda m: link("rod")(m).__setitem__("parent", "ghost")))
+# A link's name names its mesh's copy in meshes/: "../piston" would write beside the sequence.
+scenario("mech_link_name_dotdot", mech(lambda m: link("piston")(m).__setitem__("name", "../piston")))
 
 
 # --- glTF / GLB meshes referenced by a scenario ---------------------------
@@ -433,6 +435,12 @@ for i in range(2):
 d = J(fx, "manifest_shard_missing")
 shutil.copytree(seq_shards, d, symlinks=True)
 os.remove(J(d, "manifest.shard-1-of-2.json"))
+
+# --- fuzz findings (tests/fuzz): each a regression case ---------------------
+# fuzz_calib: "rows:" followed by a no-break space (0xa0) reads as INT_MAX
+# rows, and OpenCV allocated 51 GB for K_0 before looking at its data.
+sequence_copy("calib_rows_mangled", files={"calib.yaml": calib.encode().replace(b"K_0: !!opencv-matrix\n   rows: 3",
+                                                                              b"K_0: !!opencv-matrix\n   rows:\xa03", 1)})
 
 # --- plain files where directories are expected ---------------------------
 write(J(fx, "a_file"), "not a directory\n")
