@@ -1,6 +1,8 @@
 #include "scenarios/calib_io.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -39,10 +41,114 @@ auto guarded_read(const std::filesystem::path& path, Read&& read) {
   }
 }
 
+/// The most bytes of a calibration file (a two-camera calib.yaml is ~3 kB).
+constexpr std::uintmax_t kMaxCalibFileBytes = 1 << 20;
+
+bool is_word_char(char ch) { return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '_'; }
+
+/// Numbers of a data list or a flow sequence: digits, signs, points,
+/// exponents, OpenCV's .Nan/.Inf, commas and blanks.
+bool is_number_list(const std::string& text) {
+  for (const char ch : text) {
+    if (!(std::isdigit(static_cast<unsigned char>(ch)) || std::strchr("+-.eE,naNIf ", ch))) return false;
+  }
+  return true;
+}
+
+/// A plain or double-quoted scalar, a number, or a one-line flow sequence
+/// of numbers.
+bool is_simple_value(const std::string& v) {
+  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') return v.find('"', 1) == v.size() - 1;
+  if (v.size() >= 2 && v.front() == '[' && v.back() == ']') return is_number_list(v.substr(1, v.size() - 2));
+  for (const char ch : v) {
+    if (!(is_word_char(ch) || std::strchr("+-.", ch))) return false;
+  }
+  return true;
+}
+
+/// OpenCV 4.6's YAML parser can loop for ever on malformed text (fuzzing
+/// found the 19 bytes "%YAML:1.\n s:]\necv-\n"), so a calibration file is
+/// checked against the subset that cv::FileStorage writes and these
+/// readers need, line by line, before OpenCV parses it: the %YAML header, an
+/// optional "---", then top-level `key: value` lines (a number, a word, a
+/// "string", a [flow] list of numbers) and `key: !!opencv-matrix` blocks of
+/// indented rows, cols, dt and data (a [list] of numbers, possibly over
+/// several lines). Throws InputError naming the file and the line.
+void check_yaml_subset(const std::filesystem::path& path) {
+  const std::string text = read_text_file(path);
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  bool in_matrix = false, in_data = false, seen_key = false;
+  const auto bad = [&](const std::string& expected) {
+    const std::string shown = line.size() > 60 ? line.substr(0, 60) + "..." : line;
+    fail(path, "line " + std::to_string(n),
+         "malformed cv::FileStorage file (expected " + expected + "; lctrack reads the YAML subset OpenCV writes), got '" + shown + "'");
+  };
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    if (n == 1) {
+      if (line != "%YAML:1.0" && line != "%YAML 1.0") bad("the header %YAML:1.0");
+      continue;
+    }
+    const std::size_t indent = line.find_first_not_of(' ');
+    if (indent == std::string::npos || line[indent] == '#') continue;
+    if (line.find('\t') != std::string::npos) bad("spaces, not tabs");
+    if (in_data) {
+      if (indent == 0) bad("the rest of a data list, indented");
+      const std::size_t close = line.find(']');
+      if (!is_number_list(line.substr(0, close)) || (close != std::string::npos && close != line.size() - 1)) bad("numbers of a data list");
+      in_data = close == std::string::npos;
+      continue;
+    }
+    if (line == "---") {
+      if (seen_key) bad("'---' only before the first key");
+      continue;
+    }
+    if (indent == 0 && line[0] == '-') fail(path, "(root)", "expected a mapping of keys, got a sequence");
+    std::size_t k = indent;
+    while (k < line.size() && is_word_char(line[k])) ++k;
+    if (k == indent || k >= line.size() || line[k] != ':' || (k + 1 < line.size() && line[k + 1] != ' ')) bad("'key: value'");
+    const std::string key = line.substr(indent, k - indent);
+    const std::size_t v0 = line.find_first_not_of(' ', k + 1);
+    const std::string value = v0 == std::string::npos ? "" : line.substr(v0);
+    if (indent == 0) {
+      seen_key = true;
+      in_matrix = value == "!!opencv-matrix";
+      if (!in_matrix && (value.empty() || !is_simple_value(value))) bad("a number, a word, a \"string\", a [list] of numbers or !!opencv-matrix");
+      continue;
+    }
+    if (!in_matrix) bad("a top-level key (indented lines belong to an !!opencv-matrix)");
+    if (key == "rows" || key == "cols") {
+      if (value.empty() || value.size() > 9 || value.find_first_not_of("0123456789") != std::string::npos) bad("an integer " + key);
+    } else if (key == "dt") {
+      if (value.empty() || value.size() > 8 || !is_simple_value(value)) bad("an OpenCV type code such as d");
+    } else if (key == "data") {
+      if (value.empty() || value[0] != '[') bad("data: [ numbers ]");
+      const std::size_t close = value.find(']');
+      if (!is_number_list(value.substr(1, close == std::string::npos ? std::string::npos : close - 1)) ||
+          (close != std::string::npos && close != value.size() - 1)) {
+        bad("data: [ numbers ]");
+      }
+      in_data = close == std::string::npos;
+    } else {
+      bad("rows, cols, dt or data of an !!opencv-matrix");
+    }
+  }
+  if (in_data) fail(path, "line " + std::to_string(n), "malformed cv::FileStorage file (expected the ']' that ends a data list)");
+}
+
 cv::FileStorage open_for_reading(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, "(file)", "does not exist (expected a cv::FileStorage YAML file)");
-  if (std::filesystem::file_size(path, ec) == 0 && !ec) fail(path, "(file)", "is empty (expected a cv::FileStorage YAML file)");
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (bytes == 0 && !ec) fail(path, "(file)", "is empty (expected a cv::FileStorage YAML file)");
+  if (!ec && bytes > kMaxCalibFileBytes) {
+    fail(path, "(file)", std::to_string(bytes) + " bytes (expected a calibration file of at most " + std::to_string(kMaxCalibFileBytes) + ")");
+  }
+  check_yaml_subset(path);
   cv::FileStorage fs(path.string(), cv::FileStorage::READ);
   if (!fs.isOpened()) fail(path, "(file)", "cannot be opened as cv::FileStorage (expected YAML)");
   // fs[key] needs a mapping at the root (an empty file has none: its keys are missing).

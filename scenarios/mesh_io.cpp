@@ -1,7 +1,10 @@
 #include "scenarios/mesh_io.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <memory>
+#include <sstream>
 
 #include <assimp/IOStream.hpp>
 #include <assimp/IOSystem.hpp>
@@ -42,11 +45,116 @@ Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
   return e;
 }
 
+/// The byte size of a PLY scalar type, 0 for an unknown name.
+int ply_type_size(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+/// Checks a PLY file's header against the format's grammar, and its element
+/// counts against the bytes (binary) or lines (ascii) that follow, before
+/// assimp sees it: assimp 5.2's PLY reader crashes (SIGSEGV) on a mangled
+/// header (fuzzing found "element" run into "@@@...ent vertex 3") and
+/// trusts the counts. Throws InputError naming the file and the line.
+void check_ply(const std::filesystem::path& path, const std::string& bytes) {
+  const std::size_t end = bytes.find("end_header");
+  if (end == std::string::npos || end > 65536) fail(path, "not a loadable PLY file: no end_header line in the first 64 KiB");
+  std::size_t body = bytes.find('\n', end);
+  body = body == std::string::npos ? bytes.size() : body + 1;
+  std::istringstream in(bytes.substr(0, end));
+  std::string line;
+  int n = 0;
+  bool binary = false;
+  long long instances = 0;    // element instances in all
+  long long min_bytes = 0;    // the least bytes a binary body holds
+  bool in_element = false;
+  const auto bad = [&](const std::string& expected) {
+    fail(path, "not a loadable PLY file: header line " + std::to_string(n) + ": expected " + expected);
+  };
+  long long count = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string w0, w1, w2, w3, extra;
+    words >> w0 >> w1 >> w2 >> w3;
+    if (n == 1) {
+      if (line != "ply") bad("'ply'");
+      continue;
+    }
+    if (n == 2) {
+      if (w0 != "format" || (w1 != "ascii" && w1 != "binary_little_endian" && w1 != "binary_big_endian") || w2 != "1.0" || !w3.empty()) {
+        bad("'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      }
+      binary = w1 != "ascii";
+      continue;
+    }
+    if (w0 == "comment" || w0 == "obj_info" || w0.empty()) continue;
+    if (w0 == "element") {
+      words >> extra;
+      if (w1.empty() || w2.empty() || !w3.empty() || w2.size() > 10 || w2.find_first_not_of("0123456789") != std::string::npos) {
+        bad("'element NAME COUNT'");
+      }
+      count = std::stoll(w2);
+      if (count > limits::kMaxMeshTriangles) bad("at most " + std::to_string(limits::kMaxMeshTriangles) + " instances of an element");
+      instances += count;
+      in_element = true;
+      continue;
+    }
+    if (w0 == "property") {
+      if (!in_element) bad("an element before its properties");
+      if (w1 == "list") {
+        words >> extra;
+        if (ply_type_size(w2) == 0 || ply_type_size(w3) == 0 || extra.empty()) bad("'property list COUNT_TYPE ITEM_TYPE NAME'");
+        min_bytes += count * ply_type_size(w2);  // a list holds at least its count
+      } else {
+        if (ply_type_size(w1) == 0 || w2.empty() || !w3.empty()) bad("'property TYPE NAME' with a PLY scalar type");
+        min_bytes += count * ply_type_size(w1);
+      }
+      continue;
+    }
+    bad("comment, obj_info, element, property or end_header");
+  }
+  if (n < 2) fail(path, "not a loadable PLY file: expected the lines 'ply' and 'format ...' first");
+  const long long rest = static_cast<long long>(bytes.size() - body);
+  if (binary && min_bytes > rest) {
+    fail(path, "not a loadable PLY file: its elements need at least " + std::to_string(min_bytes) + " bytes after the header, the file has " +
+                   std::to_string(rest));
+  }
+  if (!binary) {
+    long long lines = 0;
+    for (std::size_t i = body; i < bytes.size(); ++i) lines += bytes[i] == '\n';
+    if (bytes.size() > body && bytes.back() != '\n') ++lines;
+    if (instances > lines) {
+      fail(path, "not a loadable PLY file: its elements need " + std::to_string(instances) + " lines after the header, the file has " +
+                     std::to_string(lines));
+    }
+  }
+}
+
+/// A binary STL's triangle count against its size (84 + 50 bytes per
+/// triangle), before assimp trusts it.
+void check_binary_stl(const std::filesystem::path& path, const std::string& bytes) {
+  if (bytes.size() >= 5 && bytes.compare(0, 5, "solid") == 0) return;  // ascii STL
+  if (bytes.size() < 84) fail(path, "not a loadable STL file: " + std::to_string(bytes.size()) + " bytes (a binary STL has at least 84)");
+  std::uint32_t triangles = 0;
+  std::memcpy(&triangles, bytes.data() + 80, 4);  // little-endian, as the format says (and x86)
+  if (84 + 50ull * triangles > bytes.size()) {
+    fail(path, "not a loadable STL file: its header counts " + std::to_string(triangles) + " triangles, " + std::to_string(84 + 50ull * triangles) +
+                   " bytes, the file has " + std::to_string(bytes.size()));
+  }
+}
+
 /// OBJ, PLY and STL through assimp: triangulated, identical vertices joined,
 /// points and lines dropped, the data structure validated (indices in
 /// range), node transforms applied.
 TriMesh load_assimp_mesh(const std::filesystem::path& path, const std::string& ext) {
   const std::string bytes = read_mesh_bytes(path);
+  if (ext == ".ply") check_ply(path, bytes);
+  if (ext == ".stl") check_binary_stl(path, bytes);
   Assimp::Importer importer;
   importer.SetIOHandler(new NoFilesIOSystem);  // the importer owns it
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);

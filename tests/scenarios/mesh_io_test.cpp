@@ -272,7 +272,7 @@ TEST_CASE("broken OBJ, PLY and STL files are InputErrors naming the file", "[sce
   CHECK(contains(load_error(dir / "points.obj"), "points.obj: "));
   test::write_bytes(dir / "empty.ply", "");
   CHECK(contains(load_error(dir / "empty.ply"), "empty.ply: "));
-  test::write_bytes(dir / "junk.obj", std::string("\x01\x02\x03 not an obj", 17));
+  test::write_bytes(dir / "junk.obj", std::string("\x01\x02\x03 not an obj"));
   CHECK(contains(load_error(dir / "junk.obj"), "junk.obj: "));
   CHECK(contains(load_error(dir / "missing.ply"), "missing.ply: mesh file does not exist"));
 }

@@ -441,6 +441,12 @@ os.remove(J(d, "manifest.shard-1-of-2.json"))
 # rows, and OpenCV allocated 51 GB for K_0 before looking at its data.
 sequence_copy("calib_rows_mangled", files={"calib.yaml": calib.encode().replace(b"K_0: !!opencv-matrix\n   rows: 3",
                                                                               b"K_0: !!opencv-matrix\n   rows:\xa03", 1)})
+# The same within the YAML subset: 999999999 rows are refused before OpenCV allocates them.
+sequence_copy("calib_rows_huge", files={"calib.yaml": calib.replace("K_0: !!opencv-matrix\n   rows: 3",
+                                                                   "K_0: !!opencv-matrix\n   rows: 999999999", 1)})
+# fuzz_calib: OpenCV 4.6's YAML parser loops for ever on these 19 bytes (minimised from the finding).
+sequence_copy("calib_opencv_hang", files={"calib.yaml": "%YAML:1.\n s:]\necv-\n"})
+sequence_copy("calib_opencv_hang_header_ok", files={"calib.yaml": "%YAML:1.0\n s:]\necv-\n"})
 
 # --- plain files where directories are expected ---------------------------
 write(J(fx, "a_file"), "not a directory\n")
