@@ -1,7 +1,9 @@
 #include "scenarios/mesh_io.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <unordered_map>
 #include <cstring>
 #include <memory>
 #include <sstream>
@@ -148,6 +150,43 @@ void check_binary_stl(const std::filesystem::path& path, const std::string& byte
   }
 }
 
+/// Merges vertices with the same position and normal (bit for bit): an STL
+/// or a triangle soup gives every triangle its own three.
+void join_identical_vertices(TriMesh& mesh) {
+  struct Key {
+    std::array<float, 6> v;
+    bool operator==(const Key& o) const { return std::memcmp(v.data(), o.v.data(), sizeof(v)) == 0; }
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t h = 1469598103934665603ull;
+      const auto* b = reinterpret_cast<const unsigned char*>(k.v.data());
+      for (std::size_t i = 0; i < sizeof(k.v); ++i) h = (h ^ b[i]) * 1099511628211ull;
+      return h;
+    }
+  };
+  const bool normals = mesh.normals.size() == mesh.positions.size();
+  std::unordered_map<Key, std::uint32_t, Hash> index;
+  index.reserve(mesh.positions.size());
+  std::vector<std::uint32_t> remap(mesh.positions.size());
+  TriMesh out;
+  out.base_color = mesh.base_color;
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    Key key{};
+    for (int c = 0; c < 3; ++c) key.v[static_cast<std::size_t>(c)] = mesh.positions[i][c];
+    if (normals) for (int c = 0; c < 3; ++c) key.v[static_cast<std::size_t>(3 + c)] = mesh.normals[i][c];
+    const auto [it, added] = index.emplace(key, static_cast<std::uint32_t>(out.positions.size()));
+    if (added) {
+      out.positions.push_back(mesh.positions[i]);
+      if (normals) out.normals.push_back(mesh.normals[i]);
+    }
+    remap[i] = it->second;
+  }
+  out.indices.reserve(mesh.indices.size());
+  for (const std::uint32_t idx : mesh.indices) out.indices.push_back(remap[idx]);
+  mesh = std::move(out);
+}
+
 /// OBJ, PLY and STL through assimp: triangulated, identical vertices joined,
 /// points and lines dropped, the data structure validated (indices in
 /// range), node transforms applied.
@@ -157,10 +196,10 @@ TriMesh load_assimp_mesh(const std::filesystem::path& path, const std::string& e
   if (ext == ".stl") check_binary_stl(path, bytes);
   Assimp::Importer importer;
   importer.SetIOHandler(new NoFilesIOSystem);  // the importer owns it
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
-                         aiProcess_ValidateDataStructure;
-  const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, ext.c_str() + 1);
+  // No post-processing: assimp 5.2's steps abort the process on a face
+  // index out of range (fuzzing found it), so indices are checked, polygons
+  // triangulated and identical vertices joined here.
+  const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0, ext.c_str() + 1);
   const std::string format = ext == ".obj" ? "Wavefront OBJ" : ext == ".ply" ? "PLY" : "STL";
   if (!scene) fail(path, "not a loadable " + format + " file: " + importer.GetErrorString());
   if (!scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) fail(path, "the " + format + " file holds no triangle mesh (expected at least one triangle)");
@@ -190,7 +229,7 @@ TriMesh load_assimp_mesh(const std::filesystem::path& path, const std::string& e
     const Eigen::Matrix3d normal_matrix = M.topLeftCorner<3, 3>().inverse().transpose();
     for (unsigned i = 0; i < item.node->mNumMeshes; ++i) {
       const aiMesh* am = scene->mMeshes[item.node->mMeshes[i]];
-      if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+      if (!(am->mPrimitiveTypes & (aiPrimitiveType_TRIANGLE | aiPrimitiveType_POLYGON))) continue;  // points, lines
       TriMesh part;
       bool normals_ok = am->HasNormals();
       for (unsigned v = 0; v < am->mNumVertices; ++v) {
@@ -212,12 +251,26 @@ TriMesh load_assimp_mesh(const std::filesystem::path& path, const std::string& e
       if (!normals_ok) part.normals.clear();
       for (unsigned f = 0; f < am->mNumFaces; ++f) {
         const aiFace& face = am->mFaces[f];
-        if (face.mNumIndices != 3) continue;
-        for (int k = 0; k < 3; ++k) part.indices.push_back(face.mIndices[k]);
+        if (face.mNumIndices < 3) continue;  // a point or a line
+        for (unsigned k = 0; k < face.mNumIndices; ++k) {
+          if (face.mIndices[k] >= am->mNumVertices) {
+            fail(path, "face " + std::to_string(f) + " uses vertex " + std::to_string(face.mIndices[k]) + " of " +
+                           std::to_string(am->mNumVertices) + " (expected indices in range)");
+          }
+        }
+        for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {  // a fan: OBJ's convex polygons
+          part.indices.push_back(face.mIndices[0]);
+          part.indices.push_back(face.mIndices[k]);
+          part.indices.push_back(face.mIndices[k + 1]);
+        }
+        if (part.indices.size() > 3 * static_cast<std::size_t>(limits::kMaxMeshTriangles)) {
+          fail(path, "more than " + std::to_string(limits::kMaxMeshTriangles) + " triangles");
+        }
       }
       if (M.topLeftCorner<3, 3>().determinant() < 0) {  // a mirroring transform flips the winding
         for (std::size_t t = 0; t + 2 < part.indices.size(); t += 3) std::swap(part.indices[t + 1], part.indices[t + 2]);
       }
+      join_identical_vertices(part);  // before normals are computed from the shared vertices
       check_mesh(part, path.string());  // indices in range before normals are computed from them
       if (part.normals.empty()) compute_vertex_normals(part);
       const auto offset = static_cast<std::uint32_t>(mesh.positions.size());

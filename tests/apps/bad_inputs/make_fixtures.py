@@ -441,6 +441,15 @@ os.remove(J(d, "manifest.shard-1-of-2.json"))
 # rows, and OpenCV allocated 51 GB for K_0 before looking at its data.
 sequence_copy("calib_rows_mangled", files={"calib.yaml": calib.encode().replace(b"K_0: !!opencv-matrix\n   rows: 3",
                                                                               b"K_0: !!opencv-matrix\n   rows:\xa03", 1)})
+# fuzz_mesh: assimp 5.2's PLY reader crashed (SIGSEGV) on this header, "element" mangled and no end_header.
+mesh_scenario("ply_fuzz_crash", "fuzz_crash.ply",
+              b"ply\nformat binary_little_endian 1.0\nelem" + b"@" * 53 + b"ent vertex 3\nproperty float x\nproperty float y\n"
+              b"property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_h,eader\n" + bytes(14) + b" A" +
+              bytes(14) + b" A\x00\x00\x00\x00\x03\x00\x00\x00\x00\x01\x00\x00\x00\x02\x00\x00\x00")
+# fuzz_mesh: assimp 5.2's post-processing aborted the process on a binary PLY face index out of range.
+mesh_scenario("ply_binary_face_range", "binary_face_range.ply",
+              b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+              b"element face 1\nproperty list uchar int vertex_indices\nend_header\n" + tri + struct.pack("<B3i", 3, 0, 1, 7))
 # The same within the YAML subset: 999999999 rows are refused before OpenCV allocates them.
 sequence_copy("calib_rows_huge", files={"calib.yaml": calib.replace("K_0: !!opencv-matrix\n   rows: 3",
                                                                    "K_0: !!opencv-matrix\n   rows: 999999999", 1)})
