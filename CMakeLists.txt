@@ -16,6 +16,24 @@ option(LCTRACK_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-deprecated-enum-enum-conversion)
 
+# Sanitizers (docs/reliability.md): e.g. -DLCTRACK_SANITIZE=address,undefined
+# with RelWithDebInfo. Every target, tests included, is instrumented; UBSan
+# findings abort (no recovery), so a test that trips one fails.
+set(LCTRACK_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every target (empty: none)")
+if(LCTRACK_SANITIZE)
+  add_compile_options(-fsanitize=${LCTRACK_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${LCTRACK_SANITIZE})
+  if(LCTRACK_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
+
+# libFuzzer harnesses of every loader (tests/fuzz): clang only.
+option(LCTRACK_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
+if(LCTRACK_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "LCTRACK_FUZZ=ON needs clang (e.g. CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(nlohmann_json 3 REQUIRED)
@@ -38,6 +56,13 @@ foreach(module core scenarios render synth tracker eval apps)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# The loaders the fuzzers drive get libFuzzer's coverage counters (only
+# they: the rest of a sanitizer build runs at full speed).
+if(LCTRACK_FUZZ)
+  target_compile_options(lctrack_core PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_options(lctrack_scenarios PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 
 # Scene generators shared by the tests and the benchmarks (lctrack_test_scenes).
 if(LCTRACK_BUILD_TESTS OR LCTRACK_BUILD_BENCH)

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs exactly the Debian 12 packages lctrack needs to build, test and run.
+# Installs exactly the Debian 12 packages lctrack needs to build, test and run
+# (clang-14, its sanitizer and libFuzzer runtimes and llvm-14's symbolizer:
+# the sanitizer stage of scripts/test.sh).
 # Idempotent: when everything is present it only checks (no apt-get update).
 set -euo pipefail
 
@@ -15,6 +17,7 @@ PACKAGES=(
   libcli11-dev
   libbenchmark-dev
   python3
+  clang-14 libclang-rt-14-dev llvm-14
 )
 
 missing=()

@@ -15,6 +15,10 @@ foreach(dir core scenarios render synth tracker eval apps gates)
     add_subdirectory(${dir})
   endif()
 endforeach()
+# libFuzzer harnesses (label fuzz), only in a -DLCTRACK_FUZZ=ON clang build.
+if(LCTRACK_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # Every TEST_CASE name must survive catch_discover_tests: a ';' cuts it, and
 # the cut name runs no test yet passes (label unit: it runs with the unit tests).

@@ -37,6 +37,12 @@ foreach(line IN LISTS bad_input_lines)
                    ${PROJECT_SOURCE_DIR} ${bad_inputs_fx} ${bad_inputs_scratch})
   set_tests_properties(bad_inputs.${case} PROPERTIES FIXTURES_REQUIRED bad_inputs LABELS apps TIMEOUT 150)
 endforeach()
+# ASan reserves terabytes of virtual address space for its shadow memory, so
+# a case that limits it (ulimit -v) cannot start under ASan; it runs in the
+# Release stage.
+if(LCTRACK_SANITIZE MATCHES "address")
+  set_tests_properties(bad_inputs.env.threads_cannot_start PROPERTIES DISABLED TRUE)
+endif()
 # Every case line became a test: counted again outside CMake.
 add_test(NAME bad_inputs.catalogue_complete
          COMMAND ${bad_inputs}/count_cases.sh ${bad_inputs}/cases.tsv ${bad_input_cases})

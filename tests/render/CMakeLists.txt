@@ -12,4 +12,8 @@ if(TARGET lctrack_scenarios)
   target_compile_definitions(test_render PRIVATE LCTRACK_HAVE_SCENARIOS)
 endif()
 target_compile_definitions(test_render PRIVATE LCTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-catch_discover_tests(test_render PROPERTIES LABELS render)
+catch_discover_tests(test_render TEST_SPEC "~[memory]" PROPERTIES LABELS render)
+# [memory] measures resident memory: under ASan, freed blocks wait in its
+# quarantine (up to 256 MB) and would count, so that test runs without one.
+catch_discover_tests(test_render TEST_SPEC "[memory]" PROPERTIES LABELS render
+                     ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::quarantine_size_mb=0")

@@ -70,7 +70,7 @@ TEST_CASE("two renderers on one thread keep their own state", "[render]") {
   CHECK(area_b > 4 * area_a);
 }
 
-TEST_CASE("200 renders in a row keep memory flat", "[render]") {
+TEST_CASE("200 renders in a row keep memory flat", "[render][memory]") {
   Renderer renderer(640, 480);
   std::mt19937 rng(3);
   const Assembly assembly = random_assembly(rng, SE3::Identity(), 32);

@@ -1,0 +1,36 @@
+# libFuzzer harnesses of every loader (-DLCTRACK_FUZZ=ON, clang; see
+# docs/reliability.md). Each harness is an executable fuzz_NAME; the CTest
+# test fuzz.NAME (label fuzz) runs it for LCTRACK_FUZZ_SECONDS, seeded with
+# the project's own files and the bad-input catalogue's fixtures. A finding
+# fails the test and leaves its input in the test's work folder.
+set(LCTRACK_FUZZ_SECONDS 60 CACHE STRING "Seconds of each fuzz.* smoke test")
+set(fx ${LCTRACK_TEST_TMP}/bad_inputs/fx)
+set(src ${PROJECT_SOURCE_DIR})
+
+function(lctrack_fuzzer name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_SMOKE_TEST" "" "SEEDS")
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} PRIVATE lctrack_scenarios)
+  target_compile_definitions(fuzz_${name} PRIVATE LCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  if(arg_NO_SMOKE_TEST)
+    return()
+  endif()
+  add_test(NAME fuzz.${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh $<TARGET_FILE:fuzz_${name}> ${LCTRACK_FUZZ_SECONDS}
+                   ${LCTRACK_TEST_TMP}/fuzz/${name} ${arg_SEEDS})
+  set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz FIXTURES_REQUIRED bad_inputs
+                       TIMEOUT 600)
+endfunction()
+
+# Seeds: globs, expanded by run_fuzz.sh (the fixtures exist only at test time).
+lctrack_fuzzer(scenario SEEDS "${src}/scenarios/*/scenario.json" "${src}/scenarios/*/mechanism.json"
+               "${src}/tests/scenarios/data/*.json" "${fx}/scen/*.json" "${fx}/mech/*.json")
+lctrack_fuzzer(gltf SEEDS "${src}/scenarios/piston/meshes/*.glb" "${fx}/scen/meshes/*.gl*" "${fx}/scen/meshes/ext/*.gltf")
+# OBJ, PLY and STL (assimp): built, not yet a smoke test, because assimp 5.2
+# itself still crashes on malformed OBJ files (docs/reliability.md).
+lctrack_fuzzer(mesh_assimp NO_SMOKE_TEST)
+lctrack_fuzzer(calib SEEDS "${fx}/*/calib.yaml" "${fx}/*/intrinsics.yml" "${fx}/*/extrinsics.yml")
+lctrack_fuzzer(state SEEDS "${fx}/*/init.json" "${fx}/*/gt.json")
+lctrack_fuzzer(track_json SEEDS "${fx}/track/track.json" "${fx}/tracks/*.json")
+lctrack_fuzzer(manifest SEEDS "${fx}/seq/manifest.json" "${fx}/*/manifest*.json")
