@@ -44,8 +44,6 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 # tinygltf: Debian's libtinygltf-dev ships a shared library and a CMake package.
 find_package(TinyGLTF REQUIRED)
-# assimp: OBJ, PLY and STL meshes (laser scans, CAD exports); glTF stays on tinygltf.
-find_package(assimp REQUIRED)
 
 # Version string shared by the CLI (lctrack --version).
 configure_file(${CMAKE_SOURCE_DIR}/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/lctrack/version.hpp @ONLY)

@@ -5,10 +5,10 @@
 /// Formats, chosen by the file's extension (case-insensitive):
 ///   .glb, .gltf   glTF 2.0 through tinygltf (scenarios/gltf_io.hpp): node
 ///                 transforms, base colour, external buffers beside the file
-///   .obj          Wavefront OBJ through assimp (geometry only; an .mtl is
-///                 never read)
-///   .ply          Stanford PLY, ASCII or binary, through assimp
-///   .stl          STL, ASCII or binary, through assimp
+///   .obj          Wavefront OBJ, read by lctrack (geometry only: v, vn, f;
+///                 an .mtl is never read)
+///   .ply          Stanford PLY, ASCII or binary, read by lctrack
+///   .stl          STL, ASCII or binary, read by lctrack
 #include <filesystem>
 #include <string>
 #include <vector>

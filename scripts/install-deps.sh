@@ -11,7 +11,6 @@ PACKAGES=(
   libopencv-dev
   libosmesa6-dev
   libtinygltf-dev
-  libassimp-dev
   nlohmann-json3-dev
   catch2
   libcli11-dev

@@ -8,14 +8,11 @@ set(fx ${LCTRACK_TEST_TMP}/bad_inputs/fx)
 set(src ${PROJECT_SOURCE_DIR})
 
 function(lctrack_fuzzer name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_SMOKE_TEST" "" "SEEDS")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SEEDS")
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE lctrack_scenarios)
   target_compile_definitions(fuzz_${name} PRIVATE LCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
-  if(arg_NO_SMOKE_TEST)
-    return()
-  endif()
   add_test(NAME fuzz.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh $<TARGET_FILE:fuzz_${name}> ${LCTRACK_FUZZ_SECONDS}
                    ${LCTRACK_TEST_TMP}/fuzz/${name} ${arg_SEEDS})
@@ -27,9 +24,7 @@ endfunction()
 lctrack_fuzzer(scenario SEEDS "${src}/scenarios/*/scenario.json" "${src}/scenarios/*/mechanism.json"
                "${src}/tests/scenarios/data/*.json" "${fx}/scen/*.json" "${fx}/mech/*.json")
 lctrack_fuzzer(gltf SEEDS "${src}/scenarios/piston/meshes/*.glb" "${fx}/scen/meshes/*.gl*" "${fx}/scen/meshes/ext/*.gltf")
-# OBJ, PLY and STL (assimp): built, not yet a smoke test, because assimp 5.2
-# itself still crashes on malformed OBJ files (docs/reliability.md).
-lctrack_fuzzer(mesh_assimp NO_SMOKE_TEST)
+lctrack_fuzzer(mesh SEEDS "${fx}/mesh_seeds/*" "${fx}/scen/meshes/*.obj" "${fx}/scen/meshes/*.ply" "${fx}/scen/meshes/*.stl")
 lctrack_fuzzer(calib SEEDS "${fx}/*/calib.yaml" "${fx}/*/intrinsics.yml" "${fx}/*/extrinsics.yml")
 lctrack_fuzzer(state SEEDS "${fx}/*/init.json" "${fx}/*/gt.json")
 lctrack_fuzzer(track_json SEEDS "${fx}/track/track.json" "${fx}/tracks/*.json")

@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <set>
 #include <tuple>
@@ -275,6 +277,172 @@ TEST_CASE("broken OBJ, PLY and STL files are InputErrors naming the file", "[sce
   test::write_bytes(dir / "junk.obj", std::string("\x01\x02\x03 not an obj"));
   CHECK(contains(load_error(dir / "junk.obj"), "junk.obj: "));
   CHECK(contains(load_error(dir / "missing.ply"), "missing.ply: mesh file does not exist"));
+}
+
+TEST_CASE("the OBJ reader: corner forms, negative indices, polygons, normals per corner, skipped statements", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_obj");
+  // A unit square as one quad, corners v/vt/vn and negative (relative) indices,
+  // between statements a real exporter writes.
+  test::write_bytes(dir / "quad.obj",
+                    "# exported\r\nmtllib quad.mtl\no Quad\ng side\ns off\nusemtl grey\n"
+                    "v 0 0 0\nv 1 0 0 1.0\nv 1 1 0 0.5 0.5 0.5\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 2\n"
+                    "f -4/1/1 -3/2/1 -2/3/1 -1/4/1\nl 1 2\np 3\n");
+  const TriMesh quad = load_mesh(dir / "quad.obj");
+  REQUIRE(quad.num_triangles() == 2);
+  REQUIRE(quad.positions.size() == 4);  // the fan's shared corners joined
+  REQUIRE(quad.normals.size() == 4);
+  for (const auto& n : quad.normals) CHECK((n - Eigen::Vector3f(0, 0, 1)).norm() < 1e-6f);  // normalised
+  const std::vector<std::uint32_t> fan{0, 1, 2, 0, 2, 3};
+  CHECK(quad.indices == fan);
+  CHECK(quad.positions[2] == Eigen::Vector3f(1, 1, 0));  // w and the vertex colour ignored
+
+  // A vertex with two normals (a sharp edge) stays two vertices; without a
+  // normal on every corner the normals are computed (outward, counter-clockwise).
+  test::write_bytes(dir / "edge.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 -1\nvn 0 -1 0\nf 1//1 3//1 2//1\nf 1//2 2//2 4//2\n");
+  CHECK(load_mesh(dir / "edge.obj").positions.size() == 6);
+  test::write_bytes(dir / "computed.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 -1\nf 1//1 3//1 2//1\nf 1 2 4\n");
+  const TriMesh computed = load_mesh(dir / "computed.obj");
+  REQUIRE(computed.positions.size() == 4);
+  REQUIRE(computed.normals.size() == 4);
+  int found = 0;
+  for (std::size_t i = 0; i < computed.positions.size(); ++i) {
+    if (computed.positions[i] != Eigen::Vector3f(0, 1, 0)) continue;
+    CHECK((computed.normals[i] - Eigen::Vector3f(0, 0, -1)).norm() < 1e-6f);  // it lies only on that face
+    ++found;
+  }
+  CHECK(found == 1);
+
+  // The box as a scanner exports it: the same box as the other formats.
+  test::write_bytes(dir / "box.obj", test::obj_text(known_box(), true, ""));
+  check_box(load_mesh(dir / "box.obj"));
+
+  const auto error_of = [&](const char* name, const std::string& text) {
+    test::write_bytes(dir / name, text);
+    return load_error(dir / name);
+  };
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  CHECK(contains(error_of("unknown.obj", tri + "fc 1 2 3\n"), "unknown.obj: not a loadable Wavefront OBJ file: line 4: unknown statement 'fc'"));
+  CHECK(contains(error_of("range.obj", tri + "f 1 2 4\n"), "range.obj: not a loadable Wavefront OBJ file: a face uses vertex 4 of 3"));
+  CHECK(contains(error_of("zero.obj", tri + "f 0 1 2\n"), "zero.obj: not a loadable Wavefront OBJ file: line 4: '0' is not a vertex index"));
+  CHECK(contains(error_of("before.obj", tri + "f -1 -2 -4\n"), "line 4: vertex index -4 reaches before the first vertex"));
+  CHECK(contains(error_of("normal.obj", tri + "vn 0 0 1\nf 1//1 2//1 3//2\n"), "normal.obj: not a loadable Wavefront OBJ file: a face uses normal 2 of 1"));
+  CHECK(contains(error_of("nan.obj", "v 0 nan 0\n"), "nan.obj: not a loadable Wavefront OBJ file: line 1: 'nan' is not a finite number (expected the y coordinate)"));
+  CHECK(contains(error_of("huge.obj", "v 0 1e999 0\n"), "line 1: '1e999' is not a finite number"));
+  CHECK(contains(error_of("short.obj", "v 0 1\n"), "line 1: 'v' takes x y z"));
+  CHECK(contains(error_of("line.obj", tri + "f 1 2\n"), "line 4: a face has at least 3 corners, this one 2"));
+  CHECK(contains(error_of("slashes.obj", tri + "f 1/1/1/1 2 3\n"), "line 4: '1/1/1/1' has more than v/vt/vn"));
+  CHECK(contains(error_of("nofaces.obj", tri + "l 1 2\n"), "nofaces.obj: the Wavefront OBJ file holds no triangle mesh (expected at least one face 'f')"));
+  // assimp 5.2's OBJ reader crashed on these 16 bytes (found by fuzz_mesh).
+  CHECK(contains(error_of("fuzz_crash.obj", std::string("mtllib b\0map_ns\0", 16)), "fuzz_crash.obj: the Wavefront OBJ file holds no triangle mesh"));
+}
+
+namespace {
+
+/// `v` as the bytes of a big-endian `T`.
+template <class T>
+std::string big_endian(T v) {
+  std::string b(sizeof(T), '\0');
+  std::memcpy(b.data(), &v, sizeof(T));
+  std::reverse(b.begin(), b.end());
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("the PLY reader: big endian, normals, quads, other elements and properties read past", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_ply");
+  // A unit square as one quad, in big endian, with normals, a colour per
+  // vertex, a double, an element before and after and a list it does not use.
+  std::string ply =
+      "ply\r\nformat binary_big_endian 1.0\r\ncomment from a scanner\r\nobj_info scanner 3\r\nelement camera 1\r\nproperty list ushort double view\r\n"
+      "element vertex 4\r\nproperty double x\r\nproperty float y\r\nproperty float z\r\nproperty uchar red\r\nproperty float nx\r\n"
+      "property float ny\r\nproperty float nz\r\nelement face 1\r\nproperty uchar flags\r\nproperty list uint8 uint32 vertex_index\r\n"
+      "element edge 1\r\nproperty int a\r\nproperty int b\r\nend_header\r\n";
+  ply += big_endian<std::uint16_t>(2) + big_endian(1.5) + big_endian(-2.5);
+  const float xy[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (const auto& v : xy) ply += big_endian<double>(v[0]) + big_endian(v[1]) + big_endian(0.0f) + '\x7f' + big_endian(0.0f) + big_endian(0.0f) + big_endian(3.0f);
+  ply += std::string("\x01\x04", 2);
+  for (std::uint32_t i = 0; i < 4; ++i) ply += big_endian(i);
+  ply += big_endian<std::int32_t>(0) + big_endian<std::int32_t>(1);
+  test::write_bytes(dir / "quad.ply", ply);
+  const TriMesh quad = load_mesh(dir / "quad.ply");
+  REQUIRE(quad.num_triangles() == 2);
+  REQUIRE(quad.positions.size() == 4);
+  CHECK(quad.indices == std::vector<std::uint32_t>{0, 1, 2, 0, 2, 3});
+  CHECK(quad.positions[2] == Eigen::Vector3f(1, 1, 0));
+  REQUIRE(quad.normals.size() == 4);
+  for (const auto& n : quad.normals) CHECK((n - Eigen::Vector3f(0, 0, 1)).norm() < 1e-6f);  // the file's, normalised
+
+  // The same quad in ascii, numbers over lines as the format allows.
+  test::write_bytes(dir / "quad_ascii.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                                            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0\n0 1 1 0 0 1 0\n4 0 1 2 3\n");
+  const TriMesh ascii = load_mesh(dir / "quad_ascii.ply");
+  CHECK(ascii.indices == quad.indices);
+  CHECK(ascii.positions == quad.positions);
+  REQUIRE(ascii.normals.size() == 4);  // computed
+  CHECK((ascii.normals[0] - Eigen::Vector3f(0, 0, 1)).norm() < 1e-6f);
+
+  const auto error_of = [&](const char* name, const std::string& text) {
+    test::write_bytes(dir / name, text);
+    return load_error(dir / name);
+  };
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string faces = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string tri = "0 0 0\n1 0 0\n0 1 0\n";
+  CHECK(contains(error_of("ok.ply", head + faces + tri + "3 0 1 2\n"), "(no error)"));
+  CHECK(contains(error_of("short.ply", head + faces + tri + "3 0 1\n"), "short.ply: not a loadable PLY file: the file ends before face 0's vertex_indices"));
+  CHECK(contains(error_of("word.ply", head + faces + "0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n"), "word.ply: not a loadable PLY file: vertex 1's y is 'x' (expected a number)"));
+  CHECK(contains(error_of("fraction.ply", head + faces + tri + "3 0 1.5 2\n"), "face 0's vertex_indices is '1.5' (expected an integer)"));
+  CHECK(contains(error_of("range.ply", head + faces + tri + "3 0 1 3\n"), "range.ply: face 0 uses vertex 3 of 3"));
+  CHECK(contains(error_of("negative.ply", head + faces + tri + "3 0 -1 2\n"), "negative.ply: face 0 uses vertex -1 of 3"));
+  CHECK(contains(error_of("noz.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n" + faces + "0 0\n1 0\n0 1\n3 0 1 2\n"),
+                 "noz.ply: not a loadable PLY file: the element vertex has no property x, y or z"));
+  CHECK(contains(error_of("nolist.ply", head + "element face 1\nproperty int vertex_indices\nend_header\n" + tri + "3\n"),
+                 "nolist.ply: not a loadable PLY file: the element face has no list vertex_indices"));
+  CHECK(contains(error_of("float_list.ply", head + "element face 1\nproperty list uchar float vertex_indices\nend_header\n" + tri + "3 0 1 2\n"),
+                 "face.vertex_indices has items of a floating-point type"));
+  CHECK(contains(error_of("list_type.ply", head + "element face 1\nproperty list float int vertex_indices\nend_header\n" + tri + "3 0 1 2\n"),
+                 "list_type.ply: not a loadable PLY file: header line 8: expected 'property list COUNT_TYPE ITEM_TYPE NAME'"));
+  CHECK(contains(error_of("comment_end.ply", "ply\nformat ascii 1.0\ncomment end_header\n"), "comment_end.ply: not a loadable PLY file: no end_header line"));
+  CHECK(contains(error_of("points.ply", head + "end_header\n" + tri), "points.ply: the PLY file holds no triangle mesh"));
+  // Binary: a list count that runs past the end of the file (assimp 5.2
+  // read past its buffer on bodies like this, found by fuzz_mesh).
+  std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n" + faces;
+  for (float c : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) bin += std::string(reinterpret_cast<const char*>(&c), 4);
+  CHECK(contains(error_of("overrun.ply", bin + std::string("\xff\0\0\0\0\1\0\0\0", 9)),
+                 "overrun.ply: not a loadable PLY file: the file ends inside face 0's vertex_indices (expected the body the header announces)"));
+}
+
+TEST_CASE("the STL reader: binary behind a 'solid' header, ascii polygons and solids, degenerate facets dropped", "[scenarios][mesh_io]") {
+  const auto dir = test::scratch("mesh_stl");
+  const TriMesh box = known_box();
+  // Exporters that write "solid" into a binary header: the size decides.
+  std::string bin = test::stl_binary(box);
+  bin.replace(0, 5, "solid");
+  test::write_bytes(dir / "solid_header.stl", bin);
+  check_box(load_mesh(dir / "solid_header.stl"));
+  // ascii: two solids, a quad loop, the file's normal (wrong here) not used, a degenerate facet dropped.
+  test::write_bytes(dir / "two.stl",
+                    "solid a\n facet normal 0 0 0\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 1 1 0\n   vertex 0 1 0\n  endloop\n endfacet\n"
+                    "endsolid a\nsolid b\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 2 0 0\nendloop\nendfacet\nendsolid\n");
+  const TriMesh two = load_mesh(dir / "two.stl");
+  REQUIRE(two.num_triangles() == 2);
+  CHECK(two.positions.size() == 4);
+  for (const auto& n : two.normals) CHECK((n - Eigen::Vector3f(0, 0, 1)).norm() < 1e-6f);
+
+  const auto error_of = [&](const char* name, const std::string& text) {
+    test::write_bytes(dir / name, text);
+    return load_error(dir / name);
+  };
+  const std::string facet = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
+  CHECK(contains(error_of("ok.stl", "solid\n" + facet + "endsolid\n"), "(no error)"));
+  CHECK(contains(error_of("loop.stl", "solid x\nfacet normal 0 0 1\nouter lop\n"), "loop.stl: not a loadable STL file: line 3: expected 'loop', got 'lop'"));
+  CHECK(contains(error_of("number.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 nan 0\n"), "number.stl: not a loadable STL file: line 4: expected a finite number, got 'nan'"));
+  CHECK(contains(error_of("two_vertices.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n"), "line 6: expected at least 3 vertices in a loop"));
+  CHECK(contains(error_of("unended.stl", "solid x\n" + facet), "unended.stl: not a loadable STL file: line 9: expected 'facet' or 'endsolid', got the end of the file"));
+  CHECK(contains(error_of("flat.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 2 0 0\nendloop\nendfacet\nendsolid\n"),
+                 "flat.stl: the STL file holds no triangle mesh (expected at least one triangle of non-zero area)"));
+  CHECK(contains(error_of("tiny.stl", "abc"), "tiny.stl: not a loadable STL file: 3 bytes, neither ascii ('solid' ...) nor binary (at least 84 bytes)"));
 }
 
 namespace {

@@ -450,12 +450,42 @@ mesh_scenario("ply_fuzz_crash", "fuzz_crash.ply",
 mesh_scenario("ply_binary_face_range", "binary_face_range.ply",
               b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
               b"element face 1\nproperty list uchar int vertex_indices\nend_header\n" + tri + struct.pack("<B3i", 3, 0, 1, 7))
+# fuzz_mesh: assimp 5.2's OBJ reader crashed (SIGSEGV) on these 16 bytes (minimised from a 24 kB finding);
+# lctrack reads OBJ itself since.
+mesh_scenario("obj_assimp_crash", "fuzz_crash.obj", b"mtllib b\x00map_ns\x00")
+mesh_scenario("obj_unknown_statement", "unknown.obj", b"v 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nfc 1 2 3\n")
+mesh_scenario("obj_index_range", "index_range.obj", b"v 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nf 1 2 4\n")
+# A binary PLY whose last face's list count (255) runs past the end of the file.
+mesh_scenario("ply_list_past_end", "list_past_end.ply",
+              b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+              b"element face 2\nproperty list uchar int vertex_indices\nend_header\n" + tri + struct.pack("<B3i", 3, 0, 1, 2) +
+              struct.pack("<B3i", 255, 0, 1, 2))
+mesh_scenario("obj_valid", "tri.obj", b"# a triangle\nv 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nvn 0 0 1\nf -3//1 -2//1 -1//1\n")
 # The same within the YAML subset: 999999999 rows are refused before OpenCV allocates them.
 sequence_copy("calib_rows_huge", files={"calib.yaml": calib.replace("K_0: !!opencv-matrix\n   rows: 3",
                                                                    "K_0: !!opencv-matrix\n   rows: 999999999", 1)})
 # fuzz_calib: OpenCV 4.6's YAML parser loops for ever on these 19 bytes (minimised from the finding).
 sequence_copy("calib_opencv_hang", files={"calib.yaml": "%YAML:1.\n s:]\necv-\n"})
 sequence_copy("calib_opencv_hang_header_ok", files={"calib.yaml": "%YAML:1.0\n s:]\necv-\n"})
+
+# --- valid OBJ, PLY and STL files: seeds of fuzz_mesh (tests/fuzz) ------------
+cube_v = [(x, y, z) for x in (0, 0.01) for y in (0, 0.01) for z in (0, 0.01)]
+cube_q = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+cube_t = [t for q in cube_q for t in ((q[0], q[1], q[2]), (q[0], q[2], q[3]))]
+write(J(fx, "mesh_seeds", "cube.obj"), "# cube\nmtllib c.mtl\no cube\n" + "".join("v %g %g %g\n" % v for v in cube_v) +
+      "vt 0 0\nvn 1 0 0\ns 1\nusemtl m\n" + "".join("f %d/1/1 %d/1/1 %d/1/1 %d/1/1\n" % tuple(i + 1 for i in q) for q in cube_q[:3]) +
+      "".join("f %d %d %d %d\n" % tuple(i - 8 for i in q) for q in cube_q[3:]))
+write(J(fx, "mesh_seeds", "cube_ascii.ply"), "ply\nformat ascii 1.0\ncomment seed\nelement vertex 8\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 6\nproperty list uchar int vertex_indices\nend_header\n" +
+      "".join("%g %g %g\n" % v for v in cube_v) + "".join("4 %d %d %d %d\n" % q for q in cube_q))
+write(J(fx, "mesh_seeds", "cube_binary.ply"), b"ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+      b"property float z\nelement face 12\nproperty list uchar int vertex_indices\nend_header\n" +
+      b"".join(struct.pack("<3f", *v) for v in cube_v) + b"".join(struct.pack("<B3i", 3, *t) for t in cube_t))
+write(J(fx, "mesh_seeds", "cube_ascii.stl"), "solid cube\n" + "".join(
+    "facet normal 0 0 0\nouter loop\n" + "".join("vertex %g %g %g\n" % cube_v[i] for i in t) + "endloop\nendfacet\n" for t in cube_t) +
+      "endsolid cube\n")
+write(J(fx, "mesh_seeds", "cube_binary.stl"), bytes(80) + struct.pack("<I", len(cube_t)) + b"".join(
+    struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *cube_v[i]) for i in t) + bytes(2) for t in cube_t))
 
 # --- plain files where directories are expected ---------------------------
 write(J(fx, "a_file"), "not a directory\n")

@@ -1,11 +1,9 @@
-/// libFuzzer harness: the OBJ, PLY and STL mesh loader (scenarios/mesh_io.hpp,
-/// through assimp). The file's extension comes from what the input starts
-/// with, as a user's file would be named: "ply" .ply, "solid" .stl; anything
-/// else .obj or (binary) .stl by its first byte. So each seed meets its own
-/// reader and one corpus feeds all three.
-///
-/// Not in the CI smoke runs yet: Debian's assimp 5.2 still crashes inside its
-/// OBJ reader on malformed files (docs/reliability.md, "Open findings").
+/// libFuzzer harness: the OBJ, PLY and STL mesh readers (scenarios/
+/// scan_formats.cpp, through load_mesh of scenarios/mesh_io.hpp). The file's
+/// extension comes from what the input starts with, as a user's file would
+/// be named: "ply" .ply, "solid" .stl; anything else .obj or (binary) .stl
+/// by its first byte. So each seed meets its own reader and one corpus feeds
+/// all three.
 #include <cstring>
 #include <filesystem>
 #include <string>

@@ -1,0 +1,19 @@
+#pragma once
+/// The scan formats, read by lctrack itself: Wavefront OBJ, Stanford PLY
+/// (ascii and binary) and STL (ascii and binary). Each returns one TriMesh
+/// in the file's own unit, triangulated, identical vertices joined, normals
+/// computed when the file has none; every count and index is checked against
+/// the file and the mesh limits, and a malformed file is an InputError
+/// naming it and what was expected. load_mesh (scenarios/mesh_io.hpp) is the
+/// entry point that picks one by extension.
+#include <filesystem>
+
+#include "core/mesh.hpp"
+
+namespace lct {
+
+TriMesh load_obj_mesh(const std::filesystem::path& path);
+TriMesh load_ply_mesh(const std::filesystem::path& path);
+TriMesh load_stl_mesh(const std::filesystem::path& path);
+
+}  // namespace lct
