@@ -116,11 +116,20 @@ class PlyBody {
   PlyBody(const std::filesystem::path& path, const std::string& bytes, std::size_t begin, int format)
       : path_(path), bytes_(bytes), pos_(begin), format_(format) {}
 
-  /// The next value of type `t`; `what` names it in an error.
-  double next(const PlyType& t, const std::string& what) {
+  /// What a value is, for an error: "face 3's vertex_indices count".
+  struct Where {
+    const std::string& element;
+    long long instance;
+    const std::string& property;
+    bool count;
+    std::string str() const { return element + " " + std::to_string(instance) + "'s " + property + (count ? " count" : ""); }
+  };
+
+  /// The next value of type `t`.
+  double next(const PlyType& t, const Where& what) {
     if (format_ == 0) return next_ascii(t, what);
     if (pos_ + static_cast<std::size_t>(t.size) > bytes_.size()) {
-      fail(path_, "not a loadable PLY file: the file ends inside " + what + " (expected the body the header announces)");
+      fail(path_, "not a loadable PLY file: the file ends inside " + what.str() + " (expected the body the header announces)");
     }
     unsigned char b[8];
     std::memcpy(b, bytes_.data() + pos_, static_cast<std::size_t>(t.size));
@@ -139,17 +148,20 @@ class PlyBody {
   }
 
  private:
-  double next_ascii(const PlyType& t, const std::string& what) {
+  double next_ascii(const PlyType& t, const Where& what) {
     while (pos_ < bytes_.size() && (bytes_[pos_] == ' ' || bytes_[pos_] == '\t' || bytes_[pos_] == '\r' || bytes_[pos_] == '\n')) ++pos_;
     const std::size_t start = pos_;
     while (pos_ < bytes_.size() && bytes_[pos_] != ' ' && bytes_[pos_] != '\t' && bytes_[pos_] != '\r' && bytes_[pos_] != '\n') ++pos_;
-    if (start == pos_) fail(path_, "not a loadable PLY file: the file ends before " + what + " (expected the body the header announces)");
+    if (start == pos_) fail(path_, "not a loadable PLY file: the file ends before " + what.str() + " (expected the body the header announces)");
     const std::string_view word(bytes_.data() + start, pos_ - start);
     double x = 0.0;
     const auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), x);
-    if (ec != std::errc() || end != word.data() + word.size() || (t.integer && x != std::floor(x))) {
-      fail(path_, "not a loadable PLY file: " + what + " is '" + std::string(word.substr(0, 32)) + "' (expected " +
-                      (t.integer ? "an integer" : "a number") + ")");
+    const double bits = 8.0 * t.size;  // an integer type's range
+    const double lo = t.is_signed ? -std::exp2(bits - 1) : 0.0, hi = t.is_signed ? std::exp2(bits - 1) - 1 : std::exp2(bits) - 1;
+    if (ec != std::errc() || end != word.data() + word.size() || (t.integer && (x != std::floor(x) || x < lo || x > hi))) {
+      fail(path_, "not a loadable PLY file: " + what.str() + " is '" + std::string(word.substr(0, 32)) + "' (expected " +
+                      (t.integer ? "an integer in " + std::to_string(static_cast<long long>(lo)) + ".." + std::to_string(static_cast<long long>(hi))
+                                 : std::string("a number")) + ")");
     }
     return x;
   }
@@ -385,17 +397,16 @@ TriMesh load_ply_mesh(const std::filesystem::path& path) {
     for (long long i = 0; i < e.count; ++i) {
       for (std::size_t p = 0; p < e.properties.size(); ++p) {
         const PlyProperty& prop = e.properties[p];
-        const std::string what = e.name + " " + std::to_string(i) + "'s " + prop.name;
         if (prop.count_type.size == 0) {
-          values[p] = in.next(prop.type, what);
+          values[p] = in.next(prop.type, {e.name, i, prop.name, false});
           continue;
         }
-        const double count = in.next(prop.count_type, what + " count");
-        if (count < 0 || count > 1e6) fail(path, "not a loadable PLY file: " + what + " has " + std::to_string(static_cast<long long>(count)) + " items (expected 0 to 1000000)");
+        const double count = in.next(prop.count_type, {e.name, i, prop.name, true});
+        if (count < 0 || count > 1e6) fail(path, "not a loadable PLY file: " + PlyBody::Where{e.name, i, prop.name, false}.str() + " has " + std::to_string(static_cast<long long>(count)) + " items (expected 0 to 1000000)");
         const bool keep = is_face && static_cast<int>(p) == indices;
         if (keep) polygon.clear();
         for (long long k = 0; k < static_cast<long long>(count); ++k) {
-          const double v = in.next(prop.type, what);
+          const double v = in.next(prop.type, {e.name, i, prop.name, false});
           if (keep) polygon.push_back(static_cast<long long>(v));
         }
       }

@@ -392,7 +392,10 @@ TEST_CASE("the PLY reader: big endian, normals, quads, other elements and proper
   CHECK(contains(error_of("ok.ply", head + faces + tri + "3 0 1 2\n"), "(no error)"));
   CHECK(contains(error_of("short.ply", head + faces + tri + "3 0 1\n"), "short.ply: not a loadable PLY file: the file ends before face 0's vertex_indices"));
   CHECK(contains(error_of("word.ply", head + faces + "0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n"), "word.ply: not a loadable PLY file: vertex 1's y is 'x' (expected a number)"));
-  CHECK(contains(error_of("fraction.ply", head + faces + tri + "3 0 1.5 2\n"), "face 0's vertex_indices is '1.5' (expected an integer)"));
+  CHECK(contains(error_of("fraction.ply", head + faces + tri + "3 0 1.5 2\n"), "face 0's vertex_indices is '1.5' (expected an integer in -2147483648..2147483647)"));
+  // An integer beyond its type (fuzz_mesh found 7.8e72 converted to an index).
+  CHECK(contains(error_of("huge.ply", head + faces + tri + "3 0 7.8e72 2\n"), "face 0's vertex_indices is '7.8e72' (expected an integer in -2147483648..2147483647)"));
+  CHECK(contains(error_of("count.ply", head + faces + tri + "256 0 1 2\n"), "face 0's vertex_indices count is '256' (expected an integer in 0..255)"));
   CHECK(contains(error_of("range.ply", head + faces + tri + "3 0 1 3\n"), "range.ply: face 0 uses vertex 3 of 3"));
   CHECK(contains(error_of("negative.ply", head + faces + tri + "3 0 -1 2\n"), "negative.ply: face 0 uses vertex -1 of 3"));
   CHECK(contains(error_of("noz.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n" + faces + "0 0\n1 0\n0 1\n3 0 1 2\n"),
