@@ -74,8 +74,7 @@ bool is_simple_value(const std::string& v) {
 /// "string", a [flow] list of numbers) and `key: !!opencv-matrix` blocks of
 /// indented rows, cols, dt and data (a [list] of numbers, possibly over
 /// several lines). Throws InputError naming the file and the line.
-void check_yaml_subset(const std::filesystem::path& path) {
-  const std::string text = read_text_file(path);
+void check_yaml_subset(const std::filesystem::path& path, const std::string& text) {
   std::istringstream in(text);
   std::string line;
   int n = 0;
@@ -108,8 +107,8 @@ void check_yaml_subset(const std::filesystem::path& path) {
       continue;
     }
     if (indent == 0 && line[0] == '-') fail(path, "(root)", "expected a mapping of keys, got a sequence");
-    std::size_t k = indent;
-    while (k < line.size() && is_word_char(line[k])) ++k;
+    std::size_t k = indent;  // a key: a word, '-' inside it as OpenCV allows
+    while (k < line.size() && (is_word_char(line[k]) || (k > indent && line[k] == '-'))) ++k;
     if (k == indent || k >= line.size() || line[k] != ':' || (k + 1 < line.size() && line[k + 1] != ' ')) bad("'key: value'");
     const std::string key = line.substr(indent, k - indent);
     const std::size_t v0 = line.find_first_not_of(' ', k + 1);
@@ -148,8 +147,10 @@ cv::FileStorage open_for_reading(const std::filesystem::path& path) {
   if (!ec && bytes > kMaxCalibFileBytes) {
     fail(path, "(file)", std::to_string(bytes) + " bytes (expected a calibration file of at most " + std::to_string(kMaxCalibFileBytes) + ")");
   }
-  check_yaml_subset(path);
-  cv::FileStorage fs(path.string(), cv::FileStorage::READ);
+  // Read once: OpenCV parses the very bytes that were checked.
+  const std::string text = read_text_file(path);
+  check_yaml_subset(path, text);
+  cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   if (!fs.isOpened()) fail(path, "(file)", "cannot be opened as cv::FileStorage (expected YAML)");
   // fs[key] needs a mapping at the root (an empty file has none: its keys are missing).
   const cv::FileNode root = fs.root();

@@ -154,16 +154,25 @@ int remove_stray_temporaries(const fs::path& out, int shard_index, int shard_cou
   return static_cast<int>(stray.size());
 }
 
-/// The files of frame f, relative to the sequence directory, in the order the
-/// manifest lists them.
-std::vector<std::string> frame_files(const Scenario& scenario, int f) {
-  std::vector<std::string> files;
+/// One image file of a frame: its path relative to the sequence directory,
+/// and which camera's which image it holds.
+struct FrameFile {
+  enum Image { kColor, kMask, kDepth };
+  std::string path;
+  std::size_t camera;
+  Image image;
+};
+
+/// The files of frame f, in the order the manifest lists them: the one list
+/// that rendering, resuming and the manifest share.
+std::vector<FrameFile> frame_files(const Scenario& scenario, int f) {
+  std::vector<FrameFile> files;
   const std::string name = frame_name(f);
   for (std::size_t c = 0; c < scenario.cameras.size(); ++c) {
     const std::string i = std::to_string(c);
-    files.push_back("cam" + i + "/" + name);
-    files.push_back("mask" + i + "/" + name);
-    if (scenario.cameras[c].depth.enabled) files.push_back("depth" + i + "/" + name);
+    files.push_back({"cam" + i + "/" + name, c, FrameFile::kColor});
+    files.push_back({"mask" + i + "/" + name, c, FrameFile::kMask});
+    if (scenario.cameras[c].depth.enabled) files.push_back({"depth" + i + "/" + name, c, FrameFile::kDepth});
   }
   return files;
 }
@@ -187,7 +196,7 @@ SequenceManifest complete_manifest(const Scenario& scenario, const Scenario& seq
     }
   }
   for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) {
-    for (std::string& p : frame_files(scenario, f)) paths.push_back(std::move(p));
+    for (FrameFile& file : frame_files(scenario, f)) paths.push_back(std::move(file.path));
   }
   m.files.reserve(paths.size());
   for (std::string& p : paths) {
@@ -404,8 +413,8 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
   for (int f = options.shard_index; f < scenario.motion.frames; f += options.shard_count) {
     if (options.resume) {
       // Every file is renamed into place whole: one under its final name is complete.
-      const std::vector<std::string> files = frame_files(scenario, f);
-      if (std::all_of(files.begin(), files.end(), [&](const std::string& p) { return fs::exists(out / p); })) {
+      const std::vector<FrameFile> files = frame_files(scenario, f);
+      if (std::all_of(files.begin(), files.end(), [&](const FrameFile& file) { return fs::exists(out / file.path); })) {
         ++summary.frames_skipped;
         ++done;
         if (progress) progress({done, frames_in_shard, seconds_since(t_start)});
@@ -413,10 +422,9 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
       }
     }
     const std::vector<CameraImages> images = scene.render(f, gt.frames[static_cast<std::size_t>(f)].T_world_link);
-    for (int c = 0; c < num_cameras; ++c) {
-      pool.submit(out / ("cam" + std::to_string(c)) / frame_name(f), images[c].color);
-      pool.submit(out / ("mask" + std::to_string(c)) / frame_name(f), images[c].mask);
-      if (!images[c].depth.empty()) pool.submit(out / ("depth" + std::to_string(c)) / frame_name(f), images[c].depth);
+    for (const FrameFile& file : frame_files(scenario, f)) {
+      const CameraImages& im = images[file.camera];
+      pool.submit(out / file.path, file.image == FrameFile::kColor ? im.color : file.image == FrameFile::kMask ? im.mask : im.depth);
     }
     ++done;
     if (progress) progress({done, frames_in_shard, seconds_since(t_start)});

@@ -141,6 +141,9 @@ TEST_CASE("bad calib.yaml files name the key", "[scenarios]") {
     return d + " ]\n";
   };
   for (int n : {4, 5, 8, 12, 14}) CHECK(error(head + K + D(n) + T) == "(no error)");
+  // A key of the user's own with '-' inside, as cv::FileStorage allows: read past.
+  CHECK(error(head + "rig-name: \"left-right\"\n" + K + D(5) + T) == "(no error)");
+  CHECK_THAT(error(head + "-rig: 1\n" + K + D(5) + T), Catch::Contains("calib.yaml: (root): expected a mapping of keys, got a sequence"));
   CHECK_THAT(error(head + K + D(6) + T), Catch::Contains("calib.yaml: D_0: expected a 1xN or Nx1 vector with N = 4, 5, 8, 12 or 14"));
   CHECK_THAT(error(head + D(5) + T), Catch::Contains("calib.yaml: K_0: missing (expected a 3x3 matrix)"));
   CHECK_THAT(error("num_cameras: 1\nimage_width: 640\n" + K + D(5) + T), Catch::Contains("calib.yaml: image_height: missing or not an integer"));

@@ -19,13 +19,9 @@ using Catch::Contains;
 
 namespace {
 
-const fs::path kPiston = fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json";
+const fs::path& kPiston = test::kPistonScenario;
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::path(LCTRACK_TEST_TMP) / "synth_manifest" / name;
-  fs::remove_all(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return test::scratch("synth_manifest", name); }
 
 Scenario tiny_piston(int frames) {
   Scenario s = load_scenario(kPiston);

@@ -14,6 +14,16 @@
 
 namespace lct::test {
 
+/// The seed piston scenario, the synth tests' usual input.
+inline const std::filesystem::path kPistonScenario = std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json";
+
+/// A path `LCTRACK_TEST_TMP/folder/name`, emptied (not created: synth makes it).
+inline std::filesystem::path scratch(const std::string& folder, const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(LCTRACK_TEST_TMP) / folder / name;
+  std::filesystem::remove_all(p);
+  return p;
+}
+
 /// The whole file's bytes.
 inline std::string bytes_of(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

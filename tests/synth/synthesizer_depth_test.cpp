@@ -29,16 +29,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kPiston = fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json";
+const fs::path& kPiston = test::kPistonScenario;
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 int zeros(const cv::Mat& m) { return static_cast<int>(m.total()) - cv::countNonZero(m); }
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::path(LCTRACK_TEST_TMP) / "synth_depth" / name;
-  fs::remove_all(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return test::scratch("synth_depth", name); }
 
 std::string frame_file(int f) {
   char name[32];

@@ -25,13 +25,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kPiston = fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json";
+const fs::path& kPiston = test::kPistonScenario;
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::path(LCTRACK_TEST_TMP) / "synth" / name;
-  fs::remove_all(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return test::scratch("synth", name); }
 
 Scenario small_piston(int frames, bool dressed) {
   Scenario s = load_scenario(kPiston);
