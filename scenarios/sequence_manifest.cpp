@@ -298,6 +298,21 @@ SequenceCompleteness check_sequence_complete(const fs::path& dir) {
     throw InputError(named.string() + ": " + mk::kFiles + ": lists no " + folder + "/" + frame_name(frame) + " (expected frames 0.." +
                      std::to_string(frames_total - 1) + " of " + folder + "/)");
   }
+  // No frame the manifests do not list: a frame of a longer run, or a
+  // camera's folder added after synth, would be read as part of the sequence.
+  for (const fs::directory_entry& sub : fs::directory_iterator(dir, ec)) {
+    if (!sub.is_directory(ec)) continue;
+    for (const fs::directory_entry& e : fs::directory_iterator(sub.path(), ec)) {
+      std::string folder;
+      int frame = 0;
+      if (!frame_file(sub.path().filename().string() + "/" + e.path().filename().string(), &folder, &frame)) continue;
+      const auto it = listed.find(folder);
+      if (it != listed.end() && frame < frames_total && it->second[static_cast<std::size_t>(frame)]) continue;
+      throw InputError(e.path().string() + ": a frame no manifest lists (" + first->path.filename().string() + " says " + std::to_string(frames_total) +
+                       " frames of " + (it == listed.end() ? "no " + folder + "/ folder" : "frames 0.." + std::to_string(frames_total - 1)) +
+                       "; remove it, or synth the sequence again)");
+    }
+  }
   return out;
 }
 

@@ -188,5 +188,21 @@ TEST_CASE("sequence manifest: every image folder must list frames 0..frames_tota
   CHECK_THAT(error_of(dir), Contains("lists no frame of cam0/"));
 }
 
+TEST_CASE("sequence manifest: a frame no manifest lists is refused, other files are not", "[scenarios][manifest]") {
+  const fs::path dir = test::scratch("manifest_extra");
+  write_shard(dir, 3);
+  test::write_file(dir / "cam0" / "notes.txt", "mine\n");  // not a frame
+  test::write_file(dir / "trk" / "cam0" / frame(7), "x");    // a track output inside the sequence: not its frame
+  CHECK(error_of(dir).empty());
+  SECTION("a frame beyond frames_total, as a longer run leaves it") {
+    test::write_file(dir / "mask0" / frame(3), "x");
+    CHECK_THAT(error_of(dir), Contains((dir / "mask0" / frame(3)).string() + ": a frame no manifest lists (manifest.json says 3 frames of frames 0..2"));
+  }
+  SECTION("a camera's folder added after synth") {
+    test::write_file(dir / "cam2" / frame(0), "x");
+    CHECK_THAT(error_of(dir), Contains((dir / "cam2" / frame(0)).string() + ": a frame no manifest lists (manifest.json says 3 frames of no cam2/ folder"));
+  }
+}
+
 }  // namespace
 }  // namespace lct
