@@ -1,4 +1,4 @@
-/// `lctrack track --sequence DIR --out DIR [--model FILE] [--constraints
+/// `lctrack track --sequence DIR --out DIR [--model FILE] [--calib-unit m|mm] [--constraints
 /// soft|hard|off] [--modalities LIST] [--weight W] [--compare-hard] [--debug-dir DIR]
 /// [--threads N] [--decode-threads N] [--outer-iterations N]
 /// [--seg-iterations N] [--set KEY=VALUE ...]`: tracks a sequence
@@ -14,6 +14,7 @@
 
 #include "apps/commands.hpp"
 #include "core/error.hpp"
+#include "scenarios/calib_io.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/json_read.hpp"
 #include "tracker/tracker.hpp"
@@ -22,7 +23,7 @@ namespace lct::app {
 namespace {
 
 struct TrackCliOptions {
-  std::string sequence, out, model, constraints, debug_dir, modalities;
+  std::string sequence, out, model, constraints, debug_dir, modalities, calib_unit;
   double weight = 0.0;
   bool weight_given = false;
   bool compare_hard = false;
@@ -104,6 +105,7 @@ int run_track(const TrackCliOptions& opt) {
   TrackRunOptions run;
   run.sequence.dir = opt.sequence;
   run.sequence.model = opt.model;
+  if (!opt.calib_unit.empty()) run.sequence.calib_unit = parse_calib_unit(opt.calib_unit, "--calib-unit");
   run.sequence.prefetch_threads = opt.decode_threads;
   run.sequence.prefetch_depth = std::max(4, 2 * opt.decode_threads);
   run.out_dir = opt.out;
@@ -144,6 +146,8 @@ std::function<int()> setup_track(CLI::App& app) {
   sub->add_option("--sequence", opt->sequence, "sequence directory (calib.yaml or intrinsics.yml+extrinsics.yml, init.json, cam0/, cam1/)")->required();
   sub->add_option("--out", opt->out, "output directory (track.json)")->required();
   sub->add_option("--model", opt->model, "tracking model: a mechanism file or a scenario file (default DIR/scenario.json)");
+  sub->add_option("--calib-unit", opt->calib_unit,
+                  "unit of a stereo_calib recording's extrinsics.yml T: m (default) or mm (a target's square size in mm)");
   sub->add_option("--constraints", opt->constraints, "tracker.constraints: soft (the paper), hard or off");
   sub->add_option("--modalities", opt->modalities,
                   "tracker.modalities: comma-separated, e.g. silhouette,depth (default: silhouette, plus depth when the sequence has depthN/)");

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 #include <sstream>
@@ -439,10 +440,18 @@ Calibration read_calib_yaml(const std::filesystem::path& path) {
   });
 }
 
+const char* calib_unit_symbol(CalibUnit unit) { return unit == CalibUnit::kMillimetre ? "mm" : "m"; }
+
+CalibUnit parse_calib_unit(const std::string& symbol, const std::string& what) {
+  if (symbol == "m") return CalibUnit::kMetre;
+  if (symbol == "mm") return CalibUnit::kMillimetre;
+  throw InputError(what + ": expected m or mm, got '" + symbol + "'");
+}
+
 Calibration read_stereo_calib(const std::filesystem::path& intrinsics, const std::filesystem::path& extrinsics, int image_width,
-                              int image_height, double unit_to_m) {
+                              int image_height, CalibUnit unit) {
   if (image_width < 1 || image_height < 1) throw InputError("read_stereo_calib: expected a positive image size");
-  if (!(unit_to_m > 0) || !std::isfinite(unit_to_m)) throw InputError("read_stereo_calib: expected unit_to_m > 0");
+  const double unit_to_m = unit == CalibUnit::kMillimetre ? 1e-3 : 1.0;
   Calibration calib;
   calib.image_width = image_width;
   calib.image_height = image_height;
@@ -468,7 +477,19 @@ Calibration read_stereo_calib(const std::filesystem::path& intrinsics, const std
     return 0;
   });
   calib.cameras[1].T_cam_world.linear() = R;
-  calib.cameras[1].T_cam_world.translation() = Vec3(T.at<double>(0), T.at<double>(1), T.at<double>(2)) * unit_to_m;
+  const Vec3 T_m = Vec3(T.at<double>(0), T.at<double>(1), T.at<double>(2)) * unit_to_m;
+  const double baseline = T_m.norm();
+  if (!(baseline >= kMinStereoBaselineM && baseline <= kMaxStereoBaselineM)) {  // NaN too
+    const bool over = baseline > kMaxStereoBaselineM;
+    const char* meant = over && unit == CalibUnit::kMetre ? "T is probably in millimetres: --calib-unit mm"
+                        : !over && unit == CalibUnit::kMillimetre ? "T is probably in metres: --calib-unit m"
+                                                                  : "expected a stereo baseline of 1 mm to 5 m";
+    char shown[64];
+    std::snprintf(shown, sizeof(shown), "%.6g m", baseline);
+    fail(extrinsics, "T", std::string("a stereo baseline of ") + shown + " (T read in " + calib_unit_symbol(unit) + ") is " +
+                              (over ? "over 5 m" : "under 1 mm") + "; " + meant);
+  }
+  calib.cameras[1].T_cam_world.translation() = T_m;
   return calib;
 }
 

@@ -98,11 +98,25 @@ void write_calib_yaml(const Calibration& calib, const std::filesystem::path& pat
 /// InputError naming the file and the key.
 Calibration read_calib_yaml(const std::filesystem::path& path);
 
+/// The length unit of a stereo_calib T: the unit its calibration target's
+/// square size was given in (`lctrack track --calib-unit m|mm`).
+enum class CalibUnit { kMetre, kMillimetre };
+
+/// "m" or "mm", as the flag writes it.
+const char* calib_unit_symbol(CalibUnit unit);
+/// The unit of "m" or "mm"; InputError naming `what` otherwise.
+CalibUnit parse_calib_unit(const std::string& symbol, const std::string& what);
+
+/// The stereo baselines a calibration may have, in metres: 1 mm to 5 m. A
+/// baseline outside is a T read in the wrong unit, far more often than a rig.
+inline constexpr double kMinStereoBaselineM = 1e-3, kMaxStereoBaselineM = 5.0;
+
 /// Reads OpenCV stereo_calib output: intrinsics.yml (M1, D1, M2, D2) and
-/// extrinsics.yml (R, T: camera 0 → camera 1, T in the calibration's length
-/// unit times `unit_to_m`). The world frame is camera 0's. The image size is
-/// not in those files and is given. Throws InputError naming file and key.
+/// extrinsics.yml (R, T: camera 0 → camera 1, T in `unit`). The world frame
+/// is camera 0's. The image size is not in those files and is given. Throws
+/// InputError naming file and key, also for a baseline |T| outside
+/// kMinStereoBaselineM..kMaxStereoBaselineM, naming the unit probably meant.
 Calibration read_stereo_calib(const std::filesystem::path& intrinsics, const std::filesystem::path& extrinsics,
-                              int image_width, int image_height, double unit_to_m = 1.0);
+                              int image_width, int image_height, CalibUnit unit = CalibUnit::kMetre);
 
 }  // namespace lct

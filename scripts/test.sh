@@ -2,8 +2,8 @@
 # Installs the dependencies, builds lctrack and runs the test suite:
 #   1. Release (g++): every label but `long`;
 #   2. ASan + UBSan (clang, RelWithDebInfo, with the libFuzzer harnesses):
-#      every label but `long` and `gate`, the fuzz smoke runs included
-#      (docs/reliability.md).
+#      every label but `long` and `gate`, the fuzz smoke runs included, then
+#      the short gate gate.piston (docs/reliability.md).
 #   scripts/test.sh                the CI suite (both stages)
 #   scripts/test.sh --long         also the full-length paper sequences (label `long`, Release)
 #   scripts/test.sh --no-sanitize  stage 1 only
@@ -17,7 +17,7 @@ for arg in "$@"; do
   case "$arg" in
     --long) long=1 ;;
     --no-sanitize) sanitize=0 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "test.sh: unknown argument '$arg' (expected --long or --no-sanitize)" >&2; exit 2 ;;
   esac
 done
@@ -52,5 +52,8 @@ if [[ $sanitize -eq 1 ]]; then
   export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   ctest --test-dir "$SAN_BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 1800 -LE "long|gate"
+  # One short gate end to end (synth, mesh-defects, track, eval) under the
+  # sanitizers: the tracker's hot loops on real images, its thresholds unchanged.
+  ctest --test-dir "$SAN_BUILD_DIR" --output-on-failure --timeout 1800 -R '^gate[.]piston$'
 fi
 stage "passed"

@@ -126,12 +126,16 @@ void Sequence::load_calibration() {
   const fs::path yaml = options_.dir / "calib.yaml";
   const fs::path intr = options_.dir / "intrinsics.yml", extr = options_.dir / "extrinsics.yml";
   if (fs::exists(yaml)) {
+    if (options_.calib_unit) {
+      throw InputError(yaml.string() + ": is in metres by contract; --calib-unit " + calib_unit_symbol(*options_.calib_unit) +
+                       " applies to a stereo_calib recording's extrinsics.yml (expected no --calib-unit with calib.yaml)");
+    }
     calib_ = read_calib_yaml(yaml);
   } else if (fs::exists(intr) && fs::exists(extr)) {
     std::string error;
     const cv::Mat first = decode(image_files_[0][0], &error);
     if (first.empty()) throw InputError(error);
-    calib_ = read_stereo_calib(intr, extr, first.cols, first.rows);
+    calib_ = read_stereo_calib(intr, extr, first.cols, first.rows, options_.calib_unit.value_or(CalibUnit::kMetre));
   } else {
     throw InputError((options_.dir / "calib.yaml").string() +
                      ": missing (expected calib.yaml, or intrinsics.yml and extrinsics.yml of stereo_calib)");

@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,9 @@ struct SequenceOptions {
   /// Optional tracking model: a mechanism file ("lctrack-mechanism/1") or a
   /// scenario file; empty = DIR/scenario.json.
   std::filesystem::path model;
+  /// The unit of a stereo_calib extrinsics.yml's T; unset: metres. Given
+  /// with a calib.yaml (metres by contract) it is an error.
+  std::optional<CalibUnit> calib_unit;
   int prefetch_threads = 1;     ///< decoding threads, ≥ 1
   int prefetch_depth = 4;       ///< frames decoded ahead of the consumer, ≥ 1
 };

@@ -39,6 +39,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::filesystem::path intr = lct::fuzz::write_input("intrinsics.yml", data, size);
   lct::fuzz::expect_input_error_or_success([&] { lct::read_stereo_calib(intr, dir / "good_extrinsics.yml", 64, 48); });
   const std::filesystem::path extr = lct::fuzz::write_input("extrinsics.yml", data, size);
-  lct::fuzz::expect_input_error_or_success([&] { lct::read_stereo_calib(dir / "good_intrinsics.yml", extr, 64, 48, 1e-3); });
+  lct::fuzz::expect_input_error_or_success([&] { lct::read_stereo_calib(dir / "good_intrinsics.yml", extr, 64, 48, lct::CalibUnit::kMillimetre); });
   return 0;
 }

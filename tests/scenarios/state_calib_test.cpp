@@ -292,13 +292,25 @@ TEST_CASE("OpenCV stereo_calib intrinsics.yml / extrinsics.yml are read with cam
     cv::FileStorage ex((dir / "extrinsics.yml").string(), cv::FileStorage::WRITE);
     ex << "R" << cv::Mat::eye(3, 3, CV_64F) << "T" << (cv::Mat_<double>(3, 1) << -120.0, 0, 0);
   }
-  const Calibration c = read_stereo_calib(dir / "intrinsics.yml", dir / "extrinsics.yml", 640, 480, 1e-3);  // T in mm
+  const Calibration c = read_stereo_calib(dir / "intrinsics.yml", dir / "extrinsics.yml", 640, 480, CalibUnit::kMillimetre);  // T in mm
   REQUIRE(c.cameras.size() == 2);
   CHECK(c.cameras[0].T_cam_world.matrix() == Mat4::Identity());
   CHECK(c.stereo_T().isApprox(Vec3(-0.12, 0, 0)));
   CHECK(c.cameras[1].D.size() == 14);
   CHECK_THROWS_WITH(read_stereo_calib(dir / "extrinsics.yml", dir / "extrinsics.yml", 640, 480),
                     Catch::Contains("extrinsics.yml: M1: missing"));
+  // The same T read in metres: a 120 m baseline, the unit probably meant named.
+  CHECK_THROWS_WITH(read_stereo_calib(dir / "intrinsics.yml", dir / "extrinsics.yml", 640, 480),
+                    Catch::Contains("extrinsics.yml: T: a stereo baseline of 120 m (T read in m) is over 5 m; T is probably in millimetres: --calib-unit mm"));
+  {
+    cv::FileStorage ex((dir / "extrinsics.yml").string(), cv::FileStorage::WRITE);
+    ex << "R" << cv::Mat::eye(3, 3, CV_64F) << "T" << (cv::Mat_<double>(3, 1) << -0.12, 0, 0);
+  }
+  CHECK(read_stereo_calib(dir / "intrinsics.yml", dir / "extrinsics.yml", 640, 480).stereo_T().isApprox(Vec3(-0.12, 0, 0)));
+  CHECK_THROWS_WITH(read_stereo_calib(dir / "intrinsics.yml", dir / "extrinsics.yml", 640, 480, CalibUnit::kMillimetre),
+                    Catch::Contains("extrinsics.yml: T: a stereo baseline of 0.00012 m (T read in mm) is under 1 mm; T is probably in metres: --calib-unit m"));
+  CHECK(parse_calib_unit("mm", "--calib-unit") == CalibUnit::kMillimetre);
+  CHECK_THROWS_WITH(parse_calib_unit("cm", "--calib-unit"), "--calib-unit: expected m or mm, got 'cm'");
 }
 
 TEST_CASE("init files: a whole state file or the minimal format, joints by name, errors naming the field",

@@ -298,6 +298,10 @@ d = J(fx, "depth_no_scale")
 shutil.copytree(seq_depth, d, symlinks=True)
 shutil.copy(J(seq, "calib.yaml"), J(d, "calib.yaml"))
 os.remove(J(d, "manifest.json"))  # edited: read unmarked
+sequence_copy("stereo_valid", drop=["calib.yaml"], files=stereo)
+# T in millimetres (a target's square size in mm), read as metres unless --calib-unit mm.
+sequence_copy("stereo_T_mm", drop=["calib.yaml"],
+              files=dict(stereo, **{"extrinsics.yml": extr.replace(opencv_matrix("T", 3, 1, [-0.1, 0, 0]), opencv_matrix("T", 3, 1, [-100, 0, 0]))}))
 sequence_copy("stereo_no_M1", drop=["calib.yaml"], files=dict(stereo, **{"intrinsics.yml": intr.replace("M1:", "X1:")}))
 sequence_copy("stereo_R_not_rotation", drop=["calib.yaml"],
               files=dict(stereo, **{"extrinsics.yml": "%YAML:1.0\n---\n" + opencv_matrix("R", 3, 3, [2, 0, 0, 0, 1, 0, 0, 0, 1])
