@@ -483,7 +483,8 @@ MechanismModel load_mechanism(const std::filesystem::path& path, std::vector<std
   const json_read::Context ctx{path.string(), warnings};
   const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
   // A scenario file stands for its mechanism (e.g. `track --model scenario.json`).
-  if (j.is_object() && j.value("format", "") == "lctrack-scenario/1") {
+  // (json::value would throw a type_error for a "format" that is no string.)
+  if (j.is_object() && j.contains("format") && j["format"] == "lctrack-scenario/1") {
     const json& m = jr::require(ctx, j, "", "mechanism", "a mechanism file name or an embedded mechanism object");
     if (m.is_string()) return load_mechanism(dir / m.get<std::string>(), warnings);
     return parse_mechanism_json(ctx, m, "mechanism", dir);

@@ -261,6 +261,10 @@ dump(J(mdir, "bad_joint_type.json"), m)
 m = json.loads(mtext)
 m["links"][1]["mesh"] = "meshes/none.glb"
 dump(J(mdir, "mesh_missing.json"), m)
+# fuzz_scenario: a "format" that is no string threw nlohmann's type_error out of load_mechanism.
+m = json.loads(mtext)
+m["format"] = True
+dump(J(mdir, "format_bool.json"), m)
 
 # --- calib.yaml / stereo_calib --------------------------------------------
 with open(J(seq, "calib.yaml")) as f:
