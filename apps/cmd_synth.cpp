@@ -113,8 +113,8 @@ std::function<int()> setup(CLI::App& app) {
   return [args, sub]() {
     if (sub->count("--seed") && args->seed < 0) throw InputError("--seed: expected a number >= 0");
     Scenario scenario = load_scenario(args->scenario, args->preset);
+    synth::apply_overrides(scenario, overrides_from(*args, *sub));  // may add warnings
     for (const std::string& w : scenario.warnings) std::cerr << "lctrack synth: warning: " << w << "\n";
-    synth::apply_overrides(scenario, overrides_from(*args, *sub));
     synth::SynthOptions options;
     options.out = args->out;
     options.force = args->force;

@@ -2,7 +2,10 @@
 /// Ideal (undistorted) pinhole camera with OpenCV's conventions: x right,
 /// y down, z forward; pixel (0, 0) is the centre of the top-left pixel.
 /// Lens distortion is handled at the image level (OpenCV) outside core/.
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <vector>
 
 #include "core/plucker.hpp"
 #include "core/types.hpp"
@@ -51,6 +54,47 @@ struct PinholeCamera {
 /// [k3 [k4 k5 k6 [s1 s2 s3 s4 [τx τy]]]]): 4, 5, 8, 12 or 14.
 inline bool is_opencv_distortion_size(std::size_t n) {
   return n == 4 || n == 5 || n == 8 || n == 12 || n == 14;
+}
+
+/// OpenCV's radial distortion of a normalised radius r: r (1 + k1 r² + k2 r⁴
+/// + k3 r⁶) / (1 + k4 r² + k5 r⁴ + k6 r⁶), with D's coefficients (the
+/// tangential and thin-prism terms left out).
+inline double radial_distortion(const std::vector<double>& D, double r) {
+  const auto k = [&](std::size_t i) { return i < D.size() ? D[i] : 0.0; };
+  const double r2 = r * r;
+  return r * (1 + r2 * (k(0) + r2 * (k(1) + r2 * k(4)))) / (1 + r2 * (k(5) + r2 * (k(6) + r2 * k(7))));
+}
+
+/// The normalised radius of an image's farthest corner from the principal
+/// point: max |K⁻¹ (u, v, 1)| over the corners of a width × height image
+/// (pixel centres at integers, so the corners at -0.5 and side - 0.5).
+inline double image_corner_radius(const Mat3& K, int width, int height) {
+  double r = 0.0;
+  for (const double u : {-0.5, width - 0.5}) {
+    for (const double v : {-0.5, height - 0.5}) {
+      const double y = (v - K(1, 2)) / K(1, 1);
+      const double x = (u - K(0, 2) - K(0, 1) * y) / K(0, 0);
+      r = std::max(r, std::hypot(x, y));
+    }
+  }
+  return r;
+}
+
+/// Where distortion D folds an image whose farthest pixel lies at the
+/// normalised (distorted) radius r_image: the first undistorted radius at
+/// which the radial map stops increasing before it reaches r_image, so that
+/// one image ring would show two rings of the scene; a negative number when
+/// it does not fold there. Sampled in steps of r_image / 2000.
+inline double radial_fold_radius(const std::vector<double>& D, double r_image) {
+  const double step = r_image / 2000.0;
+  double prev = 0.0;
+  for (int i = 1; i <= 20000; ++i) {  // up to 10 r_image: a map that never covers the image folds too
+    const double r = i * step, d = radial_distortion(D, r);
+    if (!(d > prev)) return r - step;
+    if (d >= r_image) return -1.0;
+    prev = d;
+  }
+  return 10.0 * r_image;
 }
 
 }  // namespace lct

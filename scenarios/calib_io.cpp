@@ -243,11 +243,12 @@ int read_int(const cv::FileStorage& fs, const std::filesystem::path& path, const
   return static_cast<int>(n);
 }
 
-/// An image side under `key`, 1..limits::kMaxImageSide pixels.
+/// An image side under `key`, limits::kMinImageSide..kMaxImageSide pixels.
 int read_image_side(const cv::FileStorage& fs, const std::filesystem::path& path, const std::string& key) {
   const int side = read_int(fs, path, key);
-  if (side < 1 || side > limits::kMaxImageSide) {
-    fail(path, key, "expected 1.." + std::to_string(limits::kMaxImageSide) + " pixels, got " + std::to_string(side));
+  if (side < limits::kMinImageSide || side > limits::kMaxImageSide) {
+    fail(path, key, "expected " + std::to_string(limits::kMinImageSide) + ".." + std::to_string(limits::kMaxImageSide) + " pixels, got " +
+                        std::to_string(side));
   }
   return side;
 }

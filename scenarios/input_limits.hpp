@@ -12,9 +12,12 @@ namespace lct::limits {
 /// recurse over the document.
 inline constexpr int kMaxJsonDepth = 64;
 
-/// Pixels per image side (cameras[*].image_size, `synth --size`): the
-/// renderer's largest framebuffer (render/osmesa_context.hpp).
+/// Pixels per image side (cameras[*].image_size, `synth --size`, calib.yaml,
+/// a recording's frames): at most the renderer's largest framebuffer
+/// (render/osmesa_context.hpp), at least what a silhouette can be
+/// segmented in (a 10x10 camera is a typo, not a camera).
 inline constexpr int kMaxImageSide = 4096;
+inline constexpr int kMinImageSide = 16;
 
 /// Frames of a sequence (motion.frames, `synth --frames`); numbered frame
 /// files (NNNNNN.png) are numbered below it.

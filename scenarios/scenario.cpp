@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -236,10 +237,11 @@ CameraSpec parse_camera(const jr::Context& ctx, const json& j, const std::string
   const std::vector<double> size = jr::numbers(ctx, jr::require(ctx, j, path, "image_size", "[width, height] in pixels"), jr::join(path, "image_size"), 2);
   // Checked before the conversion to int: out of range it is undefined.
   for (double side : size) {
-    if (side < 1 || side > limits::kMaxImageSide || side != std::floor(side)) {
+    if (side < limits::kMinImageSide || side > limits::kMaxImageSide || side != std::floor(side)) {
       std::ostringstream got;
       got << "[" << size[0] << ", " << size[1] << "]";
-      jr::fail(ctx, jr::join(path, "image_size"), "expected integer [width, height] in 1.." + std::to_string(limits::kMaxImageSide) +
+      jr::fail(ctx, jr::join(path, "image_size"), "expected integer [width, height] in " + std::to_string(limits::kMinImageSide) + ".." +
+                                                      std::to_string(limits::kMaxImageSide) +
                                                       " pixels, got " + got.str());
     }
   }
@@ -261,6 +263,11 @@ CameraSpec parse_camera(const jr::Context& ctx, const json& j, const std::string
     if (n != 0 && !is_opencv_distortion_size(n)) {
       jr::fail(ctx, jr::join(path, "distortion"), "expected 0, 4, 5, 8, 12 or 14 OpenCV coefficients, got " + std::to_string(n));
     }
+    if (const std::string fold = distortion_fold_text(cam.distortion, cam.camera.K, cam.camera.width, cam.camera.height); !fold.empty()) {
+      jr::fail(ctx, jr::join(path, "distortion"), fold);
+    }
+    const std::string strong = distortion_strength_warning(cam.distortion, cam.camera.K, cam.camera.width, cam.camera.height);
+    if (!strong.empty() && ctx.warnings) ctx.warnings->push_back(ctx.file + ": " + jr::join(path, "distortion") + ": " + strong);
   }
   const json* T = jr::optional(j, "T_cam_world");
   const json* la = jr::optional(j, "look_at");
@@ -637,6 +644,34 @@ std::optional<Background> background_from_name(const std::string& name) {
 
 void save_scenario(const Scenario& sc, const std::filesystem::path& path) {
   write_text_atomic(path, scenario_text(sc, path));
+}
+
+std::string distortion_fold_text(const std::vector<double>& D, const Mat3& K, int width, int height) {
+  const double r_image = image_corner_radius(K, width, height);
+  const double fold = radial_fold_radius(D, r_image);
+  if (fold < 0) return "";
+  char text[512];
+  std::snprintf(text, sizeof(text),
+                "folds the image: its radial distortion stops growing at normalised radius %.3g (%.0f px from the principal point at fx %.6g), "
+                "inside the image (the farthest corner at %.3g), so one ring of pixels would show two of the scene; expected a lens whose "
+                "distortion grows over the whole image (a sign or a coefficient mistyped?)",
+                fold, fold * K(0, 0), K(0, 0), r_image);
+  return text;
+}
+
+std::string distortion_strength_warning(const std::vector<double>& D, const Mat3& K, int width, int height) {
+  const double r_image = image_corner_radius(K, width, height);
+  if (radial_fold_radius(D, r_image) >= 0) return "";  // an error of its own
+  double r = 0.0;  // the undistorted radius the farthest corner shows
+  while (radial_distortion(D, r) < r_image) r += r_image / 2000.0;
+  const double shift = std::abs(r_image / r - 1.0);
+  if (shift <= 0.5) return "";
+  char text[320];
+  std::snprintf(text, sizeof(text),
+                "the lens distortion moves the image's farthest corner by %.0f %% of its distance from the principal point "
+                "(%s distortion): check the coefficients and their order, k1 k2 p1 p2 [k3 ...] as OpenCV writes them",
+                100.0 * shift, r < r_image ? "pincushion" : "barrel");
+  return text;
 }
 
 }  // namespace lct

@@ -176,7 +176,7 @@ struct Scenario : MechanismModel {
 
   std::vector<std::string> preset_names;  ///< presets the file offers
   std::filesystem::path source;           ///< the file it was loaded from
-  std::vector<std::string> warnings;      ///< unknown keys, with their JSON paths
+  std::vector<std::string> warnings;      ///< unknown keys and a suspicious lens, with their JSON paths (and flags)
 
   /// The mechanism part.
   const MechanismModel& mechanism_model() const { return *this; }
@@ -191,6 +191,15 @@ struct Scenario : MechanismModel {
 /// "mechanism": "file.json" (relative to the scenario) or an embedded object.
 /// Throws InputError naming the file, the JSON path and what was expected.
 Scenario load_scenario(const std::filesystem::path& path, const std::string& preset = "");
+
+/// Empty when the lens distortion D leaves a width x height image of
+/// intrinsics K unfolded (core/camera.hpp radial_fold_radius); else what
+/// folds, for an error: "folds the image: ...".
+std::string distortion_fold_text(const std::vector<double>& D, const Mat3& K, int width, int height);
+/// Empty unless D moves the image's farthest corner by more than half its
+/// distance from the principal point (radially): a lens that strong is
+/// more often a mistyped coefficient; else a warning that says so.
+std::string distortion_strength_warning(const std::vector<double>& D, const Mat3& K, int width, int height);
 
 /// Writes the scenario (mechanism embedded, mesh paths relative to the new
 /// file's folder, no presets) so that load_scenario gives it back. Atomic.

@@ -248,9 +248,24 @@ void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
   if (o.width || o.height) {
     const int w = o.width.value_or(scenario.cameras.at(0).camera.width);
     const int h = o.height.value_or(scenario.cameras.at(0).camera.height);
-    if (w < 1 || h < 1 || w > limits::kMaxImageSide || h > limits::kMaxImageSide) {
-      throw InputError("--size: expected 1.." + std::to_string(limits::kMaxImageSide) + " pixels per side, got " + std::to_string(w) +
-                       "x" + std::to_string(h));
+    if (w < limits::kMinImageSide || h < limits::kMinImageSide || w > limits::kMaxImageSide || h > limits::kMaxImageSide) {
+      throw InputError("--size: expected " + std::to_string(limits::kMinImageSide) + ".." + std::to_string(limits::kMaxImageSide) +
+                       " pixels per side, got " + std::to_string(w) + "x" + std::to_string(h));
+    }
+    // The same aspect (to the pixel), else the scaled pixels are not square.
+    for (std::size_t i = 0; i < scenario.cameras.size(); ++i) {
+      const CameraSpec& c = scenario.cameras[i];
+      const std::string name = c.name.empty() ? "cameras[" + std::to_string(i) + "]" : c.name;
+      const double exact_h = static_cast<double>(w) * c.camera.height / c.camera.width;
+      if (std::abs(h - exact_h) < 1.0) continue;
+      const int keep_h = static_cast<int>(std::lround(exact_h));
+      const int keep_w = static_cast<int>(std::lround(static_cast<double>(h) * c.camera.width / c.camera.height));
+      throw InputError("--size: " + std::to_string(w) + "x" + std::to_string(h) + " has another aspect than camera " + name + "'s " +
+                       std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height) +
+                       ": scaling would make its pixels non-square (fx " + limit_text(c.camera.K(0, 0) * w / c.camera.width) + ", fy " +
+                       limit_text(c.camera.K(1, 1) * h / c.camera.height) + "); expected the same aspect, e.g. " + std::to_string(w) + "x" +
+                       std::to_string(keep_h) + " or " + std::to_string(keep_w) + "x" + std::to_string(h) +
+                       ", or change cameras[*].image_size and the intrinsics in the scenario");
     }
     for (CameraSpec& c : scenario.cameras) {
       // Scale about the pixel-centre convention: x' + 0.5 = s (x + 0.5).
@@ -294,7 +309,14 @@ void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
     for (double d : *o.distortion) {
       if (!std::isfinite(d)) throw InputError("--distortion: expected finite coefficients");
     }
-    for (CameraSpec& c : scenario.cameras) c.distortion = *o.distortion;
+    for (std::size_t i = 0; i < scenario.cameras.size(); ++i) {
+      CameraSpec& c = scenario.cameras[i];
+      c.distortion = *o.distortion;
+      const std::string fold = distortion_fold_text(c.distortion, c.camera.K, c.camera.width, c.camera.height);
+      if (!fold.empty()) throw InputError("--distortion: cameras[" + std::to_string(i) + "]: " + fold);
+      const std::string strong = distortion_strength_warning(c.distortion, c.camera.K, c.camera.width, c.camera.height);
+      if (!strong.empty()) scenario.warnings.push_back("--distortion: cameras[" + std::to_string(i) + "]: " + strong);
+    }
   }
   if (o.depth) {
     for (CameraSpec& c : scenario.cameras) c.depth.enabled = *o.depth;

@@ -135,6 +135,10 @@ void Sequence::load_calibration() {
     std::string error;
     const cv::Mat first = decode(image_files_[0][0], &error);
     if (first.empty()) throw InputError(error);
+    if (first.cols < limits::kMinImageSide || first.rows < limits::kMinImageSide) {
+      throw InputError(image_files_[0][0].string() + ": " + std::to_string(first.cols) + "x" + std::to_string(first.rows) +
+                       " pixels (expected at least " + std::to_string(limits::kMinImageSide) + " per side)");
+    }
     calib_ = read_stereo_calib(intr, extr, first.cols, first.rows, options_.calib_unit.value_or(CalibUnit::kMetre));
   } else {
     throw InputError((options_.dir / "calib.yaml").string() +

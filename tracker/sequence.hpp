@@ -36,11 +36,11 @@ struct SequenceOptions {
   /// Optional tracking model: a mechanism file ("lctrack-mechanism/1") or a
   /// scenario file; empty = DIR/scenario.json.
   std::filesystem::path model;
+  int prefetch_threads = 1;     ///< decoding threads, ≥ 1
+  int prefetch_depth = 4;       ///< frames decoded ahead of the consumer, ≥ 1
   /// The unit of a stereo_calib extrinsics.yml's T; unset: metres. Given
   /// with a calib.yaml (metres by contract) it is an error.
   std::optional<CalibUnit> calib_unit;
-  int prefetch_threads = 1;     ///< decoding threads, ≥ 1
-  int prefetch_depth = 4;       ///< frames decoded ahead of the consumer, ≥ 1
 };
 
 /// One decoded frame: the raw (still distorted) BGR image of every camera.

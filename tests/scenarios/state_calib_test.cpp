@@ -276,9 +276,9 @@ TEST_CASE("bad depth keys in calib.yaml name the file and the key", "[scenarios]
   CHECK_THAT(error(camera + scale + K + matrix("depth_T_depth_cam_0", 4, 4, "1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 1., 1.") + size),
              Catch::Contains("calib.yaml: depth_T_depth_cam_0: expected the last row [0 0 0 1]"));
   CHECK_THAT(error(camera + scale + K + T + "depth_image_width_0: 5000\ndepth_image_height_0: 240\n"),
-             Catch::Contains("calib.yaml: depth_image_width_0: expected 1..4096 pixels, got 5000"));
+             Catch::Contains("calib.yaml: depth_image_width_0: expected 16..4096 pixels, got 5000"));
   CHECK_THAT(error(camera + scale + K + T + "depth_image_width_0: 320\ndepth_image_height_0: 0\n"),
-             Catch::Contains("calib.yaml: depth_image_height_0: expected 1..4096 pixels, got 0"));
+             Catch::Contains("calib.yaml: depth_image_height_0: expected 16..4096 pixels, got 0"));
   CHECK_THAT(error(camera + scale + K + T + "depth_image_width_0: 320.5\ndepth_image_height_0: 240\n"),
              Catch::Contains("calib.yaml: depth_image_width_0: missing or not an integer"));
 }

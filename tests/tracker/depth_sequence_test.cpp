@@ -65,12 +65,15 @@ fs::path depth_sequence(const std::string& name, const Scenario& sc, const Calib
 TEST_CASE("depth sequence: registered depth is the colour camera's Z in metres", "[tracker][depth]") {
   const Scenario sc = test::piston_scenario(320, 240);
   Calibration calib = calibration_from_scenario(sc);
-  for (CalibratedCamera& c : calib.cameras) c.depth = DepthCalibration{kScaleMm};
+  for (CalibratedCamera& c : calib.cameras) {
+    c.depth = DepthCalibration{};
+    c.depth->scale_mm = kScaleMm;
+  }
   std::vector<cv::Mat> truth;
   for (const CameraSpec& c : sc.cameras) truth.push_back(render_depth(sc, c.camera));
   const fs::path dir = depth_sequence("depth_registered", sc, calib, [&](int c) { return truth[c]; });
 
-  Sequence seq(SequenceOptions{dir, {}, 1, 2});
+  Sequence seq(SequenceOptions{dir, {}, 1, 2, {}});
   REQUIRE(seq.any_depth());
   SequenceFrame f;
   REQUIRE(seq.next(&f));
@@ -111,7 +114,7 @@ TEST_CASE("depth sequence: a depth camera of its own is reprojected into the col
   const fs::path dir =
       depth_sequence("depth_unregistered", sc, calib, [&](int c) { return render_depth(sc, depth_cams[c]); });
 
-  Sequence seq(SequenceOptions{dir, {}, 1, 2});
+  Sequence seq(SequenceOptions{dir, {}, 1, 2, {}});
   SequenceFrame f;
   REQUIRE(seq.next(&f));
   for (int c = 0; c < 2; ++c) {
@@ -145,10 +148,13 @@ TEST_CASE("depth sequence: a depth camera of its own is reprojected into the col
 TEST_CASE("depth sequence: bad depth input names the file", "[tracker][depth][bad_input]") {
   const Scenario sc = test::piston_scenario(320, 240);
   Calibration calib = calibration_from_scenario(sc);
-  for (CalibratedCamera& c : calib.cameras) c.depth = DepthCalibration{kScaleMm};
+  for (CalibratedCamera& c : calib.cameras) {
+    c.depth = DepthCalibration{};
+    c.depth->scale_mm = kScaleMm;
+  }
   const cv::Mat z = render_depth(sc, sc.cameras[0].camera);
   const auto open = [](const fs::path& dir) {
-    Sequence seq(SequenceOptions{dir, {}, 1, 2});
+    Sequence seq(SequenceOptions{dir, {}, 1, 2, {}});
     SequenceFrame f;
     while (seq.next(&f)) {
     }
