@@ -172,6 +172,15 @@ class PlyBody {
   int format_;  // 0 ascii, 1 binary little endian, 2 binary big endian
 };
 
+/// A reader's last step: identical vertices joined, the structure checked
+/// (indices in range), normals computed when the file gave none.
+TriMesh finished(TriMesh mesh, const std::filesystem::path& path) {
+  join_identical_vertices(mesh);
+  check_mesh(mesh, path.string());
+  if (mesh.normals.empty()) compute_vertex_normals(mesh);
+  return mesh;
+}
+
 }  // namespace
 
 /// Wavefront OBJ, read by lctrack itself (assimp 5.2's OBJ reader crashed on
@@ -288,10 +297,7 @@ TriMesh load_obj_mesh(const std::filesystem::path& path) {
     mesh.positions.push_back(positions[static_cast<std::size_t>(c.v)]);
     if (with_normals) mesh.normals.push_back(normals[static_cast<std::size_t>(c.n)].normalized());
   }
-  join_identical_vertices(mesh);
-  check_mesh(mesh, path.string());
-  if (mesh.normals.empty()) compute_vertex_normals(mesh);
-  return mesh;
+  return finished(std::move(mesh), path);
 }
 
 /// Stanford PLY, ascii or binary (either byte order), read by lctrack
@@ -448,10 +454,7 @@ TriMesh load_ply_mesh(const std::filesystem::path& path) {
     else q.normalize();
   }
   if (normals_ok) mesh.normals = std::move(normals);
-  join_identical_vertices(mesh);
-  check_mesh(mesh, path.string());
-  if (mesh.normals.empty()) compute_vertex_normals(mesh);
-  return mesh;
+  return finished(std::move(mesh), path);
 }
 
 /// STL, binary or ascii, read by lctrack (assimp's readers were not safe on
@@ -554,9 +557,7 @@ TriMesh load_stl_mesh(const std::filesystem::path& path) {
     }
   }
   if (mesh.indices.empty()) fail(path, "the STL file holds no triangle mesh (expected at least one triangle of non-zero area)");
-  join_identical_vertices(mesh);
-  check_mesh(mesh, path.string());
-  return mesh;
+  return finished(std::move(mesh), path);  // has its facet normals
 }
 
 }  // namespace lct
