@@ -80,21 +80,24 @@ inline double image_corner_radius(const Mat3& K, int width, int height) {
   return r;
 }
 
-/// Where distortion D folds an image whose farthest pixel lies at the
-/// normalised (distorted) radius r_image: the first undistorted radius at
-/// which the radial map stops increasing before it reaches r_image, so that
-/// one image ring would show two rings of the scene; a negative number when
-/// it does not fold there. Sampled in steps of r_image / 2000.
-inline double radial_fold_radius(const std::vector<double>& D, double r_image) {
+/// How the radial map of distortion D covers an image whose farthest pixel
+/// lies at the normalised (distorted) radius r_image, sampled in steps of
+/// r_image / 2000 up to 10 r_image.
+struct RadialCoverage {
+  double fold = -1.0;   ///< the undistorted radius where the map stops increasing before r_image; < 0: none
+  double reach = -1.0;  ///< the undistorted radius the farthest corner shows; < 0: not within 10 r_image
+};
+
+inline RadialCoverage radial_coverage(const std::vector<double>& D, double r_image) {
   const double step = r_image / 2000.0;
   double prev = 0.0;
-  for (int i = 1; i <= 20000; ++i) {  // up to 10 r_image: a map that never covers the image folds too
+  for (int i = 1; i <= 20000; ++i) {
     const double r = i * step, d = radial_distortion(D, r);
-    if (!(d > prev)) return r - step;
-    if (d >= r_image) return -1.0;
+    if (!(d > prev)) return {r - step, -1.0};
+    if (d >= r_image) return {-1.0, r};
     prev = d;
   }
-  return 10.0 * r_image;
+  return {};
 }
 
 }  // namespace lct

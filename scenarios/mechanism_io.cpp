@@ -486,8 +486,13 @@ MechanismModel load_mechanism(const std::filesystem::path& path, std::vector<std
   // (json::value would throw a type_error for a "format" that is no string.)
   if (j.is_object() && j.contains("format") && j["format"] == "lctrack-scenario/1") {
     const json& m = jr::require(ctx, j, "", "mechanism", "a mechanism file name or an embedded mechanism object");
-    if (m.is_string()) return load_mechanism(dir / m.get<std::string>(), warnings);
-    return parse_mechanism_json(ctx, m, "mechanism", dir);
+    if (!m.is_string()) return parse_mechanism_json(ctx, m, "mechanism", dir);
+    const std::filesystem::path file = dir / m.get<std::string>();
+    const json mj = json_read::parse_file(file);
+    if (mj.is_object() && mj.contains("format") && mj["format"] == "lctrack-scenario/1") {  // a loop would recurse for ever
+      throw InputError(path.string() + ": mechanism: " + file.string() + " is a scenario file (expected a mechanism file, \"lctrack-mechanism/1\")");
+    }
+    return parse_mechanism_json(json_read::Context{file.string(), warnings}, mj, "", file.parent_path());
   }
   return parse_mechanism_json(ctx, j, "", dir);
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -172,6 +173,15 @@ class PlyBody {
   int format_;  // 0 ascii, 1 binary little endian, 2 binary big endian
 };
 
+/// A file's normal as a unit vector (normalised in double), or none when it
+/// is not finite or has no direction.
+std::optional<Eigen::Vector3f> unit_normal(const Eigen::Vector3f& n) {
+  const Eigen::Vector3d d = n.cast<double>();
+  const double len = d.norm();
+  if (!std::isfinite(len) || !(len > 0.0)) return std::nullopt;
+  return (d / len).cast<float>();
+}
+
 /// A reader's last step: identical vertices joined, the structure checked
 /// (indices in range), normals computed when the file gave none.
 TriMesh finished(TriMesh mesh, const std::filesystem::path& path) {
@@ -203,7 +213,7 @@ TriMesh load_obj_mesh(const std::filesystem::path& path) {
   const auto number = [&](std::string_view w, const char* what) {
     double x = 0.0;
     const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
-    if (ec != std::errc() || end != w.data() + w.size() || !std::isfinite(x)) {
+    if (ec != std::errc() || end != w.data() + w.size() || !std::isfinite(x) || std::abs(x) > 3e38) {  // kept as a float
       bad("'" + std::string(w.substr(0, 32)) + "' is not a finite number (expected the " + what + ")");
     }
     return x;
@@ -217,14 +227,15 @@ TriMesh load_obj_mesh(const std::filesystem::path& path) {
       bad("'" + std::string(w.substr(0, 32)) + "' is not a " + what + " index (expected 1, 2, ... or -1, -2, ...)");
     }
     if (k < 0) {
-      if (-k > static_cast<long long>(defined)) bad(std::string(what) + " index " + std::to_string(k) + " reaches before the first " + what);
+      if (k < -static_cast<long long>(defined)) bad(std::string(what) + " index " + std::to_string(k) + " reaches before the first " + what);
       return static_cast<long long>(defined) + k;
     }
     return k - 1;
   };
-  static const std::array<std::string_view, 29> kSkipped = {
+  static const std::array<std::string_view, 37> kSkipped = {
       "vt", "vp", "o", "g", "s", "mg", "usemtl", "mtllib", "p", "l", "cstype", "deg", "bmat", "step", "curv",
-      "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con", "lod", "bevel", "c_interp", "d_interp", "shadow_obj"};
+      "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con", "lod", "bevel", "c_interp", "d_interp", "shadow_obj",
+      "trace_obj", "maplib", "usemap", "ctech", "stech", "call", "csh", "res"};
   std::vector<Corner> face;
   std::size_t pos = 0;
   while (pos < bytes.size()) {
@@ -285,7 +296,7 @@ TriMesh load_obj_mesh(const std::filesystem::path& path) {
       fail(path, "not a loadable Wavefront OBJ file: a face uses normal " + std::to_string(c.n + 1) + " of " + std::to_string(normals.size()) +
                      " (expected indices in range)");
     }
-    with_normals = with_normals && c.n >= 0 && normals[static_cast<std::size_t>(c.n)].norm() > 0.0f;
+    with_normals = with_normals && c.n >= 0 && unit_normal(normals[static_cast<std::size_t>(c.n)]).has_value();
   }
   // One vertex per corner, then identical ones joined: a vertex with two
   // normals (a sharp edge) stays two vertices.
@@ -295,7 +306,7 @@ TriMesh load_obj_mesh(const std::filesystem::path& path) {
   for (const Corner& c : corners) {
     mesh.indices.push_back(static_cast<std::uint32_t>(mesh.positions.size()));
     mesh.positions.push_back(positions[static_cast<std::size_t>(c.v)]);
-    if (with_normals) mesh.normals.push_back(normals[static_cast<std::size_t>(c.n)].normalized());
+    if (with_normals) mesh.normals.push_back(*unit_normal(normals[static_cast<std::size_t>(c.n)]));
   }
   return finished(std::move(mesh), path);
 }
@@ -399,6 +410,7 @@ TriMesh load_ply_mesh(const std::filesystem::path& path) {
     }
     if (is_face && indices < 0) fail(path, "not a loadable PLY file: the element face has no list vertex_indices");
     const bool with_normals = is_vertex && nxyz[0] >= 0 && nxyz[1] >= 0 && nxyz[2] >= 0;
+    if (e.properties.empty()) continue;  // nothing to read, however many instances it counts
     values.assign(e.properties.size(), 0.0);
     for (long long i = 0; i < e.count; ++i) {
       for (std::size_t p = 0; p < e.properties.size(); ++p) {
@@ -450,8 +462,9 @@ TriMesh load_ply_mesh(const std::filesystem::path& path) {
   for (const long long c : corners) mesh.indices.push_back(static_cast<std::uint32_t>(c));
   bool normals_ok = !normals.empty();
   for (auto& q : normals) {
-    if (!q.allFinite() || q.norm() == 0.0f) normals_ok = false;
-    else q.normalize();
+    const std::optional<Eigen::Vector3f> n = unit_normal(q);
+    if (!n) normals_ok = false;
+    else q = *n;
   }
   if (normals_ok) mesh.normals = std::move(normals);
   return finished(std::move(mesh), path);
@@ -514,13 +527,14 @@ TriMesh load_stl_mesh(const std::filesystem::path& path) {
       rest_of_line();  // the name
       while (true) {
         w = word();
+        if (w.empty()) break;  // no endsolid: the end of the file ends the solid, as assimp read it
         if (w == "endsolid") {
           rest_of_line();
           break;
         }
         if (w != "facet") bad("'facet' or 'endsolid'", w);
         expect("'normal'");
-        for (int k = 0; k < 3; ++k) number();  // the file's normal: not used
+        for (int k = 0; k < 3; ++k) word();  // the file's normal: not used (exporters write nan or -1.#IND for degenerate facets)
         expect("'outer'");
         expect("'loop'");
         loop.clear();

@@ -648,29 +648,37 @@ void save_scenario(const Scenario& sc, const std::filesystem::path& path) {
 
 std::string distortion_fold_text(const std::vector<double>& D, const Mat3& K, int width, int height) {
   const double r_image = image_corner_radius(K, width, height);
-  const double fold = radial_fold_radius(D, r_image);
-  if (fold < 0) return "";
+  const RadialCoverage c = radial_coverage(D, r_image);
   char text[512];
-  std::snprintf(text, sizeof(text),
-                "folds the image: its radial distortion stops growing at normalised radius %.3g (%.0f px from the principal point at fx %.6g), "
-                "inside the image (the farthest corner at %.3g), so one ring of pixels would show two of the scene; expected a lens whose "
-                "distortion grows over the whole image (a sign or a coefficient mistyped?)",
-                fold, fold * K(0, 0), K(0, 0), r_image);
-  return text;
+  if (c.fold >= 0) {
+    std::snprintf(text, sizeof(text),
+                  "folds the image: its radial distortion stops growing at normalised radius %.3g (%.0f px from the principal point at fx "
+                  "%.6g), inside the image (the farthest corner at %.3g), so one ring of pixels would show two of the scene; expected a "
+                  "lens whose distortion grows over the whole image (a sign or a coefficient mistyped?)",
+                  c.fold, c.fold * K(0, 0), K(0, 0), r_image);
+    return text;
+  }
+  if (c.reach < 0) {
+    std::snprintf(text, sizeof(text),
+                  "shrinks the image more than tenfold: the farthest corner (normalised radius %.3g) shows no point within 10 times that "
+                  "radius; expected a lens whose distortion covers the image (a coefficient mistyped?)",
+                  r_image);
+    return text;
+  }
+  return "";
 }
 
 std::string distortion_strength_warning(const std::vector<double>& D, const Mat3& K, int width, int height) {
   const double r_image = image_corner_radius(K, width, height);
-  if (radial_fold_radius(D, r_image) >= 0) return "";  // an error of its own
-  double r = 0.0;  // the undistorted radius the farthest corner shows
-  while (radial_distortion(D, r) < r_image) r += r_image / 2000.0;
-  const double shift = std::abs(r_image / r - 1.0);
+  const RadialCoverage c = radial_coverage(D, r_image);
+  if (c.reach < 0) return "";  // an error of its own (distortion_fold_text)
+  const double shift = std::abs(r_image / c.reach - 1.0);
   if (shift <= 0.5) return "";
   char text[320];
   std::snprintf(text, sizeof(text),
                 "the lens distortion moves the image's farthest corner by %.0f %% of its distance from the principal point "
                 "(%s distortion): check the coefficients and their order, k1 k2 p1 p2 [k3 ...] as OpenCV writes them",
-                100.0 * shift, r < r_image ? "pincushion" : "barrel");
+                100.0 * shift, c.reach < r_image ? "pincushion" : "barrel");
   return text;
 }
 

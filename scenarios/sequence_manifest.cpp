@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <system_error>
 
 #include "core/error.hpp"
@@ -54,18 +55,22 @@ std::string shard_text(int index, int count) { return std::to_string(index) + "/
 
 /// The image folder and frame of "cam0/000012.png" (and maskN/, depthN/);
 /// false for any other path.
+/// An image folder of a sequence: cam, mask or depth and a camera number.
+bool image_folder(const std::string& dir) {
+  for (const char* prefix : {"cam", "mask", "depth"}) {
+    const std::size_t n = std::char_traits<char>::length(prefix);
+    if (dir.size() > n && dir.compare(0, n, prefix) == 0) {
+      return std::all_of(dir.begin() + static_cast<long>(n), dir.end(), [](char c) { return c >= '0' && c <= '9'; });
+    }
+  }
+  return false;
+}
+
 bool frame_file(const std::string& path, std::string* folder, int* frame) {
   const std::size_t slash = path.find('/');
   if (slash == std::string::npos || path.find('/', slash + 1) != std::string::npos) return false;
   const std::string dir = path.substr(0, slash), file = path.substr(slash + 1);
-  std::size_t letters = 0;
-  for (const char* prefix : {"cam", "mask", "depth"}) {
-    const std::size_t n = std::char_traits<char>::length(prefix);
-    if (dir.size() > n && dir.compare(0, n, prefix) == 0) letters = n;
-  }
-  if (letters == 0 || !std::all_of(dir.begin() + static_cast<long>(letters), dir.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-    return false;
-  }
+  if (!image_folder(dir)) return false;
   if (file.size() <= 4 || file.compare(file.size() - 4, 4, ".png") != 0) return false;
   if (!whole_int(file.data(), file.data() + file.size() - 4, frame) || *frame < 0) return false;
   *folder = dir;
@@ -298,19 +303,22 @@ SequenceCompleteness check_sequence_complete(const fs::path& dir) {
     throw InputError(named.string() + ": " + mk::kFiles + ": lists no " + folder + "/" + frame_name(frame) + " (expected frames 0.." +
                      std::to_string(frames_total - 1) + " of " + folder + "/)");
   }
-  // No frame the manifests do not list: a frame of a longer run, or a
-  // camera's folder added after synth, would be read as part of the sequence.
+  // No image the manifests do not list: the tracker reads every .png of an
+  // image folder (cam*, mask*, depth*) as a frame, so a frame of a longer
+  // run, a copy under another name (7.png beside 000007.png) or a camera's
+  // folder added after synth would be read unchecked.
+  std::set<std::string> listed_paths;
+  for (const auto& [index, f] : found)
+    for (const ManifestFile& file : f.manifest.files) listed_paths.insert(file.path);
   for (const fs::directory_entry& sub : fs::directory_iterator(dir, ec)) {
-    if (!sub.is_directory(ec)) continue;
+    const std::string folder = sub.path().filename().string();
+    if (!sub.is_directory(ec) || !image_folder(folder)) continue;
     for (const fs::directory_entry& e : fs::directory_iterator(sub.path(), ec)) {
-      std::string folder;
-      int frame = 0;
-      if (!frame_file(sub.path().filename().string() + "/" + e.path().filename().string(), &folder, &frame)) continue;
-      const auto it = listed.find(folder);
-      if (it != listed.end() && frame < frames_total && it->second[static_cast<std::size_t>(frame)]) continue;
-      throw InputError(e.path().string() + ": a frame no manifest lists (" + first->path.filename().string() + " says " + std::to_string(frames_total) +
-                       " frames of " + (it == listed.end() ? "no " + folder + "/ folder" : "frames 0.." + std::to_string(frames_total - 1)) +
-                       "; remove it, or synth the sequence again)");
+      if (e.path().extension() != ".png" || !(e.is_regular_file(ec) || e.is_symlink(ec))) continue;
+      if (listed_paths.count(folder + "/" + e.path().filename().string())) continue;
+      throw InputError(e.path().string() + ": an image no manifest lists (" + first->path.filename().string() + " says " +
+                       std::to_string(frames_total) + " frames, " + frame_name(0) + ".." + frame_name(frames_total - 1) +
+                       (listed.count(folder) ? "" : ", and no " + folder + "/ folder") + "; remove it, or synth the sequence again)");
     }
   }
   return out;

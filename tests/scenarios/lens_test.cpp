@@ -1,5 +1,5 @@
 // The lens checks of cameras (core/camera.hpp radial_distortion,
-// image_corner_radius, radial_fold_radius; scenarios distortion_fold_text):
+// image_corner_radius, radial_coverage; scenarios distortion_fold_text):
 // against cv::projectPoints and the closed form of a fold.
 #include <catch2/catch.hpp>
 
@@ -35,15 +35,16 @@ TEST_CASE("image_corner_radius is the farthest corner's normalised radius", "[sc
   CHECK(image_corner_radius(K, 640, 480) == Approx(std::hypot(539.5 - 0.0, 240.0) / 600).epsilon(1e-12));
 }
 
-TEST_CASE("radial_fold_radius finds where a lens folds the image, and only inside it", "[scenarios][lens]") {
+TEST_CASE("radial_coverage finds where a lens folds the image, and only inside it", "[scenarios][lens]") {
   // r (1 + k1 r^2) with k1 < 0 stops growing at r = 1 / sqrt(-3 k1), where it reaches 2/3 of that r.
   const double r_fold = 1 / std::sqrt(3.0);
-  CHECK(radial_fold_radius({-1, 0, 0, 0}, 0.5) == Approx(r_fold).margin(0.5 / 2000));
-  CHECK(radial_fold_radius({-1, 0, 0, 0}, 0.38) < 0);  // the image ends (at 2/3 r_fold = 0.385) before the fold
-  CHECK(radial_fold_radius({0, 0, 0, 0}, 0.8) < 0);
-  CHECK(radial_fold_radius({3, 0, 0, 0}, 0.8) < 0);                            // strong pincushion: no fold
-  CHECK(radial_fold_radius({-0.45, 0.2, 0.001, -0.001, 0}, 0.667) < 0);      // the synth test's barrel lens
-  CHECK(radial_fold_radius({0, 0, 0, 0, 0, 5, 0, 0}, 0.8) > 0);               // a rational term that turns back
+  CHECK(radial_coverage({-1, 0, 0, 0}, 0.5).fold == Approx(r_fold).margin(0.5 / 2000));
+  CHECK(radial_coverage({-1, 0, 0, 0}, 0.38).fold < 0);  // the image ends (at 2/3 r_fold = 0.385) before the fold
+  CHECK(radial_coverage({0, 0, 0, 0}, 0.8).fold < 0);
+  CHECK(radial_coverage({3, 0, 0, 0}, 0.8).fold < 0);                            // strong pincushion: no fold
+  CHECK(radial_coverage({-0.45, 0.2, 0.001, -0.001, 0}, 0.667).fold < 0);      // the synth test's barrel lens
+  CHECK(radial_coverage({0, 0, 0, 0}, 0.8).reach == Approx(0.8).margin(0.8 / 2000));  // no lens: the corner shows itself
+  CHECK(radial_coverage({0, 0, 0, 0, 0, 5, 0, 0}, 0.8).fold > 0);               // a rational term that turns back
 
   Mat3 K = Mat3::Identity();
   K(0, 0) = K(1, 1) = 60;

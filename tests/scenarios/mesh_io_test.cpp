@@ -325,6 +325,14 @@ TEST_CASE("the OBJ reader: corner forms, negative indices, polygons, normals per
   CHECK(contains(error_of("range.obj", tri + "f 1 2 4\n"), "range.obj: not a loadable Wavefront OBJ file: a face uses vertex 4 of 3"));
   CHECK(contains(error_of("zero.obj", tri + "f 0 1 2\n"), "zero.obj: not a loadable Wavefront OBJ file: line 4: '0' is not a vertex index"));
   CHECK(contains(error_of("before.obj", tri + "f -1 -2 -4\n"), "line 4: vertex index -4 reaches before the first vertex"));
+  CHECK(contains(error_of("min.obj", tri + "f -9223372036854775808 1 2\n"), "line 4: vertex index -9223372036854775808 reaches before the first vertex"));  // no -k overflow
+  CHECK(contains(error_of("float.obj", "v 0 1e39 0\n"), "line 1: '1e39' is not a finite number"));  // beyond a float
+  CHECK(contains(error_of("free_form.obj", tri + "trace_obj x\nctech cparm 1\nf 1 2 3\n"), "(no error)"));
+  // A normal beyond a float's range or of no direction: normals computed instead.
+  test::write_bytes(dir / "huge_normal.obj", tri + "vn 3e38 3e38 0\nf 1//1 2//1 3//1\n");
+  const TriMesh huge = load_mesh(dir / "huge_normal.obj");
+  REQUIRE(huge.normals.size() == 3);
+  for (const auto& n : huge.normals) CHECK((n - Eigen::Vector3f(0.70710677f, 0.70710677f, 0)).norm() < 1e-6f);  // normalised in double
   CHECK(contains(error_of("normal.obj", tri + "vn 0 0 1\nf 1//1 2//1 3//2\n"), "normal.obj: not a loadable Wavefront OBJ file: a face uses normal 2 of 1"));
   CHECK(contains(error_of("nan.obj", "v 0 nan 0\n"), "nan.obj: not a loadable Wavefront OBJ file: line 1: 'nan' is not a finite number (expected the y coordinate)"));
   CHECK(contains(error_of("huge.obj", "v 0 1e999 0\n"), "line 1: '1e999' is not a finite number"));
@@ -408,6 +416,10 @@ TEST_CASE("the PLY reader: big endian, normals, quads, other elements and proper
                  "list_type.ply: not a loadable PLY file: header line 8: expected 'property list COUNT_TYPE ITEM_TYPE NAME'"));
   CHECK(contains(error_of("comment_end.ply", "ply\nformat ascii 1.0\ncomment end_header\n"), "comment_end.ply: not a loadable PLY file: no end_header line"));
   CHECK(contains(error_of("points.ply", head + "end_header\n" + tri), "points.ply: the PLY file holds no triangle mesh"));
+  // An element without properties counts instances it never reads: no loop over them.
+  std::string empty_elements = "ply\nformat ascii 1.0\n";
+  for (int i = 0; i < 2000; ++i) empty_elements += "element e" + std::to_string(i) + " 20000000\n";
+  CHECK(contains(error_of("empty_elements.ply", empty_elements + "end_header\n"), "empty_elements.ply: the PLY file holds no triangle mesh"));
   // Binary: a list count that runs past the end of the file (assimp 5.2
   // read past its buffer on bodies like this, found by fuzz_mesh).
   std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n" + faces;
@@ -442,7 +454,9 @@ TEST_CASE("the STL reader: binary behind a 'solid' header, ascii polygons and so
   CHECK(contains(error_of("loop.stl", "solid x\nfacet normal 0 0 1\nouter lop\n"), "loop.stl: not a loadable STL file: line 3: expected 'loop', got 'lop'"));
   CHECK(contains(error_of("number.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 nan 0\n"), "number.stl: not a loadable STL file: line 4: expected a finite number, got 'nan'"));
   CHECK(contains(error_of("two_vertices.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n"), "line 6: expected at least 3 vertices in a loop"));
-  CHECK(contains(error_of("unended.stl", "solid x\n" + facet), "unended.stl: not a loadable STL file: line 9: expected 'facet' or 'endsolid', got the end of the file"));
+  // No endsolid, and a normal an exporter wrote as nan: read as assimp read them.
+  CHECK(contains(error_of("unended.stl", "solid x\nfacet normal nan -1.#IND 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"), "(no error)"));
+  CHECK(contains(error_of("cut.stl", "solid x\n" + facet + "facet normal 0 0 1\nouter loop\nvertex 0 0 0\n"), "cut.stl: not a loadable STL file: line 12: expected 'vertex' or 'endloop', got the end of the file"));
   CHECK(contains(error_of("flat.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 2 0 0\nendloop\nendfacet\nendsolid\n"),
                  "flat.stl: the STL file holds no triangle mesh (expected at least one triangle of non-zero area)"));
   CHECK(contains(error_of("tiny.stl", "abc"), "tiny.stl: not a loadable STL file: 3 bytes, neither ascii ('solid' ...) nor binary (at least 84 bytes)"));

@@ -196,11 +196,19 @@ TEST_CASE("sequence manifest: a frame no manifest lists is refused, other files 
   CHECK(error_of(dir).empty());
   SECTION("a frame beyond frames_total, as a longer run leaves it") {
     test::write_file(dir / "mask0" / frame(3), "x");
-    CHECK_THAT(error_of(dir), Contains((dir / "mask0" / frame(3)).string() + ": a frame no manifest lists (manifest.json says 3 frames of frames 0..2"));
+    CHECK_THAT(error_of(dir), Contains((dir / "mask0" / frame(3)).string() + ": an image no manifest lists (manifest.json says 3 frames, 000000.png..000002.png;"));
+  }
+  SECTION("a frame under another name, which the tracker would read instead") {
+    test::write_file(dir / "cam0" / "1.png", "x");
+    CHECK_THAT(error_of(dir), Contains((dir / "cam0" / "1.png").string() + ": an image no manifest lists"));
+  }
+  SECTION("a PNG that is no frame name, which the tracker would read as a frame") {
+    test::write_file(dir / "cam1" / "extra.png", "x");
+    CHECK_THAT(error_of(dir), Contains((dir / "cam1" / "extra.png").string() + ": an image no manifest lists"));
   }
   SECTION("a camera's folder added after synth") {
     test::write_file(dir / "cam2" / frame(0), "x");
-    CHECK_THAT(error_of(dir), Contains((dir / "cam2" / frame(0)).string() + ": a frame no manifest lists (manifest.json says 3 frames of no cam2/ folder"));
+    CHECK_THAT(error_of(dir), Contains((dir / "cam2" / frame(0)).string() + ": an image no manifest lists") && Contains("and no cam2/ folder"));
   }
 }
 

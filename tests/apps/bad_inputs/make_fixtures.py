@@ -264,6 +264,8 @@ dump(J(mdir, "bad_joint_type.json"), m)
 m = json.loads(mtext)
 m["links"][1]["mesh"] = "meshes/none.glb"
 dump(J(mdir, "mesh_missing.json"), m)
+# A scenario whose mechanism is itself (review: load_mechanism recursed until the stack overflowed).
+write(J(mdir, "self.json"), json.dumps({"format": "lctrack-scenario/1", "mechanism": "self.json"}))
 # fuzz_scenario: a "format" that is no string threw nlohmann's type_error out of load_mechanism.
 m = json.loads(mtext)
 m["format"] = True
@@ -472,6 +474,7 @@ mesh_scenario("ply_list_past_end", "list_past_end.ply",
               b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
               b"element face 2\nproperty list uchar int vertex_indices\nend_header\n" + tri + struct.pack("<B3i", 3, 0, 1, 2) +
               struct.pack("<B3i", 255, 0, 1, 2))
+mesh_scenario("obj_index_min", "index_min.obj", b"v 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nf -9223372036854775808 1 2\n")
 mesh_scenario("obj_valid", "tri.obj", b"# a triangle\nv 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nvn 0 0 1\nf -3//1 -2//1 -1//1\n")
 # The same within the YAML subset: 999999999 rows are refused before OpenCV allocates them.
 sequence_copy("calib_rows_huge", files={"calib.yaml": calib.replace("K_0: !!opencv-matrix\n   rows: 3",
