@@ -38,6 +38,11 @@ inline constexpr double kMaxBlurSigmaPx = 20.0;
 /// mistake (metres written as millimetres).
 inline constexpr double kMaxDepthScaleMm = 100.0;
 
+/// Bytes of one frame file (colour or depth PNG): a kMaxImageSide² image of
+/// 16-bit RGBA stored without compression is 128 MiB, so any frame the
+/// sides allow fits; a bigger file is no frame, and is not read into memory.
+inline constexpr long long kMaxImageFileBytes = 256LL << 20;
+
 /// Worker threads a flag may ask for (`synth --threads`, `track
 /// --decode-threads`): more is a typo, and the OS would refuse them anyway.
 inline constexpr int kMaxThreads = 256;

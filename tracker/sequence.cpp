@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -19,6 +18,7 @@
 #include "scenarios/mechanism_io.hpp"
 #include "scenarios/sequence_manifest.hpp"
 #include "scenarios/state_io.hpp"
+#include "tracker/frame_io.hpp"
 
 namespace lct {
 namespace fs = std::filesystem;
@@ -132,13 +132,7 @@ void Sequence::load_calibration() {
     }
     calib_ = read_calib_yaml(yaml);
   } else if (fs::exists(intr) && fs::exists(extr)) {
-    std::string error;
-    const cv::Mat first = decode(image_files_[0][0], &error);
-    if (first.empty()) throw InputError(error);
-    if (first.cols < limits::kMinImageSide || first.rows < limits::kMinImageSide) {
-      throw InputError(image_files_[0][0].string() + ": " + std::to_string(first.cols) + "x" + std::to_string(first.rows) +
-                       " pixels (expected at least " + std::to_string(limits::kMinImageSide) + " per side)");
-    }
+    const cv::Mat first = decode(image_files_[0][0]);
     calib_ = read_stereo_calib(intr, extr, first.cols, first.rows, options_.calib_unit.value_or(CalibUnit::kMetre));
   } else {
     throw InputError((options_.dir / "calib.yaml").string() +
@@ -164,10 +158,7 @@ void Sequence::load_calibration() {
     map2_.push_back(m2);
   }
   // Frame 0 of every camera is decoded now so that a wrong size fails early.
-  for (int c = 0; c < num_cameras(); ++c) {
-    std::string error;
-    if (decode(image_files_[c][0], &error).empty()) throw InputError(error);
-  }
+  for (int c = 0; c < num_cameras(); ++c) decode(image_files_[c][0]);
 }
 
 bool Sequence::any_depth() const {
@@ -208,31 +199,14 @@ void Sequence::find_depth() {
       cv::undistortPoints(px, xy, K, D);
       depth_rays_[c] = cv::Mat(xy, true).reshape(2, d->image_height);
     }
-    std::string error;
-    if (decode_depth(c, depth_files_[c][0], &error).empty()) throw InputError(error);
+    decode_depth(c, depth_files_[c][0]);
   }
 }
 
-cv::Mat Sequence::decode_depth(int camera, const fs::path& file, std::string* error) const {
-  cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-  if (img.empty()) {
-    *error = file.string() + ": unreadable depth image (expected a 16-bit grey PNG)";
-    return img;
-  }
-  if (img.type() != CV_16UC1) {
-    *error = file.string() + ": expected a 16-bit single-channel depth PNG, got " + std::to_string(img.channels()) +
-             " channel(s) of " + (img.depth() == CV_8U ? "8" : img.depth() == CV_16U ? "16" : "other") + " bits";
-    return cv::Mat();
-  }
+cv::Mat Sequence::decode_depth(int camera, const fs::path& file) const {
   const DepthCalibration& d = *calib_.cameras[camera].depth;
-  const int w = d.registered ? calib_.image_width : d.image_width, h = d.registered ? calib_.image_height : d.image_height;
-  if (img.cols != w || img.rows != h) {
-    *error = file.string() + ": depth image size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-             " differs from the calibration's " + std::to_string(w) + "x" + std::to_string(h) +
-             (d.registered ? " (registered to the colour image)" : " (depth_image_width/height)");
-    return cv::Mat();
-  }
-  return img;
+  return d.registered ? read_depth_frame(file, image_size(), "registered to the colour image")
+                      : read_depth_frame(file, {d.image_width, d.image_height}, "depth_image_width/height");
 }
 
 void Sequence::depth_to_camera(int camera, const cv::Mat& raw, cv::Mat* out) const {
@@ -314,33 +288,10 @@ void Sequence::load_init() {
   init_state_ = read_initial_state(init, scenario_.mechanism);
 }
 
-cv::Mat Sequence::decode(const fs::path& file, std::string* error) const {
-  // The contract: 8-bit colour, or 8-bit grey (converted). 16-bit frames
-  // are scaled to 8 bits, as IMREAD_COLOR does (depth has its own depthN/
-  // folders, decode_depth); an alpha channel is an error.
-  cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-  if (img.empty()) {
-    *error = file.string() + ": unreadable image (expected an 8-bit PNG)";
-    return img;
-  }
-  if (img.channels() != 1 && img.channels() != 3) {
-    *error = file.string() + ": expected an 8-bit colour or grey PNG, got " + std::to_string(img.channels()) +
-             " channels (an alpha channel is not part of the contract)";
-    return cv::Mat();
-  }
-  if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 256.0);
-  if (img.depth() != CV_8U) {
-    *error = file.string() + ": expected an 8-bit colour or grey PNG";
-    return cv::Mat();
-  }
-  if (img.channels() == 1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
-  if (calib_.image_width > 0 && (img.cols != calib_.image_width || img.rows != calib_.image_height)) {
-    *error = file.string() + ": image size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-             " differs from the calibration's " + std::to_string(calib_.image_width) + "x" +
-             std::to_string(calib_.image_height);
-    return cv::Mat();
-  }
-  return img;
+cv::Mat Sequence::decode(const fs::path& file) const {
+  // Before the calibration is read (a stereo_calib recording takes its size
+  // from frame 0) any size within the limits.
+  return read_colour_frame(file, calib_.image_width > 0 ? image_size() : cv::Size());
 }
 
 void Sequence::start_prefetch() {
@@ -357,13 +308,10 @@ void Sequence::prefetch(int index) {
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = thread_cpu_ms();
   try {
-    std::string error;
-    for (int c = 0; c < num_cameras() && error.empty(); ++c)
-      frame.images.push_back(decode(image_files_[c][index], &error));
+    for (int c = 0; c < num_cameras(); ++c) frame.images.push_back(decode(image_files_[c][index]));
     if (any_depth())
-      for (int c = 0; c < num_cameras() && error.empty(); ++c)
-        frame.depth.push_back(has_depth(c) ? decode_depth(c, depth_files_[c][index], &error) : cv::Mat());
-    if (!error.empty()) failure = std::make_exception_ptr(InputError(error));
+      for (int c = 0; c < num_cameras(); ++c)
+        frame.depth.push_back(has_depth(c) ? decode_depth(c, depth_files_[c][index]) : cv::Mat());
   } catch (...) {
     failure = std::current_exception();
   }

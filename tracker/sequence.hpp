@@ -114,9 +114,9 @@ class Sequence {
   void load_init();
   void start_prefetch();
   void prefetch(int index);
-  cv::Mat decode(const std::filesystem::path& file, std::string* error) const;
+  cv::Mat decode(const std::filesystem::path& file) const;  ///< read_colour_frame at the calibrated size
   void find_depth();
-  cv::Mat decode_depth(int camera, const std::filesystem::path& file, std::string* error) const;
+  cv::Mat decode_depth(int camera, const std::filesystem::path& file) const;  ///< read_depth_frame
 
   SequenceOptions options_;
   Calibration calib_;

@@ -8,9 +8,12 @@ set(fx ${LCTRACK_TEST_TMP}/bad_inputs/fx)
 set(src ${PROJECT_SOURCE_DIR})
 
 function(lctrack_fuzzer name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SEEDS")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "LIBRARY" "SEEDS")
+  if(NOT arg_LIBRARY)
+    set(arg_LIBRARY lctrack_scenarios)
+  endif()
   add_executable(fuzz_${name} fuzz_${name}.cpp)
-  target_link_libraries(fuzz_${name} PRIVATE lctrack_scenarios)
+  target_link_libraries(fuzz_${name} PRIVATE ${arg_LIBRARY})
   target_compile_definitions(fuzz_${name} PRIVATE LCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   add_test(NAME fuzz.${name}
@@ -28,4 +31,8 @@ lctrack_fuzzer(mesh SEEDS "${fx}/mesh_seeds/*" "${fx}/scen/meshes/*.obj" "${fx}/
 lctrack_fuzzer(calib SEEDS "${fx}/*/calib.yaml" "${fx}/*/intrinsics.yml" "${fx}/*/extrinsics.yml")
 lctrack_fuzzer(state SEEDS "${fx}/*/init.json" "${fx}/*/gt.json")
 lctrack_fuzzer(track_json SEEDS "${fx}/track/track.json" "${fx}/tracks/*.json")
+lctrack_fuzzer(frames LIBRARY lctrack_tracker
+               SEEDS "${fx}/seq/cam0/*.png" "${fx}/seq_depth/depth0/*.png" "${fx}/images_grey/cam0/000000.png"
+                     "${fx}/images_rgba/cam0/000000.png" "${fx}/images_wrong_size/cam0/000000.png"
+                     "${fx}/images_bmp/cam0/000000.png")
 lctrack_fuzzer(manifest SEEDS "${fx}/seq/manifest.json" "${fx}/*/manifest*.json")

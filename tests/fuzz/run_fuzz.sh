@@ -24,6 +24,9 @@ case $limit in
   runs=*) stop=(-runs="${limit#runs=}") ;;
   *) stop=(-max_total_time="$limit") ;;
 esac
+# The harnesses write each input to a file: in memory (/dev/shm) when there
+# is one, which is several times faster than a disk-backed /tmp.
+if [[ -z ${TMPDIR:-} && -d /dev/shm && -w /dev/shm ]]; then export TMPDIR=/dev/shm; fi
 echo "run_fuzz.sh: $(basename "$harness"), $seeds seed files, ${stop[*]}"
 # Coverage counters only: the loaders print nothing, their errors are expected.
 exec "$harness" "${stop[@]}" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=4096 -print_final_stats=1 \

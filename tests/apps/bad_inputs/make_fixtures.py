@@ -388,6 +388,35 @@ sequence_copy("images_none", drop=["cam0/" + n for n in os.listdir(J(seq, "cam0"
 w, h, ch, rows = png_decode(open(J(seq, "cam0/000000.png"), "rb").read())
 sequence_copy("images_wrong_size", files={"cam0/000000.png": png_encode(w, h - 1, ch, rows[:-1])})
 
+
+def bmp_encode(w, h, rows):
+    """24-bit BMP of PNG RGB rows: a frame in another format, named .png."""
+    pad = b"\0" * (-3 * w % 4)
+    body = b"".join(b"".join(r[3 * x:3 * x + 3][::-1] for x in range(w)) + pad for r in reversed(rows))
+    return (b"BM" + struct.pack("<IHHI", 54 + len(body), 0, 0, 54) +
+            struct.pack("<IiiHHIIiiII", 40, w, h, 1, 24, 0, len(body), 2835, 2835, 0, 0) + body)
+
+
+def png_header_only(w, h, depth=8, ctype=2):
+    """A PNG whose IHDR claims w x h pixels, with an empty image body."""
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, depth, ctype, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(b"")) + chunk(b"IEND", b""))
+
+
+# Another format behind the .png name (OpenCV would decode it by its signature).
+sequence_copy("images_bmp", files={"cam0/000000.png": bmp_encode(w, h, rows)})
+# Headers claiming 30000 x 30000 pixels (2.7 GB decoded): refused before decoding,
+# with the calibrated size and with a recording's, which frame 0 gives.
+sequence_copy("images_huge_header", files={"cam0/000000.png": png_header_only(30000, 30000)})
+sequence_copy("stereo_huge_frame", drop=["calib.yaml"], files=dict(stereo, **{"cam0/000000.png": png_header_only(30000, 30000)}))
+d = J(fx, "depth_huge_header")
+shutil.copytree(seq_depth, d, symlinks=True)
+os.remove(J(d, "manifest.json"))  # edited: read unmarked
+with open(J(d, "depth0/000000.png"), "wb") as f:
+    f.write(png_header_only(30000, 30000, depth=16, ctype=0))
+
 # --- state files (init.json, gt.json) -------------------------------------
 init = load(J(seq, "init.json"))
 gt = load(J(seq, "gt.json"))
