@@ -45,6 +45,9 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # tinygltf: Debian's libtinygltf-dev ships a shared library and a CMake package.
 find_package(TinyGLTF REQUIRED)
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 # Version string shared by the CLI (lctrack --version).
 configure_file(${CMAKE_SOURCE_DIR}/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/lctrack/version.hpp @ONLY)
 
@@ -55,11 +58,60 @@ foreach(module core scenarios render synth tracker eval apps)
   endif()
 endforeach()
 
+# Install: the lctrack executable, the seed scenarios (DATADIR/lctrack/
+# scenarios, where `lctrack demo` looks), the module headers (include/lctrack/
+# core/..., as the sources include them) and the static libraries with a CMake
+# package: find_package(lctrack) gives lctrack::core, ::scenarios, ::render,
+# ::synth, ::tracker, ::eval and lctrack_DATA_DIR. Tested by tests/install.
+set(lctrack_modules core scenarios render synth tracker eval)
+set(LCTRACK_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/lctrack)
+foreach(module ${lctrack_modules})
+  set_target_properties(lctrack_${module} PROPERTIES EXPORT_NAME ${module})
+  install(DIRECTORY ${module}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lctrack/${module} FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+list(TRANSFORM lctrack_modules PREPEND lctrack_ OUTPUT_VARIABLE lctrack_libraries)
+install(TARGETS ${lctrack_libraries} EXPORT lctrackTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS lctrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${CMAKE_BINARY_DIR}/generated/lctrack/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lctrack/lctrack)
+foreach(seed piston crank3 fourbar pantograph)
+  install(DIRECTORY scenarios/${seed} DESTINATION ${CMAKE_INSTALL_DATADIR}/lctrack/scenarios)
+endforeach()
+install(EXPORT lctrackTargets NAMESPACE lctrack:: DESTINATION ${LCTRACK_INSTALL_CMAKEDIR})
+# The package config finds what the static libraries link, as this file does.
+file(WRITE ${CMAKE_BINARY_DIR}/lctrackConfig.cmake.in [=[
+@PACKAGE_INIT@
+# Before the dependencies: their configs redefine PACKAGE_PREFIX_DIR.
+set_and_check(lctrack_DATA_DIR "@PACKAGE_LCTRACK_DATA_DIR@")
+include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 3.4 NO_MODULE)
+find_dependency(OpenCV 4 COMPONENTS core imgproc imgcodecs calib3d)
+find_dependency(nlohmann_json 3)
+find_dependency(Threads)
+find_dependency(TinyGLTF)
+find_dependency(PkgConfig)
+pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+if(NOT OSMESA_FOUND)
+  set(lctrack_FOUND FALSE)
+  set(lctrack_NOT_FOUND_MESSAGE "lctrack needs OSMesa (pkg-config osmesa; Debian: libosmesa6-dev)")
+  return()
+endif()
+include("${CMAKE_CURRENT_LIST_DIR}/lctrackTargets.cmake")
+check_required_components(lctrack)
+]=])
+set(LCTRACK_DATA_DIR ${CMAKE_INSTALL_DATADIR}/lctrack)
+configure_package_config_file(${CMAKE_BINARY_DIR}/lctrackConfig.cmake.in ${CMAKE_BINARY_DIR}/lctrackConfig.cmake
+                              INSTALL_DESTINATION ${LCTRACK_INSTALL_CMAKEDIR} PATH_VARS LCTRACK_DATA_DIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/lctrackConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/lctrackConfig.cmake ${CMAKE_BINARY_DIR}/lctrackConfigVersion.cmake
+        DESTINATION ${LCTRACK_INSTALL_CMAKEDIR})
+
 # The loaders the fuzzers drive get libFuzzer's coverage counters (only
 # they: the rest of a sanitizer build runs at full speed).
 if(LCTRACK_FUZZ)
   target_compile_options(lctrack_core PRIVATE -fsanitize=fuzzer-no-link)
   target_compile_options(lctrack_scenarios PRIVATE -fsanitize=fuzzer-no-link)
+  # and the tracker's frame reader (fuzz_frames), not the rest of the tracker.
+  set_source_files_properties(tracker/frame_io.cpp DIRECTORY tracker PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 endif()
 
 # Scene generators shared by the tests and the benchmarks (lctrack_test_scenes).

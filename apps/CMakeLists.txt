@@ -7,3 +7,7 @@ foreach(lib lctrack_scenarios lctrack_render lctrack_synth lctrack_tracker lctra
     target_link_libraries(lctrack PRIVATE ${lib})
   endif()
 endforeach()
+# `lctrack demo` finds the seed scenarios in the working directory, in an
+# install (BIN/../share/lctrack) or, for a build tree, in this source tree.
+target_compile_definitions(lctrack PRIVATE LCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                           LCTRACK_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}/lctrack")

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "apps/commands.hpp"
 #include "core/error.hpp"
@@ -32,19 +33,22 @@ struct DemoOptions {
   int width = 320, height = 240;
 };
 
-/// scenarios/piston/scenario.json from the working directory, else beside
-/// the executable's build tree (BUILD/apps/lctrack -> SOURCE/scenarios).
+/// scenarios/piston/scenario.json from the working directory, else from an
+/// install (BIN/lctrack -> BIN/../share/lctrack/scenarios), else from the
+/// source tree this executable was built from.
 fs::path find_piston_scenario() {
   const fs::path rel = fs::path("scenarios") / "piston" / "scenario.json";
-  if (fs::exists(rel)) return rel;
+  std::vector<fs::path> tried = {rel};
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path(); dir = dir.parent_path()) {
-      if (fs::exists(dir / rel)) return dir / rel;
-    }
+  if (!ec) tried.push_back(exe.parent_path().parent_path() / LCTRACK_INSTALL_DATADIR / rel);
+  tried.push_back(fs::path(LCTRACK_SOURCE_DIR) / rel);
+  std::string list;
+  for (const fs::path& p : tried) {
+    if (fs::exists(p, ec)) return p;
+    list += (list.empty() ? "" : ", ") + p.string();
   }
-  throw InputError("demo: " + rel.string() + " not found from the working directory or the executable; pass --scenario FILE");
+  throw InputError("demo: the piston scenario is not at " + list + "; pass --scenario FILE");
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {

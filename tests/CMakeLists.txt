@@ -24,3 +24,13 @@ endif()
 # the cut name runs no test yet passes (label unit: it runs with the unit tests).
 add_test(NAME lint.test_names COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.sh ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(lint.test_names PROPERTIES LABELS unit)
+
+# `cmake --install` into a scratch prefix, a consumer project built against
+# it with find_package(lctrack), the installed demo run from elsewhere (label
+# apps). Not in a sanitizer build: the consumer is built without sanitizers.
+if(NOT LCTRACK_SANITIZE)
+  add_test(NAME install.consumer
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   ${LCTRACK_TEST_TMP}/install)
+  set_tests_properties(install.consumer PROPERTIES LABELS apps TIMEOUT 600)
+endif()
