@@ -145,7 +145,9 @@ std::function<int()> setup_track(CLI::App& app) {
       "Errors name the file (or the command line) and the JSON path, e.g. tracker.segmentation.window_px.");
   sub->add_option("--sequence", opt->sequence, "sequence directory (calib.yaml or intrinsics.yml+extrinsics.yml, init.json, cam0/, cam1/)")->required();
   sub->add_option("--out", opt->out, "output directory (track.json)")->required();
-  sub->add_option("--model", opt->model, "tracking model: a mechanism file or a scenario file (default DIR/scenario.json)");
+  sub->add_option("--model", opt->model,
+                  "tracking model: a mechanism file, a recording model (lctrack-model/1: mechanism + tracker options) "
+                  "or a scenario file (default DIR/scenario.json)");
   sub->add_option("--calib-unit", opt->calib_unit,
                   "unit of a stereo_calib recording's extrinsics.yml T: m (default) or mm (a target's square size in mm)");
   sub->add_option("--constraints", opt->constraints, "tracker.constraints: soft (the paper), hard or off");

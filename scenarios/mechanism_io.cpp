@@ -482,15 +482,21 @@ MechanismModel load_mechanism(const std::filesystem::path& path, std::vector<std
   const json j = json_read::parse_file(path);
   const json_read::Context ctx{path.string(), warnings};
   const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
-  // A scenario file stands for its mechanism (e.g. `track --model scenario.json`).
-  // (json::value would throw a type_error for a "format" that is no string.)
-  if (j.is_object() && j.contains("format") && j["format"] == "lctrack-scenario/1") {
+  // A scenario or tracking model file stands for its mechanism (e.g. `eval
+  // --model scenario.json`). (Compared as JSON: json::value would throw a
+  // type_error for a "format" that is no string.)
+  const auto holds_a_mechanism = [](const json& f) {
+    return f.is_object() && f.contains("format") &&
+           (f["format"] == kScenarioFormat || f["format"] == kTrackingModelFormat);
+  };
+  if (holds_a_mechanism(j)) {
     const json& m = jr::require(ctx, j, "", "mechanism", "a mechanism file name or an embedded mechanism object");
     if (!m.is_string()) return parse_mechanism_json(ctx, m, "mechanism", dir);
     const std::filesystem::path file = dir / m.get<std::string>();
     const json mj = json_read::parse_file(file);
-    if (mj.is_object() && mj.contains("format") && mj["format"] == "lctrack-scenario/1") {  // a loop would recurse for ever
-      throw InputError(path.string() + ": mechanism: " + file.string() + " is a scenario file (expected a mechanism file, \"lctrack-mechanism/1\")");
+    if (holds_a_mechanism(mj)) {  // a loop would recurse for ever
+      throw InputError(path.string() + ": mechanism: " + file.string() + " is a " + mj["format"].get<std::string>() +
+                       " file (expected a mechanism file, \"lctrack-mechanism/1\")");
     }
     return parse_mechanism_json(json_read::Context{file.string(), warnings}, mj, "", file.parent_path());
   }

@@ -12,6 +12,13 @@
 
 namespace lct {
 
+/// The "format" of each lctrack model file: a mechanism, a scenario (a
+/// mechanism in a synthetic scene) and a tracking model for a recording (a
+/// mechanism and tracker options, scenarios/scenario.hpp load_tracking_model).
+inline constexpr const char* kMechanismFormat = "lctrack-mechanism/1";
+inline constexpr const char* kScenarioFormat = "lctrack-scenario/1";
+inline constexpr const char* kTrackingModelFormat = "lctrack-model/1";
+
 /// The deterministic start of the ground-truth assembly solve: for the driving
 /// joint values d, θ_guess = offset + gain · d (internal units: rad, m; gain
 /// is num_joints × num_driving, dimensionless for revolute-by-revolute). The

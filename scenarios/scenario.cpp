@@ -447,6 +447,44 @@ SE3 look_at_T_cam_world(const Vec3& eye, const Vec3& target, const Vec3& up) {
   return T_world_cam.inverse();
 }
 
+namespace {
+
+/// The "mechanism" of a scenario or tracking model file: a file name
+/// relative to it, or an embedded mechanism object.
+MechanismModel mechanism_of(const jr::Context& ctx, const json& root, const std::filesystem::path& dir,
+                            std::vector<std::string>* warnings) {
+  const json& mj = jr::require(ctx, root, "", "mechanism", "a mechanism file name or an embedded mechanism object");
+  if (mj.is_string()) {
+    const std::filesystem::path mpath = dir / mj.get<std::string>();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(mpath, ec)) {
+      jr::fail(ctx, "mechanism", "mechanism file '" + mpath.string() + "' does not exist (expected a path relative to " + ctx.file + ")");
+    }
+    return load_mechanism(mpath, warnings);
+  }
+  if (!mj.is_object()) jr::fail(ctx, "mechanism", "expected a file name or an object, got " + std::string(mj.type_name()));
+  return parse_mechanism_json(ctx, mj, "mechanism", dir);
+}
+
+}  // namespace
+
+Scenario load_tracking_model(const std::filesystem::path& path) {
+  const json root = json_read::parse_file(path);
+  Scenario sc;
+  sc.source = std::filesystem::absolute(path).lexically_normal();
+  const jr::Context ctx{path.string(), &sc.warnings};
+  if (!root.is_object()) jr::fail(ctx, "", "expected a tracking model object");
+  jr::expect_object(ctx, root, "", {"format", "name", "description", "mechanism", "tracker"});
+  const std::string fmt = jr::string(ctx, jr::require(ctx, root, "", "format", "\"lctrack-model/1\""), "format");
+  if (fmt != kTrackingModelFormat) jr::fail(ctx, "format", "expected \"lctrack-model/1\", got \"" + fmt + "\"");
+  sc.set_mechanism_model(mechanism_of(ctx, root, sc.source.parent_path(), &sc.warnings));
+  sc.name = jr::string_or(ctx, root, "", "name", sc.mechanism.name);
+  sc.description = jr::string_or(ctx, root, "", "description", "");
+  if (const json* t = jr::optional(root, "tracker"))
+    sc.tracker = parse_tracker_options(*t, ctx.file, "tracker", TrackerOptions(), ctx.warnings);
+  return sc;
+}
+
 Scenario load_scenario(const std::filesystem::path& path, const std::string& preset) {
   json root = json_read::parse_file(path);
   Scenario sc;
@@ -484,21 +522,7 @@ Scenario load_scenario(const std::filesystem::path& path, const std::string& pre
   sc.description = jr::string_or(ctx, root, "", "description", "");
   if (preset.empty()) sc.preset = jr::string_or(ctx, root, "", "preset", "");
 
-  const json& mj = jr::require(ctx, root, "", "mechanism", "a mechanism file name or an embedded mechanism object");
-  MechanismModel model;
-  if (mj.is_string()) {
-    const std::filesystem::path mpath = dir / mj.get<std::string>();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(mpath, ec)) {
-      jr::fail(ctx, "mechanism", "mechanism file '" + mpath.string() + "' does not exist (expected a path relative to the scenario file)");
-    }
-    model = load_mechanism(mpath, &sc.warnings);
-  } else if (mj.is_object()) {
-    model = parse_mechanism_json(ctx, mj, "mechanism", dir);
-  } else {
-    jr::fail(ctx, "mechanism", "expected a file name or an object, got " + std::string(mj.type_name()));
-  }
-  sc.set_mechanism_model(std::move(model));
+  sc.set_mechanism_model(mechanism_of(ctx, root, dir, &sc.warnings));
 
   if (const json* g = jr::optional(root, "ground_plane")) {
     jr::expect_object(ctx, *g, "ground_plane", {"normal", "point_m"});
@@ -507,8 +531,11 @@ Scenario load_scenario(const std::filesystem::path& path, const std::string& pre
     if (const json* p = jr::optional(*g, "point_m")) plane.point_world = jr::vec3(ctx, *p, "ground_plane.point_m");
     sc.ground_plane = plane;
   }
-  sc.motion = parse_motion(ctx, jr::require(ctx, root, "", "motion", "the motion law"), "motion", sc.mechanism_model());
-  const json& cams = jr::require(ctx, root, "", "cameras", "an array of cameras (a stereo rig: two)");
+  // A recording needs neither: its tracking model is a "lctrack-model/1" file.
+  const char* const kRecordingHint = "; a model for tracking a recording needs none: \"format\": \"lctrack-model/1\"";
+  sc.motion = parse_motion(ctx, jr::require(ctx, root, "", "motion", std::string("the motion law") + kRecordingHint), "motion",
+                           sc.mechanism_model());
+  const json& cams = jr::require(ctx, root, "", "cameras", std::string("an array of cameras (a stereo rig: two)") + kRecordingHint);
   if (!cams.is_array() || cams.empty()) jr::fail(ctx, "cameras", "expected a non-empty array of cameras");
   for (std::size_t i = 0; i < cams.size(); ++i) {
     sc.cameras.push_back(parse_camera(ctx, cams[i], jr::join("cameras", i)));

@@ -192,6 +192,14 @@ struct Scenario : MechanismModel {
 /// Throws InputError naming the file, the JSON path and what was expected.
 Scenario load_scenario(const std::filesystem::path& path, const std::string& preset = "");
 
+/// Loads a tracking model for a recording (`track --model FILE`, format
+/// "lctrack-model/1"): "mechanism" (a file name relative to it, or embedded)
+/// and the "tracker" options, optionally "name" (default: the mechanism's)
+/// and "description"; nothing of a synthetic scene (no motion, cameras,
+/// scene or gates, which the Scenario leaves at their defaults). Throws
+/// InputError naming the file and the JSON path.
+Scenario load_tracking_model(const std::filesystem::path& path);
+
 /// Empty when the lens distortion D leaves a width x height image of
 /// intrinsics K unfolded (core/camera.hpp radial_fold_radius); else what
 /// folds, for an error: "folds the image: ...".

@@ -272,13 +272,22 @@ void Sequence::load_model() {
   const std::string format = root.is_object() && root.contains("format") && root["format"].is_string()
                                  ? root["format"].get<std::string>()
                                  : std::string();
-  if (format.rfind("lctrack-mechanism", 0) == 0) {
+  // By format family, so that another version gets its reader's message.
+  const auto is = [&](const char* family) { return format.rfind(family, 0) == 0; };
+  if (is("lctrack-model")) {
+    // Mechanism and tracker options: the sequence's scenario.json plays no part.
+    scenario_ = load_tracking_model(options_.model);
+  } else if (is("lctrack-mechanism")) {
     MechanismModel model = load_mechanism(options_.model);
     if (fs::exists(seq_scenario)) scenario_ = load_scenario(seq_scenario);
     else scenario_.name = model.mechanism.name;
     scenario_.set_mechanism_model(std::move(model));
-  } else {
+  } else if (is("lctrack-scenario")) {
     scenario_ = load_scenario(options_.model);
+  } else {
+    throw InputError(options_.model.string() + ": format: expected \"" + kMechanismFormat + "\", \"" +
+                     kTrackingModelFormat + "\" or \"" + kScenarioFormat + "\" (--model), got " +
+                     (format.empty() ? std::string("none") : "\"" + format + "\""));
   }
 }
 

@@ -145,5 +145,38 @@ TEST_CASE("sequence reader: a real-recording layout (stereo_calib, left/right, -
   CHECK(cv::norm(und1, f.images[1], cv::NORM_INF) == 0.0); // no distortion: unchanged
 }
 
+TEST_CASE("sequence reader: a tracking model (lctrack-model/1) gives the mechanism and the tracker options",
+          "[tracker][tracking]") {
+  const fs::path dir = base_sequence("seq_tracking_model");
+  // The sequence's scenario.json plays no part: remove it, as a recording has none.
+  const TrackerOptions sequence_options = load_scenario(dir / "scenario.json").tracker;
+  fs::remove(dir / "scenario.json");
+  const fs::path mechanism = fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/mechanism.json";
+  const fs::path model = dir / "recording_model.json";
+  std::ofstream(model) << R"({"format": "lctrack-model/1", "mechanism": ")" << mechanism.string()
+                       << R"(", "tracker": {"segmentation": {"iterations": 7}, "constraints": "hard"}})";
+  SequenceOptions options;
+  options.dir = dir;
+  options.model = model;
+  Sequence seq(options);
+  CHECK(seq.scenario().name == "piston");  // the mechanism's, as the model names none
+  CHECK(seq.scenario().mechanism.num_links() == 4);
+  CHECK(seq.scenario().cameras.empty());
+  CHECK(seq.scenario().tracker.segmentation.iterations == 7);
+  CHECK(seq.scenario().tracker.solver.constraint_mode == ConstraintMode::kHard);
+  REQUIRE(sequence_options.segmentation.iterations != 7);
+  // Every option the model leaves out keeps its default.
+  CHECK(seq.scenario().tracker.segmentation.window_px == TrackerOptions().segmentation.window_px);
+
+  std::ofstream(model) << R"({"format": "lctrack-model/1", "mechanism": ")" << mechanism.string()
+                       << R"(", "tracker": {"segmentation": {"iterations": -1}}})";
+  try {
+    Sequence bad(options);
+    FAIL("a bad tracker option was accepted");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("recording_model.json: tracker.segmentation.iterations:"));
+  }
+}
+
 }  // namespace
 }  // namespace lct

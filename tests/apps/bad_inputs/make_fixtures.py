@@ -319,6 +319,20 @@ sequence_copy("stereo_R_not_rotation", drop=["calib.yaml"],
 sequence_copy("stereo_intr_root_seq", drop=["calib.yaml"], files=dict(stereo, **{"intrinsics.yml": "%YAML:1.0\n---\n- 1\n"}))
 sequence_copy("stereo_extr_mcreate", drop=["calib.yaml"],
               files=dict(stereo, **{"extrinsics.yml": "%YAML:1.0\n---\nT:\n   rows: 3\n   :t dd\n"}))
+# A recording: stereo_calib files, no scenario.json nor meshes/; its model
+# (lctrack-model/1) is the piston's mechanism plus tracker options.
+sequence_copy("recording", drop=["calib.yaml", "scenario.json", "meshes"], files=stereo)
+model_dir = J(fx, "model")
+os.makedirs(model_dir, exist_ok=True)
+piston_mechanism = J(src, "scenarios/piston/mechanism.json")
+dump(J(model_dir, "recording.json"), {"format": "lctrack-model/1", "mechanism": piston_mechanism,
+                                      "tracker": {"segmentation": {"iterations": 12}, "constraints": "soft"}})
+dump(J(model_dir, "bad_option.json"), {"format": "lctrack-model/1", "mechanism": piston_mechanism,
+                                       "tracker": {"segmentation": {"iterations": -1}}})
+dump(J(model_dir, "version_2.json"), {"format": "lctrack-model/2", "mechanism": piston_mechanism})
+dump(J(model_dir, "no_format.json"), {"mechanism": piston_mechanism})
+# What a user tries first: a scenario file with the mechanism only.
+dump(J(model_dir, "scenario_no_motion.json"), {"format": "lctrack-scenario/1", "name": "rec", "mechanism": piston_mechanism})
 sequence_copy("stereo_D_three", drop=["calib.yaml"],
               files=dict(stereo, **{"intrinsics.yml": intr.replace(opencv_matrix("D2", 1, 5, D), opencv_matrix("D2", 1, 3, [0, 0, 0]))}))
 
