@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -64,17 +65,53 @@ void join_identical_vertices(TriMesh& mesh) {
   mesh = std::move(out);
 }
 
-/// The parts of a Wavefront OBJ statement line, split at blanks.
-std::vector<std::string_view> obj_words(std::string_view line) {
-  std::vector<std::string_view> words;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > start) words.push_back(line.substr(start, i - start));
+/// The words of a text, separated by blanks (space, tab, CR, LF), one at a
+/// time: no copy and no list of them, so a line of a gigabyte costs no more
+/// than the words read from it. line() is the line of the last word (from 1).
+class Words {
+ public:
+  explicit Words(std::string_view text) : text_(text) {}
+  /// The next word; empty at the end of the text.
+  std::string_view next() {
+    while (pos_ < text_.size() && is_blank(text_[pos_])) line_ += text_[pos_++] == '\n';
+    const std::size_t start = pos_;
+    while (pos_ < text_.size() && !is_blank(text_[pos_])) ++pos_;
+    return text_.substr(start, pos_ - start);
   }
-  return words;
+  /// Reads up to N words into *out; returns how many (N: there may be more).
+  template <std::size_t N>
+  std::size_t next(std::array<std::string_view, N>* out) {
+    std::size_t n = 0;
+    while (n < N && !((*out)[n] = next()).empty()) ++n;
+    return n;
+  }
+  /// Skips what is left of the current line.
+  void skip_line() {
+    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+  }
+  long long line() const { return line_; }
+
+ private:
+  static bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  long long line_ = 1;
+};
+
+/// A whole word as a number (std::from_chars: no locale); nullopt when the
+/// word is not one, or only begins with one.
+std::optional<double> whole_number(std::string_view w) {
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
+  if (ec != std::errc() || end != w.data() + w.size() || w.empty()) return std::nullopt;
+  return x;
+}
+
+/// A whole word as a finite number that a float holds (a coordinate).
+std::optional<float> finite_float(std::string_view w) {
+  const std::optional<double> x = whole_number(w);
+  if (!x || !std::isfinite(*x) || std::abs(*x) > std::numeric_limits<float>::max()) return std::nullopt;
+  return static_cast<float>(*x);
 }
 
 /// A PLY scalar type: its byte size (0 for an unknown name) and whether it
@@ -115,7 +152,7 @@ struct PlyElement {
 class PlyBody {
  public:
   PlyBody(const std::filesystem::path& path, const std::string& bytes, std::size_t begin, int format)
-      : path_(path), bytes_(bytes), pos_(begin), format_(format) {}
+      : path_(path), bytes_(bytes), pos_(begin), format_(format), words_(std::string_view(bytes).substr(begin)) {}
 
   /// What a value is, for an error: "face 3's vertex_indices count".
   struct Where {
@@ -150,27 +187,24 @@ class PlyBody {
 
  private:
   double next_ascii(const PlyType& t, const Where& what) {
-    while (pos_ < bytes_.size() && (bytes_[pos_] == ' ' || bytes_[pos_] == '\t' || bytes_[pos_] == '\r' || bytes_[pos_] == '\n')) ++pos_;
-    const std::size_t start = pos_;
-    while (pos_ < bytes_.size() && bytes_[pos_] != ' ' && bytes_[pos_] != '\t' && bytes_[pos_] != '\r' && bytes_[pos_] != '\n') ++pos_;
-    if (start == pos_) fail(path_, "not a loadable PLY file: the file ends before " + what.str() + " (expected the body the header announces)");
-    const std::string_view word(bytes_.data() + start, pos_ - start);
-    double x = 0.0;
-    const auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), x);
+    const std::string_view word = words_.next();
+    if (word.empty()) fail(path_, "not a loadable PLY file: the file ends before " + what.str() + " (expected the body the header announces)");
+    const std::optional<double> x = whole_number(word);
     const double bits = 8.0 * t.size;  // an integer type's range
     const double lo = t.is_signed ? -std::exp2(bits - 1) : 0.0, hi = t.is_signed ? std::exp2(bits - 1) - 1 : std::exp2(bits) - 1;
-    if (ec != std::errc() || end != word.data() + word.size() || (t.integer && (x != std::floor(x) || x < lo || x > hi))) {
+    if (!x || (t.integer && (*x != std::floor(*x) || *x < lo || *x > hi))) {
       fail(path_, "not a loadable PLY file: " + what.str() + " is '" + std::string(word.substr(0, 32)) + "' (expected " +
                       (t.integer ? "an integer in " + std::to_string(static_cast<long long>(lo)) + ".." + std::to_string(static_cast<long long>(hi))
                                  : std::string("a number")) + ")");
     }
-    return x;
+    return *x;
   }
 
   const std::filesystem::path& path_;
   const std::string& bytes_;
-  std::size_t pos_;
-  int format_;  // 0 ascii, 1 binary little endian, 2 binary big endian
+  std::size_t pos_;  // binary
+  int format_;       // 0 ascii, 1 binary little endian, 2 binary big endian
+  Words words_;      // ascii
 };
 
 /// A file's normal as a unit vector (normalised in double), or none when it
@@ -211,12 +245,9 @@ TriMesh load_obj_mesh(const std::filesystem::path& path) {
   long long line_no = 0;
   const auto bad = [&](const std::string& what) { fail(path, "not a loadable Wavefront OBJ file: line " + std::to_string(line_no) + ": " + what); };
   const auto number = [&](std::string_view w, const char* what) {
-    double x = 0.0;
-    const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
-    if (ec != std::errc() || end != w.data() + w.size() || !std::isfinite(x) || std::abs(x) > 3e38) {  // kept as a float
-      bad("'" + std::string(w.substr(0, 32)) + "' is not a finite number (expected the " + what + ")");
-    }
-    return x;
+    const std::optional<float> x = finite_float(w);  // kept as a float
+    if (!x) bad("'" + std::string(w.substr(0, 32)) + "' is not a finite number (expected the " + what + ")");
+    return *x;
   };
   // An index as written (1-based, or negative counting back from the last
   // one defined so far) to a 0-based one; range-checked at the end.
@@ -246,26 +277,31 @@ TriMesh load_obj_mesh(const std::filesystem::path& path) {
     ++line_no;
     if (const std::size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    const std::vector<std::string_view> w = obj_words(line);
-    if (w.empty()) continue;
-    if (w[0] == "v") {
-      if (w.size() < 4 || w.size() > 8) bad("'v' takes x y z (and an optional w or r g b), not " + std::to_string(w.size() - 1) + " numbers");
+    Words words(line);
+    const std::string_view statement = words.next();
+    if (statement.empty()) continue;
+    if (statement == "v") {
+      std::array<std::string_view, 8> w;  // x y z [w | r g b [a]]: 3 to 7
+      const std::size_t n = words.next(&w);
+      if (n < 3 || n > 7) bad("'v' takes x y z (and an optional w or r g b), not " + (n > 7 ? std::string("more than 7") : std::to_string(n)) + " numbers");
       if (static_cast<long long>(positions.size()) >= limits::kMaxMeshVertices) {
         bad("more than " + std::to_string(limits::kMaxMeshVertices) + " vertices (the mesh limit)");
       }
-      positions.emplace_back(static_cast<float>(number(w[1], "x coordinate")), static_cast<float>(number(w[2], "y coordinate")),
-                             static_cast<float>(number(w[3], "z coordinate")));
-      for (std::size_t i = 4; i < w.size(); ++i) number(w[i], "w or colour");
-    } else if (w[0] == "vn") {
-      if (w.size() != 4) bad("'vn' takes x y z");
+      positions.emplace_back(number(w[0], "x coordinate"), number(w[1], "y coordinate"), number(w[2], "z coordinate"));
+      for (std::size_t i = 3; i < n; ++i) number(w[i], "w or colour");
+    } else if (statement == "vn") {
+      std::array<std::string_view, 4> w;
+      if (words.next(&w) != 3) bad("'vn' takes x y z");
       if (static_cast<long long>(normals.size()) >= limits::kMaxMeshVertices) bad("more normals than the mesh limit of vertices");
-      normals.emplace_back(static_cast<float>(number(w[1], "normal's x")), static_cast<float>(number(w[2], "normal's y")),
-                           static_cast<float>(number(w[3], "normal's z")));
-    } else if (w[0] == "f") {
-      if (w.size() < 4) bad("a face has at least 3 corners, this one " + std::to_string(w.size() - 1));
+      normals.emplace_back(number(w[0], "normal's x"), number(w[1], "normal's y"), number(w[2], "normal's z"));
+    } else if (statement == "f") {
       face.clear();
-      for (std::size_t i = 1; i < w.size(); ++i) {
-        const std::string_view c = w[i];
+      for (std::string_view c = words.next(); !c.empty(); c = words.next()) {
+        // Checked as the corners come: a face line of a gigabyte is refused
+        // before its corners take more memory than the mesh limit allows.
+        if (static_cast<long long>(corners.size() / 3 + face.size()) >= limits::kMaxMeshTriangles + 2) {
+          bad("more than " + std::to_string(limits::kMaxMeshTriangles) + " triangles (the mesh limit)");
+        }
         const std::size_t s1 = c.find('/');
         Corner corner{index(c.substr(0, s1), positions.size(), "vertex"), -1};
         if (s1 != std::string_view::npos) {
@@ -277,12 +313,10 @@ TriMesh load_obj_mesh(const std::filesystem::path& path) {
         }
         face.push_back(corner);
       }
-      if (static_cast<long long>(corners.size() / 3 + face.size() - 2) > limits::kMaxMeshTriangles) {
-        bad("more than " + std::to_string(limits::kMaxMeshTriangles) + " triangles (the mesh limit)");
-      }
+      if (face.size() < 3) bad("a face has at least 3 corners, this one " + std::to_string(face.size()));
       for (std::size_t k = 1; k + 1 < face.size(); ++k) corners.insert(corners.end(), {face[0], face[k], face[k + 1]});
-    } else if (std::find(kSkipped.begin(), kSkipped.end(), w[0]) == kSkipped.end()) {
-      bad("unknown statement '" + std::string(w[0].substr(0, 32)) + "' (expected v, vn, f or another OBJ statement)");
+    } else if (std::find(kSkipped.begin(), kSkipped.end(), statement) == kSkipped.end()) {
+      bad("unknown statement '" + std::string(statement.substr(0, 32)) + "' (expected v, vn, f or another OBJ statement)");
     }
   }
   if (corners.empty()) fail(path, "the Wavefront OBJ file holds no triangle mesh (expected at least one face 'f')");
@@ -343,21 +377,23 @@ TriMesh load_ply_mesh(const std::filesystem::path& path) {
     pos = eol + 1;
     ++n;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    const std::vector<std::string_view> w = obj_words(line);
+    std::array<std::string_view, 6> w;  // the longest line of the grammar has 5 words
+    Words words(line);
+    const std::size_t nw = words.next(&w);
     if (n == 1) {
       if (line != "ply") bad("'ply'");
       continue;
     }
     if (n == 2) {
-      if (w.size() != 3 || w[0] != "format" || w[2] != "1.0" || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian")) {
+      if (nw != 3 || w[0] != "format" || w[2] != "1.0" || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian")) {
         bad("'format ascii|binary_little_endian|binary_big_endian 1.0'");
       }
       format = w[1] == "ascii" ? 0 : w[1] == "binary_little_endian" ? 1 : 2;
       continue;
     }
-    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
+    if (nw == 0 || w[0] == "comment" || w[0] == "obj_info") continue;
     if (w[0] == "element") {
-      if (w.size() != 3 || w[2].size() > 10 || w[2].find_first_not_of("0123456789") != std::string_view::npos) bad("'element NAME COUNT'");
+      if (nw != 3 || w[2].size() > 10 || w[2].find_first_not_of("0123456789") != std::string_view::npos) bad("'element NAME COUNT'");
       PlyElement e{std::string(w[1]), std::stoll(std::string(w[2])), {}};
       if (e.count > limits::kMaxMeshTriangles) bad("at most " + std::to_string(limits::kMaxMeshTriangles) + " instances of an element");
       elements.push_back(std::move(e));
@@ -365,12 +401,12 @@ TriMesh load_ply_mesh(const std::filesystem::path& path) {
     }
     if (w[0] == "property") {
       if (elements.empty()) bad("an element before its properties");
-      if (w.size() >= 2 && w[1] == "list") {
-        const PlyType count = ply_type(w.size() == 5 ? w[2] : ""), item = ply_type(w.size() == 5 ? w[3] : "");
+      if (nw >= 2 && w[1] == "list") {
+        const PlyType count = ply_type(nw == 5 ? w[2] : ""), item = ply_type(nw == 5 ? w[3] : "");
         if (count.size == 0 || !count.integer || item.size == 0) bad("'property list COUNT_TYPE ITEM_TYPE NAME', COUNT_TYPE an integer type");
         elements.back().properties.push_back({std::string(w[4]), item, count});
       } else {
-        if (w.size() != 3 || ply_type(w[1]).size == 0) bad("'property TYPE NAME' with a PLY scalar type");
+        if (nw != 3 || ply_type(w[1]).size == 0) bad("'property TYPE NAME' with a PLY scalar type");
         elements.back().properties.push_back({std::string(w[2]), ply_type(w[1]), {}});
       }
       continue;
@@ -430,7 +466,7 @@ TriMesh load_ply_mesh(const std::filesystem::path& path) {
       }
       if (is_vertex) {
         const Eigen::Vector3d p(values[static_cast<std::size_t>(xyz[0])], values[static_cast<std::size_t>(xyz[1])], values[static_cast<std::size_t>(xyz[2])]);
-        if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 3e38) {
+        if (!p.allFinite() || p.cwiseAbs().maxCoeff() > std::numeric_limits<float>::max()) {
           fail(path, "vertex " + std::to_string(i) + " has a non-finite coordinate (expected finite numbers)");
         }
         positions.push_back(p.cast<float>());
@@ -493,19 +529,11 @@ TriMesh load_stl_mesh(const std::filesystem::path& path) {
     }
   } else if (bytes.compare(0, 5, "solid") == 0) {
     // solid [name] { facet normal x y z  outer loop  vertex x y z (3 or more)  endloop  endfacet } endsolid [name]
-    long long line_no = 1;
-    std::size_t pos = 0;
-    const auto word = [&]() -> std::string_view {
-      while (pos < bytes.size() && (bytes[pos] == ' ' || bytes[pos] == '\t' || bytes[pos] == '\r' || bytes[pos] == '\n')) line_no += bytes[pos++] == '\n';
-      const std::size_t start = pos;
-      while (pos < bytes.size() && bytes[pos] != ' ' && bytes[pos] != '\t' && bytes[pos] != '\r' && bytes[pos] != '\n') ++pos;
-      return std::string_view(bytes.data() + start, pos - start);
-    };
-    const auto rest_of_line = [&] {
-      while (pos < bytes.size() && bytes[pos] != '\n') ++pos;
-    };
+    Words words(bytes);
+    const auto word = [&] { return words.next(); };
+    const auto rest_of_line = [&] { words.skip_line(); };
     const auto bad = [&](const std::string& expected, std::string_view got) {
-      fail(path, "not a loadable STL file: line " + std::to_string(line_no) + ": expected " + expected + ", got " +
+      fail(path, "not a loadable STL file: line " + std::to_string(words.line()) + ": expected " + expected + ", got " +
                      (got.empty() ? std::string("the end of the file") : "'" + std::string(got.substr(0, 32)) + "'"));
     };
     const auto expect = [&](const char* w) {  // w quoted, as bad() shows it
@@ -514,10 +542,9 @@ TriMesh load_stl_mesh(const std::filesystem::path& path) {
     };
     const auto number = [&] {
       const std::string_view w = word();
-      double x = 0.0;
-      const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
-      if (ec != std::errc() || end != w.data() + w.size() || !std::isfinite(x) || std::abs(x) > 3e38) bad("a finite number", w);
-      return static_cast<float>(x);
+      const std::optional<float> x = finite_float(w);
+      if (!x) bad("a finite number", w);
+      return *x;
     };
     std::vector<Eigen::Vector3f> loop;
     while (true) {
