@@ -263,11 +263,9 @@ CameraSpec parse_camera(const jr::Context& ctx, const json& j, const std::string
     if (n != 0 && !is_opencv_distortion_size(n)) {
       jr::fail(ctx, jr::join(path, "distortion"), "expected 0, 4, 5, 8, 12 or 14 OpenCV coefficients, got " + std::to_string(n));
     }
-    if (const std::string fold = distortion_fold_text(cam.distortion, cam.camera.K, cam.camera.width, cam.camera.height); !fold.empty()) {
-      jr::fail(ctx, jr::join(path, "distortion"), fold);
-    }
-    const std::string strong = distortion_strength_warning(cam.distortion, cam.camera.K, cam.camera.width, cam.camera.height);
-    if (!strong.empty() && ctx.warnings) ctx.warnings->push_back(ctx.file + ": " + jr::join(path, "distortion") + ": " + strong);
+    const LensCheck lens = check_lens_distortion(cam.distortion, cam.camera.K, cam.camera.width, cam.camera.height);
+    if (!lens.error.empty()) jr::fail(ctx, jr::join(path, "distortion"), lens.error);
+    if (!lens.warning.empty() && ctx.warnings) ctx.warnings->push_back(ctx.file + ": " + jr::join(path, "distortion") + ": " + lens.warning);
   }
   const json* T = jr::optional(j, "T_cam_world");
   const json* la = jr::optional(j, "look_at");
@@ -673,9 +671,10 @@ void save_scenario(const Scenario& sc, const std::filesystem::path& path) {
   write_text_atomic(path, scenario_text(sc, path));
 }
 
-std::string distortion_fold_text(const std::vector<double>& D, const Mat3& K, int width, int height) {
+LensCheck check_lens_distortion(const std::vector<double>& D, const Mat3& K, int width, int height) {
   const double r_image = image_corner_radius(K, width, height);
-  const RadialCoverage c = radial_coverage(D, r_image);
+  const RadialCoverage c = radial_coverage(D, r_image);  // one scan of the radial map
+  LensCheck out;
   char text[512];
   if (c.fold >= 0) {
     std::snprintf(text, sizeof(text),
@@ -683,30 +682,21 @@ std::string distortion_fold_text(const std::vector<double>& D, const Mat3& K, in
                   "%.6g), inside the image (the farthest corner at %.3g), so one ring of pixels would show two of the scene; expected a "
                   "lens whose distortion grows over the whole image (a sign or a coefficient mistyped?)",
                   c.fold, c.fold * K(0, 0), K(0, 0), r_image);
-    return text;
-  }
-  if (c.reach < 0) {
+    out.error = text;
+  } else if (c.reach < 0) {
     std::snprintf(text, sizeof(text),
                   "shrinks the image more than tenfold: the farthest corner (normalised radius %.3g) shows no point within 10 times that "
                   "radius; expected a lens whose distortion covers the image (a coefficient mistyped?)",
                   r_image);
-    return text;
+    out.error = text;
+  } else if (const double shift = std::abs(r_image / c.reach - 1.0); shift > 0.5) {
+    std::snprintf(text, sizeof(text),
+                  "the lens distortion moves the image's farthest corner by %.0f %% of its distance from the principal point "
+                  "(%s distortion): check the coefficients and their order, k1 k2 p1 p2 [k3 ...] as OpenCV writes them",
+                  100.0 * shift, c.reach < r_image ? "pincushion" : "barrel");
+    out.warning = text;
   }
-  return "";
-}
-
-std::string distortion_strength_warning(const std::vector<double>& D, const Mat3& K, int width, int height) {
-  const double r_image = image_corner_radius(K, width, height);
-  const RadialCoverage c = radial_coverage(D, r_image);
-  if (c.reach < 0) return "";  // an error of its own (distortion_fold_text)
-  const double shift = std::abs(r_image / c.reach - 1.0);
-  if (shift <= 0.5) return "";
-  char text[320];
-  std::snprintf(text, sizeof(text),
-                "the lens distortion moves the image's farthest corner by %.0f %% of its distance from the principal point "
-                "(%s distortion): check the coefficients and their order, k1 k2 p1 p2 [k3 ...] as OpenCV writes them",
-                100.0 * shift, c.reach < r_image ? "pincushion" : "barrel");
-  return text;
+  return out;
 }
 
 }  // namespace lct

@@ -200,14 +200,18 @@ Scenario load_scenario(const std::filesystem::path& path, const std::string& pre
 /// InputError naming the file and the JSON path.
 Scenario load_tracking_model(const std::filesystem::path& path);
 
-/// Empty when the lens distortion D leaves a width x height image of
-/// intrinsics K unfolded (core/camera.hpp radial_fold_radius); else what
-/// folds, for an error: "folds the image: ...".
-std::string distortion_fold_text(const std::vector<double>& D, const Mat3& K, int width, int height);
-/// Empty unless D moves the image's farthest corner by more than half its
-/// distance from the principal point (radially): a lens that strong is
-/// more often a mistyped coefficient; else a warning that says so.
-std::string distortion_strength_warning(const std::vector<double>& D, const Mat3& K, int width, int height);
+/// What the lens distortion D does to a width x height image of intrinsics
+/// K (one scan of its radial map, core/camera.hpp radial_coverage).
+struct LensCheck {
+  /// For a refusal: "folds the image: ..." when the distortion stops
+  /// growing inside the image, or when it covers none of it; else empty.
+  std::string error;
+  /// When there is no error and D moves the image's farthest corner by more
+  /// than half its distance from the principal point (radially): a lens
+  /// that strong is more often a mistyped coefficient; else empty.
+  std::string warning;
+};
+LensCheck check_lens_distortion(const std::vector<double>& D, const Mat3& K, int width, int height);
 
 /// Writes the scenario (mechanism embedded, mesh paths relative to the new
 /// file's folder, no presets) so that load_scenario gives it back. Atomic.

@@ -312,10 +312,9 @@ void apply_overrides(Scenario& scenario, const SynthOverrides& o) {
     for (std::size_t i = 0; i < scenario.cameras.size(); ++i) {
       CameraSpec& c = scenario.cameras[i];
       c.distortion = *o.distortion;
-      const std::string fold = distortion_fold_text(c.distortion, c.camera.K, c.camera.width, c.camera.height);
-      if (!fold.empty()) throw InputError("--distortion: cameras[" + std::to_string(i) + "]: " + fold);
-      const std::string strong = distortion_strength_warning(c.distortion, c.camera.K, c.camera.width, c.camera.height);
-      if (!strong.empty()) scenario.warnings.push_back("--distortion: cameras[" + std::to_string(i) + "]: " + strong);
+      const LensCheck lens = check_lens_distortion(c.distortion, c.camera.K, c.camera.width, c.camera.height);
+      if (!lens.error.empty()) throw InputError("--distortion: cameras[" + std::to_string(i) + "]: " + lens.error);
+      if (!lens.warning.empty()) scenario.warnings.push_back("--distortion: cameras[" + std::to_string(i) + "]: " + lens.warning);
     }
   }
   if (o.depth) {

@@ -1,5 +1,5 @@
 // The lens checks of cameras (core/camera.hpp radial_distortion,
-// image_corner_radius, radial_coverage; scenarios distortion_fold_text):
+// image_corner_radius, radial_coverage; scenarios check_lens_distortion):
 // against cv::projectPoints and the closed form of a fold.
 #include <catch2/catch.hpp>
 
@@ -50,8 +50,13 @@ TEST_CASE("radial_coverage finds where a lens folds the image, and only inside i
   K(0, 0) = K(1, 1) = 60;
   K(0, 2) = 31.5;
   K(1, 2) = 23.5;
-  CHECK(distortion_fold_text({-0.45, 0.2, 0.001, -0.001, 0}, K, 64, 48).empty());
-  CHECK_THAT(distortion_fold_text({-1, 0, 0, 0}, K, 64, 48), Catch::StartsWith("folds the image: its radial distortion stops growing at normalised radius 0.577 (35 px"));
-  CHECK(distortion_strength_warning({-0.45, 0.2, 0.001, -0.001, 0}, K, 64, 48).empty());
-  CHECK_THAT(distortion_strength_warning({3, 0, 0, 0}, K, 64, 48), Catch::Contains("by 55 % of its distance from the principal point (pincushion"));
+  const LensCheck mild = check_lens_distortion({-0.45, 0.2, 0.001, -0.001, 0}, K, 64, 48);
+  CHECK(mild.error.empty());
+  CHECK(mild.warning.empty());
+  const LensCheck folds = check_lens_distortion({-1, 0, 0, 0}, K, 64, 48);
+  CHECK_THAT(folds.error, Catch::StartsWith("folds the image: its radial distortion stops growing at normalised radius 0.577 (35 px"));
+  CHECK(folds.warning.empty());
+  const LensCheck strong = check_lens_distortion({3, 0, 0, 0}, K, 64, 48);
+  CHECK(strong.error.empty());
+  CHECK_THAT(strong.warning, Catch::Contains("by 55 % of its distance from the principal point (pincushion"));
 }
