@@ -73,7 +73,7 @@ TEST_CASE("depth sequence: registered depth is the colour camera's Z in metres",
   for (const CameraSpec& c : sc.cameras) truth.push_back(render_depth(sc, c.camera));
   const fs::path dir = depth_sequence("depth_registered", sc, calib, [&](int c) { return truth[c]; });
 
-  Sequence seq(SequenceOptions{dir, {}, 1, 2, {}});
+  Sequence seq(test::sequence_options(dir));
   REQUIRE(seq.any_depth());
   SequenceFrame f;
   REQUIRE(seq.next(&f));
@@ -114,7 +114,7 @@ TEST_CASE("depth sequence: a depth camera of its own is reprojected into the col
   const fs::path dir =
       depth_sequence("depth_unregistered", sc, calib, [&](int c) { return render_depth(sc, depth_cams[c]); });
 
-  Sequence seq(SequenceOptions{dir, {}, 1, 2, {}});
+  Sequence seq(test::sequence_options(dir));
   SequenceFrame f;
   REQUIRE(seq.next(&f));
   for (int c = 0; c < 2; ++c) {
@@ -154,7 +154,7 @@ TEST_CASE("depth sequence: bad depth input names the file", "[tracker][depth][ba
   }
   const cv::Mat z = render_depth(sc, sc.cameras[0].camera);
   const auto open = [](const fs::path& dir) {
-    Sequence seq(SequenceOptions{dir, {}, 1, 2, {}});
+    Sequence seq(test::sequence_options(dir));
     SequenceFrame f;
     while (seq.next(&f)) {
     }

@@ -24,7 +24,7 @@ fs::path base_sequence(const std::string& name) {
 
 std::string open_error(const fs::path& dir, bool read_all = false) {
   try {
-    Sequence seq(SequenceOptions{dir, {}, 2, 2, {}});
+    Sequence seq(test::sequence_options(dir, 2));
     SequenceFrame f;
     while (read_all && seq.next(&f)) {
     }
@@ -36,7 +36,7 @@ std::string open_error(const fs::path& dir, bool read_all = false) {
 
 TEST_CASE("sequence reader: opens a contract sequence in order without gt.json or masks", "[tracker][tracking]") {
   const fs::path dir = base_sequence("seq_ok");
-  Sequence seq(SequenceOptions{dir, {}, 2, 2, {}});
+  Sequence seq(test::sequence_options(dir, 2));
   CHECK(seq.num_frames() == 3);
   CHECK(seq.num_cameras() == 2);
   CHECK(seq.image_size() == cv::Size(320, 240));
@@ -128,7 +128,7 @@ TEST_CASE("sequence reader: a real-recording layout (stereo_calib, left/right, -
   fs::rename(dir / "cam0", dir / "left");
   fs::rename(dir / "cam1", dir / "right");
   const fs::path model = fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/mechanism.json";
-  Sequence seq(SequenceOptions{dir, model, 1, 2, {}});
+  Sequence seq(test::sequence_options(dir, 1, model));
   CHECK(seq.num_cameras() == 2);
   CHECK(seq.num_frames() == 3);
   CHECK(seq.scenario().mechanism.name == "piston");

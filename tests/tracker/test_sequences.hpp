@@ -20,6 +20,7 @@
 #include "scenarios/ground_truth.hpp"
 #include "scenarios/scenario.hpp"
 #include "scenarios/state_io.hpp"
+#include "tracker/sequence.hpp"
 
 namespace lct::test {
 
@@ -28,6 +29,18 @@ inline std::filesystem::path scratch(const std::string& name) {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;
+}
+
+/// The options of a test's Sequence: DIR, its model (empty: DIR/scenario.json),
+/// `threads` decoding threads and two frames ahead; the rest at its defaults.
+inline SequenceOptions sequence_options(const std::filesystem::path& dir, int threads = 1,
+                                        const std::filesystem::path& model = {}) {
+  SequenceOptions o;
+  o.dir = dir;
+  o.model = model;
+  o.prefetch_threads = threads;
+  o.prefetch_depth = 2;
+  return o;
 }
 
 inline Scenario piston_scenario(int width, int height) {
