@@ -1,10 +1,14 @@
 // Segmentation and correspondences of one camera on a 640x480 cluttered frame.
 // Run: bench_tracker --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tests/scenes/synthetic_scene.hpp"
 #include "tracker/correspondences.hpp"
+#include "tracker/frame_io.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/segmentation.hpp"
 
@@ -98,8 +102,32 @@ void BM_CorrespondencesRoi(benchmark::State& state) {
   state.counters["pairs"] = static_cast<double>(out.size());
 }
 
+/// A cluttered 640x480 colour frame as a PNG file, written once.
+const std::filesystem::path& frame_png() {
+  static const std::filesystem::path file = [] {
+    const std::filesystem::path p = std::filesystem::temp_directory_path() / "lctrack_bench_frame.png";
+    cv::imwrite(p.string(), make_frame(RoiKind::kFullImage).image);
+    return p;
+  }();
+  return file;
+}
+
+/// The tracker's frame reader: the file read once, its PNG header checked, decoded.
+void BM_ReadColourFrame(benchmark::State& state) {
+  const std::filesystem::path& file = frame_png();
+  for (auto _ : state) benchmark::DoNotOptimize(lct::read_colour_frame(file, cv::Size(640, 480)).data);
+}
+
+/// What the reader did before: cv::imread of the file.
+void BM_Imread(benchmark::State& state) {
+  const std::filesystem::path& file = frame_png();
+  for (auto _ : state) benchmark::DoNotOptimize(cv::imread(file.string(), cv::IMREAD_UNCHANGED).data);
+}
+
 }  // namespace
 
+BENCHMARK(BM_ReadColourFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Imread)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentRoi)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentRoi200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentFullImage)->Unit(benchmark::kMillisecond);
