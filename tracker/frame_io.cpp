@@ -2,14 +2,17 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
 #include "scenarios/input_limits.hpp"
-#include "scenarios/io_util.hpp"
 
 namespace lct {
 namespace fs = std::filesystem;
@@ -56,15 +59,37 @@ struct CheckedPng {
   PngHeader header;
 };
 
-CheckedPng read_checked_png(const fs::path& file, const char* what, const char* expected) {
-  CheckedPng png;
+/// The bytes of a frame file: a regular file (or a link to one) of at most
+/// limits::kMaxImageFileBytes, read in one pass that stops past the limit
+/// (a link to /dev/zero, a FIFO or a file that grows is never read whole).
+std::string read_frame_bytes(const fs::path& file) {
   std::error_code ec;
-  const std::uintmax_t size = fs::file_size(file, ec);
-  if (!ec && size > static_cast<std::uintmax_t>(limits::kMaxImageFileBytes)) {
+  const fs::file_status status = fs::status(file, ec);
+  if (ec || !fs::exists(status)) throw InputError(file.string() + ": cannot open the file for reading (expected a readable file)");
+  if (!fs::is_regular_file(status)) throw InputError(file.string() + ": not a regular file (expected a PNG file)");
+  const auto too_big = [&](std::uintmax_t size) {
     throw InputError(file.string() + ": " + std::to_string(size) + " bytes, more than any frame (expected a PNG of " +
                      std::to_string(limits::kMaxImageFileBytes >> 20) + " MiB at most)");
+  };
+  const auto limit = static_cast<std::uintmax_t>(limits::kMaxImageFileBytes);
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (!ec && size > limit) too_big(size);
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string() + ": cannot open the file for reading (expected a readable file)");
+  std::string bytes;
+  if (!ec) bytes.reserve(static_cast<std::size_t>(size));
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof(chunk)) || in.gcount() > 0) {
+    bytes.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (bytes.size() > limit) too_big(bytes.size());
   }
-  png.bytes = read_text_file(file);  // a failure to stat is its error, with the OS reason
+  if (in.bad()) throw std::runtime_error("cannot read " + file.string() + ": " + std::system_category().message(errno));
+  return bytes;
+}
+
+CheckedPng read_checked_png(const fs::path& file, const char* what, const char* expected) {
+  CheckedPng png;
+  png.bytes = read_frame_bytes(file);
   const std::string problem =
       header_problem(reinterpret_cast<const std::uint8_t*>(png.bytes.data()), png.bytes.size(), &png.header);
   if (!problem.empty())

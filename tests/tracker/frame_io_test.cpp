@@ -73,6 +73,13 @@ TEST_CASE("frame reader: colour, grey and 16-bit PNGs decode to the pixels writt
   // 16-bit v * 256 scaled by 1/256 is v again.
   CHECK(cv::norm(read_colour_frame(dir / "wide.png", {40, 20}), bgr, cv::NORM_INF) == 0.0);
 
+  const cv::Mat wide_grey = gradient(CV_16UC1);
+  cv::imwrite((dir / "wide_grey.png").string(), wide_grey);
+  cv::Mat grey8;
+  wide_grey.convertTo(grey8, CV_8U, 1.0 / 256.0);
+  cv::cvtColor(grey8, grey_bgr, cv::COLOR_GRAY2BGR);
+  CHECK(cv::norm(read_colour_frame(dir / "wide_grey.png", {40, 20}), grey_bgr, cv::NORM_INF) == 0.0);
+
   const cv::Mat depth = gradient(CV_16UC1);
   cv::imwrite((dir / "depth.png").string(), depth);
   CHECK(cv::norm(read_depth_frame(dir / "depth.png", {40, 20}, "the test's"), depth, cv::NORM_INF) == 0.0);
@@ -101,15 +108,20 @@ TEST_CASE("frame reader: what is no PNG, or claims another size, is refused befo
   CHECK_THAT(colour_error(dir / "not_ihdr.png", {40, 20}),
              Catch::Contains("not_ihdr.png: unreadable image: the PNG does not start with its 13-byte IHDR chunk"));
 
-  // Width 30000, height 0 in the IHDR (the CRC is not even looked at).
+  // Width 30000 (then height 0) in the IHDR; the CRC is not even looked at.
   std::vector<std::uint8_t> huge = ok;
-  const std::uint8_t side[8] = {0, 0, 0x75, 0x30, 0, 0, 0, 0};
-  std::copy(side, side + 8, huge.begin() + 16);
+  const std::uint8_t wide[8] = {0, 0, 0x75, 0x30, 0, 0, 0, 20};
+  std::copy(wide, wide + 8, huge.begin() + 16);
   write_bytes(dir / "huge.png", huge);
   CHECK_THAT(colour_error(dir / "huge.png", cv::Size()),
-             Catch::Contains("huge.png: unreadable image: its header claims 30000x0 pixels (1..4096 per side at most)"));
+             Catch::Contains("huge.png: unreadable image: its header claims 30000x20 pixels (1..4096 per side at most)"));
   CHECK_THAT(depth_error(dir / "huge.png", {40, 20}),
-             Catch::Contains("huge.png: unreadable depth image: its header claims 30000x0 pixels"));
+             Catch::Contains("huge.png: unreadable depth image: its header claims 30000x20 pixels"));
+  huge[18] = 0;  // width 40
+  huge[19] = 40;
+  huge[23] = 0;   // height 0
+  write_bytes(dir / "flat.png", huge);
+  CHECK_THAT(colour_error(dir / "flat.png", cv::Size()), Catch::Contains("flat.png: unreadable image: its header claims 40x0 pixels"));
 
   // A valid header, a corrupt body: the decoder's refusal.
   std::vector<std::uint8_t> body = ok;
@@ -130,6 +142,10 @@ TEST_CASE("frame reader: what is no PNG, or claims another size, is refused befo
         (dir / "ok.png").string() + ": expected a 16-bit single-channel depth PNG, got 3 channel(s) of 8 bits");
   CHECK(depth_error(dir / "ok.png", {40, 21}) ==
         (dir / "ok.png").string() + ": depth image size 40x20 differs from the calibration's 40x21 (the test's)");
+
+  // What is no regular file is not read: /dev/zero would never end.
+  fs::create_symlink("/dev/zero", dir / "zero.png");
+  CHECK(colour_error(dir / "zero.png", {40, 20}) == (dir / "zero.png").string() + ": not a regular file (expected a PNG file)");
 
   // A file bigger than any frame is not read into memory (a sparse file).
   const fs::path big = dir / "big.png";
