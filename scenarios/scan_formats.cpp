@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -107,10 +106,14 @@ std::optional<double> whole_number(std::string_view w) {
   return x;
 }
 
-/// A whole word as a finite number that a float holds (a coordinate).
+/// The largest coordinate magnitude a mesh file may give: a float holds up
+/// to 3.4e38, and this leaves room for an edge's difference of two of them.
+constexpr double kMaxCoordinate = 3e38;
+
+/// A whole word as a finite coordinate of at most kMaxCoordinate.
 std::optional<float> finite_float(std::string_view w) {
   const std::optional<double> x = whole_number(w);
-  if (!x || !std::isfinite(*x) || std::abs(*x) > std::numeric_limits<float>::max()) return std::nullopt;
+  if (!x || !std::isfinite(*x) || std::abs(*x) > kMaxCoordinate) return std::nullopt;
   return static_cast<float>(*x);
 }
 
@@ -466,7 +469,7 @@ TriMesh load_ply_mesh(const std::filesystem::path& path) {
       }
       if (is_vertex) {
         const Eigen::Vector3d p(values[static_cast<std::size_t>(xyz[0])], values[static_cast<std::size_t>(xyz[1])], values[static_cast<std::size_t>(xyz[2])]);
-        if (!p.allFinite() || p.cwiseAbs().maxCoeff() > std::numeric_limits<float>::max()) {
+        if (!p.allFinite() || p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
           fail(path, "vertex " + std::to_string(i) + " has a non-finite coordinate (expected finite numbers)");
         }
         positions.push_back(p.cast<float>());
