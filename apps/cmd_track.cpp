@@ -112,6 +112,7 @@ int run_track(const TrackCliOptions& opt) {
   run.overrides = overrides_of(opt);
   run.overrides_source = "command line";
   run.debug_dir = opt.debug_dir;
+  run.warning = [](const std::string& w) { std::cerr << "lctrack track: warning: " << w << "\n"; };
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (tty) {
     run.progress = [](int done, int total, double time_ms) {

@@ -269,25 +269,28 @@ void Sequence::load_model() {
   }
   if (!fs::exists(options_.model)) throw InputError(options_.model.string() + ": --model file not found");
   const auto root = json_read::parse_file(options_.model);
-  const std::string format = root.is_object() && root.contains("format") && root["format"].is_string()
-                                 ? root["format"].get<std::string>()
-                                 : std::string();
+  const bool has_format = root.is_object() && root.contains("format");
+  const std::string format = has_format && root["format"].is_string() ? root["format"].get<std::string>() : std::string();
   // By format family, so that another version gets its reader's message.
   const auto is = [&](const char* family) { return format.rfind(family, 0) == 0; };
   if (is("lctrack-model")) {
     // Mechanism and tracker options: the sequence's scenario.json plays no part.
     scenario_ = load_tracking_model(options_.model);
   } else if (is("lctrack-mechanism")) {
-    MechanismModel model = load_mechanism(options_.model);
+    std::vector<std::string> warnings;
+    MechanismModel model = load_mechanism(options_.model, &warnings);
     if (fs::exists(seq_scenario)) scenario_ = load_scenario(seq_scenario);
     else scenario_.name = model.mechanism.name;
     scenario_.set_mechanism_model(std::move(model));
+    scenario_.warnings.insert(scenario_.warnings.end(), warnings.begin(), warnings.end());
   } else if (is("lctrack-scenario")) {
     scenario_ = load_scenario(options_.model);
   } else {
     throw InputError(options_.model.string() + ": format: expected \"" + kMechanismFormat + "\", \"" +
                      kTrackingModelFormat + "\" or \"" + kScenarioFormat + "\" (--model), got " +
-                     (format.empty() ? std::string("none") : "\"" + format + "\""));
+                     (!has_format ? std::string("none")
+                      : root["format"].is_string() ? "\"" + format + "\""
+                                                   : std::string("a ") + root["format"].type_name()));
   }
 }
 

@@ -33,7 +33,8 @@ namespace lct {
 
 struct SequenceOptions {
   std::filesystem::path dir;    ///< the sequence directory
-  /// Optional tracking model: a mechanism file ("lctrack-mechanism/1") or a
+  /// Optional tracking model: a mechanism file ("lctrack-mechanism/1"), a
+  /// tracking model ("lctrack-model/1": mechanism + tracker options) or a
   /// scenario file; empty = DIR/scenario.json.
   std::filesystem::path model;
   int prefetch_threads = 1;     ///< decoding threads, ≥ 1

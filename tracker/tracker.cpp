@@ -957,6 +957,8 @@ TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptio
 TrackRunSummary track_sequence(const TrackRunOptions& run) {
   Sequence seq(run.sequence);
   const Scenario& scenario = seq.scenario();
+  if (run.warning)
+    for (const std::string& w : scenario.warnings) run.warning(w);
   const TrackerOptions options = tracker_options_for(seq, run);
   // Every output is checked before the first frame: a bad one must not
   // cost a whole run (and fail with exit 1 at its end). Nothing is created

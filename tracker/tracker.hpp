@@ -307,6 +307,9 @@ struct TrackRunOptions {
   std::filesystem::path debug_dir;               ///< empty: no debug images
   /// Called after every frame with (frames done, frames total, time_ms of the frame).
   std::function<void(int, int, double)> progress;
+  /// Called before the first frame with each warning of the model files
+  /// (unknown keys with their JSON paths, a suspicious lens).
+  std::function<void(const std::string&)> warning;
 };
 
 struct TrackRunSummary {

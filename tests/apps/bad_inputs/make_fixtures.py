@@ -325,8 +325,12 @@ sequence_copy("recording", drop=["calib.yaml", "scenario.json", "meshes"], files
 model_dir = J(fx, "model")
 os.makedirs(model_dir, exist_ok=True)
 piston_mechanism = J(src, "scenarios/piston/mechanism.json")
-dump(J(model_dir, "recording.json"), {"format": "lctrack-model/1", "mechanism": piston_mechanism,
+# The mechanism relative to the model file, as a user writes it.
+dump(J(model_dir, "recording.json"), {"format": "lctrack-model/1", "mechanism": os.path.relpath(piston_mechanism, model_dir),
                                       "tracker": {"segmentation": {"iterations": 12}, "constraints": "soft"}})
+dump(J(model_dir, "typo.json"), {"format": "lctrack-model/1", "mechanism": piston_mechanism,
+                                 "tracker": {"segmentaton": {"iterations": 12}}})
+dump(J(model_dir, "format_bool.json"), {"format": True, "mechanism": piston_mechanism})
 dump(J(model_dir, "bad_option.json"), {"format": "lctrack-model/1", "mechanism": piston_mechanism,
                                        "tracker": {"segmentation": {"iterations": -1}}})
 dump(J(model_dir, "version_2.json"), {"format": "lctrack-model/2", "mechanism": piston_mechanism})
