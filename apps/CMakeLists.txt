@@ -8,6 +8,8 @@ foreach(lib lctrack_scenarios lctrack_render lctrack_synth lctrack_tracker lctra
   endif()
 endforeach()
 # `lctrack demo` finds the seed scenarios in the working directory, in an
-# install (BIN/../share/lctrack) or, for a build tree, in this source tree.
+# install (DATADIR/lctrack, found from the executable's BINDIR) or, for a
+# build tree, in this source tree.
+file(RELATIVE_PATH lctrack_data_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/lctrack)
 target_compile_definitions(lctrack PRIVATE LCTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                           LCTRACK_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}/lctrack")
+                                           LCTRACK_DATA_FROM_BIN="${lctrack_data_from_bin}")

@@ -34,14 +34,14 @@ struct DemoOptions {
 };
 
 /// scenarios/piston/scenario.json from the working directory, else from an
-/// install (BIN/lctrack -> BIN/../share/lctrack/scenarios), else from the
+/// install (BINDIR/lctrack -> DATADIR/lctrack/scenarios), else from the
 /// source tree this executable was built from.
 fs::path find_piston_scenario() {
   const fs::path rel = fs::path("scenarios") / "piston" / "scenario.json";
   std::vector<fs::path> tried = {rel};
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) tried.push_back(exe.parent_path().parent_path() / LCTRACK_INSTALL_DATADIR / rel);
+  if (!ec) tried.push_back((exe.parent_path() / LCTRACK_DATA_FROM_BIN / rel).lexically_normal());
   tried.push_back(fs::path(LCTRACK_SOURCE_DIR) / rel);
   std::string list;
   for (const fs::path& p : tried) {
@@ -88,8 +88,8 @@ int run_demo(const DemoOptions& opt) {
   o.height = opt.height;
   o.background = Background::kClutter;
   synth::apply_overrides(scenario, o);
-  std::cout << "lctrack demo: " << scenario.name << ", " << opt.frames << " frames at " << opt.width << "x" << opt.height
-            << ", cluttered background -> " << out.string() << "\n";
+  std::cout << "lctrack demo: " << scenario.name << " (" << scenario_path.string() << "), " << opt.frames << " frames at "
+            << opt.width << "x" << opt.height << ", cluttered background -> " << out.string() << "\n";
 
   synth::SynthOptions so;
   so.out = seq;

@@ -6,5 +6,5 @@ add_library(lctrack_core STATIC ${LCTRACK_CORE_SOURCES})
 # installed under include/lctrack (the top-level CMakeLists.txt, "Install").
 target_include_directories(lctrack_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>
                                                $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
-                                               $<INSTALL_INTERFACE:include/lctrack>)
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/lctrack>)
 target_link_libraries(lctrack_core PUBLIC Eigen3::Eigen Threads::Threads)

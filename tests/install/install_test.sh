@@ -23,7 +23,10 @@ expected="lctrack $version: piston, 4 links; frame 48x32"
 [[ $out == "$expected" ]] || { echo "install_test: expected '$expected'" >&2; exit 1; }
 cd "$work/elsewhere"
 "$work/prefix/bin/lctrack" demo --frames 3 --out "$work/demo" > "$work/demo.log"
-grep -q "piston" "$work/demo.log" || { echo "install_test: demo printed no summary" >&2; cat "$work/demo.log" >&2; exit 1; }
+# The scenario must come from the install, not from the source tree (the
+# build's fallback), nor from the working directory.
+grep -qF "piston ($work/prefix/share/lctrack/scenarios/piston/scenario.json)" "$work/demo.log" ||
+  { echo "install_test: the demo did not take the installed scenario:" >&2; head -1 "$work/demo.log" >&2; exit 1; }
 [[ -f $work/demo/report.json ]] ||
   { echo "install_test: the installed demo wrote no report.json" >&2; exit 1; }
 echo "install_test: installed, consumer built and ran, demo ran from $work/elsewhere"
