@@ -290,7 +290,7 @@ void Sequence::load_model() {
                      kTrackingModelFormat + "\" or \"" + kScenarioFormat + "\" (--model), got " +
                      (!has_format ? std::string("none")
                       : root["format"].is_string() ? "\"" + format + "\""
-                                                   : std::string("a ") + root["format"].type_name()));
+                                                   : std::string("a JSON ") + root["format"].type_name()));
   }
 }
 
