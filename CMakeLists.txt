@@ -44,6 +44,8 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 # tinygltf: Debian's libtinygltf-dev ships a shared library and a CMake package.
 find_package(TinyGLTF REQUIRED)
+# urdfdom (liburdfdom-dev): `lctrack import-urdf` (scenarios/urdf_import.hpp).
+find_package(urdfdom REQUIRED)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -89,6 +91,7 @@ find_dependency(OpenCV 4 COMPONENTS core imgproc imgcodecs calib3d)
 find_dependency(nlohmann_json 3)
 find_dependency(Threads)
 find_dependency(TinyGLTF)
+find_dependency(urdfdom)
 find_dependency(PkgConfig)
 pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
 if(NOT OSMESA_FOUND)

@@ -164,6 +164,24 @@ Twist prismatic_twist(const Vec3& direction) {
   return xi;
 }
 
+Mat3 rotation_from_rpy(const Vec3& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+      .toRotationMatrix();
+}
+
+Vec3 rpy_from_rotation(const Mat3& R) {
+  // R = Rz(y) Ry(p) Rx(r): R(2,0) = -sin p, R(2,1) = cos p sin r, R(2,2) = cos p cos r,
+  // R(1,0) = sin y cos p, R(0,0) = cos y cos p.
+  const double cp = std::hypot(R(0, 0), R(1, 0));
+  const double pitch = std::atan2(-R(2, 0), cp);
+  if (cp < 1e-12) {
+    // cos p = 0: only yaw - roll (pitch +pi/2) or yaw + roll (-pi/2) is defined; roll = 0.
+    return Vec3(0.0, pitch, std::atan2(-R(0, 1), R(1, 1)));
+  }
+  return Vec3(std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0)));
+}
+
 SE3 nearest_rigid(const SE3& T) {
   SE3 out = SE3::Identity();
   out.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();

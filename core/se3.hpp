@@ -45,6 +45,14 @@ Twist log_se3(const SE3& T);
 /// drift off SO(3) by rounding; this removes the drift (|RᵀR − I| ~ 1e-16).
 SE3 nearest_rigid(const SE3& T);
 
+/// Roll-pitch-yaw angles (rad) as used by poses, mesh transforms and URDF:
+/// R = Rz(yaw) Ry(pitch) Rx(roll), rpy = (roll, pitch, yaw).
+Mat3 rotation_from_rpy(const Vec3& rpy);
+/// The inverse of rotation_from_rpy for a rotation matrix: pitch in
+/// [-π/2, π/2], roll and yaw in (-π, π]. At pitch = ±π/2 (gimbal lock) roll
+/// is 0 and yaw carries the whole rotation about the vertical.
+Vec3 rpy_from_rotation(const Mat3& R);
+
 /// The 6×6 adjoint for ξ = (ω, v): Ad_T = [R 0; t^R R], so that
 /// (Ad_T ξ)^ = T ξ^ T⁻¹ and exp(Ad_T ξ) = T exp(ξ) T⁻¹.
 Mat6 adjoint(const SE3& T);

@@ -54,6 +54,8 @@ inline constexpr int kMaxThreads = 256;
 inline constexpr long long kMaxMeshVertices = 10000000;
 inline constexpr long long kMaxMeshTriangles = 20000000;
 inline constexpr long long kMaxMeshFileBytes = 1LL << 30;
+/// A URDF file (robot descriptions with many links are a few MB).
+inline constexpr long long kMaxUrdfFileBytes = 64LL << 20;
 
 /// Holes per tracked mesh of `mesh-defects --holes` (each hole is tested
 /// against every triangle of the subdivided mesh).

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/se3.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 
@@ -229,9 +230,7 @@ SE3 pose(const Context& ctx, const json& j, const std::string& path) {
   if (const json* p = optional(j, "position_m")) T.translation() = vec3(ctx, *p, join(path, "position_m"));
   if (const json* r = optional(j, "rpy_deg")) {
     const Vec3 rpy = vec3(ctx, *r, join(path, "rpy_deg")) * (M_PI / 180.0);
-    T.linear() = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-                  Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
-                     .toRotationMatrix();
+    T.linear() = rotation_from_rpy(rpy);
   }
   return T;
 }

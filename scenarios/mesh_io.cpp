@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/se3.hpp"
 #include "scenarios/gltf_io.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
@@ -47,6 +48,13 @@ TriMesh load_mesh(const std::filesystem::path& path) {
   fail(path, "unsupported mesh extension '" + path.extension().string() + "' (" + kExpected + ")");
 }
 
+void save_mesh(const TriMesh& mesh, const std::filesystem::path& path) {
+  const std::string ext = mesh_extension(path);
+  if (ext == ".glb") return save_mesh_glb(mesh, path);
+  if (ext == ".ply") return save_mesh_ply(mesh, path);
+  fail(path, "cannot write a mesh as '" + path.extension().string() + "' (expected .glb or .ply)");
+}
+
 std::vector<std::filesystem::path> mesh_dependencies(const std::filesystem::path& path) {
   const std::string ext = mesh_extension(path);
   if (ext == ".glb" || ext == ".gltf") return gltf_dependencies(path);
@@ -58,11 +66,7 @@ bool MeshTransform::is_identity() const {
 }
 
 Eigen::Affine3d MeshTransform::matrix() const {
-  constexpr double kDeg = M_PI / 180.0;
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(rotation_rpy_deg.z() * kDeg, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(rotation_rpy_deg.y() * kDeg, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(rotation_rpy_deg.x() * kDeg, Eigen::Vector3d::UnitX()))
-                                .toRotationMatrix();
+  const Eigen::Matrix3d R = rotation_from_rpy(rotation_rpy_deg * (M_PI / 180.0));
   Eigen::Affine3d T = Eigen::Affine3d::Identity();
   T.linear() = R * scale.asDiagonal();
   T.translation() = translation_m;

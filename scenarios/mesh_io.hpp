@@ -27,6 +27,11 @@ namespace lct {
 /// mesh limits (scenarios/input_limits.hpp) or has non-finite coordinates.
 TriMesh load_mesh(const std::filesystem::path& path);
 
+/// Writes `mesh` in the format of `path`'s extension (case-insensitive):
+/// .glb (save_mesh_glb) or .ply (binary, save_mesh_ply). Throws InputError
+/// naming the file for any other extension or an invalid mesh.
+void save_mesh(const TriMesh& mesh, const std::filesystem::path& path);
+
 /// The files `path` needs besides itself, relative to its folder, in the
 /// form the file names them (a .gltf's external buffers and images); empty
 /// for a self-contained file (.glb without external URIs, OBJ, PLY, STL).

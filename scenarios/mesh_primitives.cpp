@@ -115,6 +115,30 @@ void add_cylinder(TriMesh& mesh, const Vec3& a, const Vec3& b, double radius, in
   }
 }
 
+void add_sphere(TriMesh& mesh, const Vec3& center, double radius, int segments) {
+  const int bands = std::max(2, segments / 2);
+  const auto first = static_cast<std::uint32_t>(mesh.positions.size());
+  // Rows of segments + 1 vertices (the seam duplicated), pole to pole.
+  for (int b = 0; b <= bands; ++b) {
+    const double polar = M_PI * b / bands;
+    for (int i = 0; i <= segments; ++i) {
+      const double t = 2.0 * M_PI * i / segments;
+      const Vec3 n(std::sin(polar) * std::cos(t), std::sin(polar) * std::sin(t), std::cos(polar));
+      vertex(mesh, center + radius * n, n);
+    }
+  }
+  const auto row = static_cast<std::uint32_t>(segments + 1);
+  for (int b = 0; b < bands; ++b) {
+    for (int i = 0; i < segments; ++i) {
+      const std::uint32_t a = first + static_cast<std::uint32_t>(b) * row + static_cast<std::uint32_t>(i);
+      const std::uint32_t c = a + row;
+      // Outward (counter-clockwise seen from outside); the pole rows' degenerate halves are skipped.
+      if (b > 0) mesh.indices.insert(mesh.indices.end(), {a, c, a + 1});
+      if (b < bands - 1) mesh.indices.insert(mesh.indices.end(), {a + 1, c, c + 1});
+    }
+  }
+}
+
 void add_tube(TriMesh& mesh, const Vec3& a, const Vec3& b, double inner_radius, double outer_radius, int segments,
               double arc0, double arc1, const Vec3& reference) {
   const Vec3 z = (b - a).normalized();

@@ -18,6 +18,10 @@ void add_cylinder(TriMesh& mesh, const Vec3& a, const Vec3& b, double radius, in
 void add_tube(TriMesh& mesh, const Vec3& a, const Vec3& b, double inner_radius, double outer_radius,
               int segments, double arc0, double arc1, const Vec3& reference);
 
+/// Sphere (latitude-longitude, smooth normals) with `segments` >= 3 around
+/// and segments / 2 (at least 2) bands from pole to pole.
+void add_sphere(TriMesh& mesh, const Vec3& center, double radius, int segments);
+
 /// Box with centre, full size (m) and orientation R (columns: box axes).
 void add_box(TriMesh& mesh, const Vec3& center, const Vec3& size, const Mat3& R = Mat3::Identity());
 

@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "scenarios/gltf_io.hpp"
 #include "scenarios/input_limits.hpp"
+#include "scenarios/io_util.hpp"
 #include "scenarios/mesh_io.hpp"
 
 static_assert(std::endian::native == std::endian::little, "the PLY and STL readers assume a little-endian host");
@@ -602,6 +603,34 @@ TriMesh load_stl_mesh(const std::filesystem::path& path) {
   }
   if (mesh.indices.empty()) fail(path, "the STL file holds no triangle mesh (expected at least one triangle of non-zero area)");
   return finished(std::move(mesh), path);  // has its facet normals
+}
+
+void save_mesh_ply(const TriMesh& mesh, const std::filesystem::path& path) {
+  check_mesh(mesh, "save_mesh_ply(" + path.string() + ")");
+  static_assert(std::endian::native == std::endian::little, "the PLY writer writes the host's bytes as little-endian");
+  const bool normals = !mesh.normals.empty();
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by lctrack\nelement vertex " +
+                    std::to_string(mesh.positions.size()) + "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  out += "element face " + std::to_string(mesh.num_triangles()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::size_t header = out.size();
+  const std::size_t vertex_bytes = (normals ? 6 : 3) * sizeof(float);
+  out.resize(header + mesh.positions.size() * vertex_bytes + mesh.num_triangles() * (1 + 3 * sizeof(std::int32_t)));
+  char* p = out.data() + header;
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    std::memcpy(p, mesh.positions[i].data(), 3 * sizeof(float));
+    if (normals) std::memcpy(p + 3 * sizeof(float), mesh.normals[i].data(), 3 * sizeof(float));
+    p += vertex_bytes;
+  }
+  for (std::size_t t = 0; t < mesh.num_triangles(); ++t) {
+    *p++ = 3;
+    for (int c = 0; c < 3; ++c) {
+      const auto index = static_cast<std::int32_t>(mesh.indices[3 * t + static_cast<std::size_t>(c)]);
+      std::memcpy(p, &index, sizeof(index));
+      p += sizeof(index);
+    }
+  }
+  write_bytes_atomic(path, out.data(), out.size());
 }
 
 }  // namespace lct

@@ -16,4 +16,11 @@ TriMesh load_obj_mesh(const std::filesystem::path& path);
 TriMesh load_ply_mesh(const std::filesystem::path& path);
 TriMesh load_stl_mesh(const std::filesystem::path& path);
 
+/// Writes `mesh` as a binary little-endian PLY: float x, y, z (and nx, ny, nz
+/// when the mesh has normals) per vertex, one uchar-counted int list per
+/// triangle. Written to a temporary name, then renamed. Throws InputError on
+/// an invalid mesh (check_mesh), std::runtime_error naming the file on a
+/// write failure.
+void save_mesh_ply(const TriMesh& mesh, const std::filesystem::path& path);
+
 }  // namespace lct

@@ -11,6 +11,7 @@ PACKAGES=(
   libopencv-dev
   libosmesa6-dev
   libtinygltf-dev
+  liburdfdom-dev
   nlohmann-json3-dev
   catch2
   libcli11-dev

@@ -55,3 +55,10 @@ add_test(NAME meshes.piston_ply_mm_gltf_bin_e2e
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/meshes/e2e_piston_meshes.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
                  ${LCTRACK_TEST_TMP}/meshes_e2e)
 set_tests_properties(meshes.piston_ply_mm_gltf_bin_e2e PROPERTIES LABELS apps TIMEOUT 600)
+
+# URDF import (issue 15): the piston written by hand as a URDF tracks as the
+# native piston does, every joint's rms within 0.01 deg.
+add_test(NAME urdf.piston_tracks_as_native
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/urdf/e2e_piston_urdf.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
+                 ${LCTRACK_TEST_TMP}/urdf_e2e)
+set_tests_properties(urdf.piston_tracks_as_native PROPERTIES LABELS apps TIMEOUT 600)

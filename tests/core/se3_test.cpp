@@ -173,3 +173,27 @@ TEST_CASE("nearest_rigid projects a drifted rotation back onto SO(3)", "[se3]") 
   CHECK((fixed.linear() - T.linear()).norm() < 1e-5);
   CHECK((fixed.translation() - T.translation()).norm() == 0.0);
 }
+
+TEST_CASE("rpy_from_rotation inverts rotation_from_rpy, also at gimbal lock", "[se3]") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), half(-M_PI / 2 + 1e-6, M_PI / 2 - 1e-6);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 rpy(angle(rng), half(rng), angle(rng));
+    const Mat3 R = rotation_from_rpy(rpy);
+    // Independently: the product of the three elementary rotations as matrices.
+    Mat3 Rx, Ry, Rz;
+    Rx << 1, 0, 0, 0, std::cos(rpy.x()), -std::sin(rpy.x()), 0, std::sin(rpy.x()), std::cos(rpy.x());
+    Ry << std::cos(rpy.y()), 0, std::sin(rpy.y()), 0, 1, 0, -std::sin(rpy.y()), 0, std::cos(rpy.y());
+    Rz << std::cos(rpy.z()), -std::sin(rpy.z()), 0, std::sin(rpy.z()), std::cos(rpy.z()), 0, 0, 0, 1;
+    CHECK((R - Rz * Ry * Rx).norm() < 1e-14);
+    const Vec3 back = rpy_from_rotation(R);
+    CHECK((back - rpy).norm() < 1e-9);
+  }
+  for (const double pitch : {M_PI / 2, -M_PI / 2}) {
+    const Mat3 R = rotation_from_rpy(Vec3(0.4, pitch, -1.1));
+    const Vec3 back = rpy_from_rotation(R);
+    CHECK(back.x() == 0.0);
+    CHECK(back.y() == Approx(pitch).margin(1e-12));
+    CHECK((rotation_from_rpy(back) - R).norm() < 1e-12);
+  }
+}
