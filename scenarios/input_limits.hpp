@@ -54,8 +54,13 @@ inline constexpr int kMaxThreads = 256;
 inline constexpr long long kMaxMeshVertices = 10000000;
 inline constexpr long long kMaxMeshTriangles = 20000000;
 inline constexpr long long kMaxMeshFileBytes = 1LL << 30;
-/// A URDF file (robot descriptions with many links are a few MB).
+/// A URDF file (robot descriptions with many links are a few MB), its
+/// <link> elements (a humanoid has ~100; urdfdom and the importer walk the
+/// tree recursively) and its XML nesting (a URDF nests ~5 deep; TinyXML
+/// parses recursively, so a deeper file is refused before it sees it).
 inline constexpr long long kMaxUrdfFileBytes = 64LL << 20;
+inline constexpr int kMaxUrdfLinks = 4096;
+inline constexpr int kMaxXmlDepth = 64;
 
 /// Holes per tracked mesh of `mesh-defects --holes` (each hole is tested
 /// against every triangle of the subdivided mesh).

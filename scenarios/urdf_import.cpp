@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -56,7 +57,52 @@ std::mutex& urdfdom_mutex() {
   return m;
 }
 
+/// Refuses, before any recursive parser sees the text, XML nested deeper than
+/// limits::kMaxXmlDepth and more <link> elements than limits::kMaxUrdfLinks.
+/// A scan of the tags: comments, processing instructions, CDATA and
+/// declarations are skipped, quoted attribute values too.
+void check_xml_shape(const std::string& xml, const fs::path& file) {
+  int depth = 0, links = 0;
+  const auto skip_to = [&](std::size_t from, const char* end) {
+    const std::size_t e = xml.find(end, from);
+    return e == std::string::npos ? xml.size() : e + std::strlen(end);
+  };
+  for (std::size_t i = xml.find('<'); i < xml.size(); i = xml.find('<', i)) {
+    if (xml.compare(i, 4, "<!--") == 0) { i = skip_to(i + 4, "-->"); continue; }
+    if (xml.compare(i, 9, "<![CDATA[") == 0) { i = skip_to(i + 9, "]]>"); continue; }
+    if (xml.compare(i, 2, "<?") == 0) { i = skip_to(i + 2, "?>"); continue; }
+    if (xml.compare(i, 2, "<!") == 0) { i = skip_to(i + 2, ">"); continue; }
+    if (xml.compare(i, 2, "</") == 0) {
+      depth = std::max(0, depth - 1);
+      i = skip_to(i + 2, ">");
+      continue;
+    }
+    if (xml.compare(i, 5, "<link") == 0 && ++links > limits::kMaxUrdfLinks) {
+      fail(file, "more than " + std::to_string(limits::kMaxUrdfLinks) + " <link> elements (expected at most that many links)");
+    }
+    // The tag's end, outside quoted attribute values; "/>" closes it at once.
+    std::size_t j = i + 1;
+    char quote = 0;
+    for (; j < xml.size(); ++j) {
+      const char c = xml[j];
+      if (quote) {
+        if (c == quote) quote = 0;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '>') {
+        break;
+      }
+    }
+    if (j >= xml.size()) break;  // unterminated: TinyXML reports it
+    if (xml[j - 1] != '/' && ++depth > limits::kMaxXmlDepth) {
+      fail(file, "XML nested more than " + std::to_string(limits::kMaxXmlDepth) + " elements deep (expected a URDF, a few levels deep)");
+    }
+    i = j + 1;
+  }
+}
+
 urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const fs::path& file, std::vector<std::string>& warnings) {
+  check_xml_shape(xml, file);
   std::lock_guard<std::mutex> lock(urdfdom_mutex());
   CapturedLog log;
   const console_bridge::LogLevel level = console_bridge::getLogLevel();

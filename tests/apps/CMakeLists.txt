@@ -62,3 +62,8 @@ add_test(NAME urdf.piston_tracks_as_native
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/urdf/e2e_piston_urdf.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
                  ${LCTRACK_TEST_TMP}/urdf_e2e)
 set_tests_properties(urdf.piston_tracks_as_native PROPERTIES LABELS apps TIMEOUT 600)
+# The README's walkthrough "Your own mechanism" (scripts/own_mechanism.sh), as written.
+add_test(NAME walkthrough.own_mechanism
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/urdf/walkthrough_test.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
+                 ${LCTRACK_TEST_TMP}/own_mechanism)
+set_tests_properties(walkthrough.own_mechanism PROPERTIES LABELS apps TIMEOUT 600)

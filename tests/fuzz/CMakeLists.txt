@@ -35,4 +35,5 @@ lctrack_fuzzer(frames LIBRARY lctrack_tracker
                SEEDS "${fx}/seq/cam0/*.png" "${fx}/seq_depth/depth0/*.png" "${fx}/images_grey/cam0/000000.png"
                      "${fx}/images_rgba/cam0/000000.png" "${fx}/images_wrong_size/cam0/000000.png"
                      "${fx}/images_bmp/cam0/000000.png")
+lctrack_fuzzer(urdf SEEDS "${src}/scenarios/urdf/*/urdf/*.urdf" "${src}/tests/fuzz/seeds/urdf/*.urdf")
 lctrack_fuzzer(manifest SEEDS "${fx}/seq/manifest.json" "${fx}/*/manifest*.json")

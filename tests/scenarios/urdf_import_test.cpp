@@ -227,6 +227,16 @@ TEST_CASE("bad URDFs and extras are refused with the file, the element and what 
              Contains("robot.extras.json: links.arm: link 'arm' is merged into 'base' by a fixed joint (expected its settings on 'base')"));
   CHECK_THAT(import_error(two_links("continuous"), R"({"links": {}})"),
              Contains("robot.extras.json: format: missing required field (expected \"lctrack-urdf-extras/1\")"));
+  // Shapes no recursive parser should see: refused by a scan first.
+  std::string deep = "<robot name='r'>";
+  for (int i = 0; i < 100; ++i) deep += "<a x='>' y=\"<b>\">";
+  CHECK_THAT(import_error(deep), Contains("robot.urdf: XML nested more than 64 elements deep"));
+  std::string many = "<robot name='r'><!-- <a><a><a> --><![CDATA[<a><a>]]>";
+  for (int i = 0; i < 5000; ++i) many += "<link name='l" + std::to_string(i) + "'/>";
+  CHECK_THAT(import_error(many + "</robot>"), Contains("robot.urdf: more than 4096 <link> elements"));
+  std::string flat = "<?xml version='1.0'?><robot name='r'>";  // many siblings are no depth
+  for (int i = 0; i < 200; ++i) flat += "<material name='m" + std::to_string(i) + "'><color rgba='1 0 0 1'/></material>";
+  CHECK_THAT(import_error(flat + "</robot>"), Contains("robot.urdf: not a loadable URDF: "));
   // Constraint errors come from the mechanism parser, named as in the extras file.
   CHECK_THAT(import_error(two_links("continuous"), R"({"format": "lctrack-urdf-extras/1", "constraints": [
                {"type": "point_on_point", "link": "arm", "point_m": [0, 0, 0], "other": {"link": "hand", "point_m": [0, 0, 0]}}]})"),
