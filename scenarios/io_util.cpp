@@ -94,6 +94,31 @@ void check_output_directory(const std::filesystem::path& dir, const std::string&
   }
 }
 
+std::string read_file_bounded(const std::filesystem::path& path, std::uintmax_t max_bytes,
+                              const std::function<void(const FileRefusal&)>& refuse) {
+  const auto refused = [&](FileRefusal::Kind kind, std::uintmax_t size) {
+    refuse(FileRefusal{kind, size});
+    throw std::logic_error("read_file_bounded: the refusal of " + path.string() + " did not throw");
+  };
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) refused(FileRefusal::kMissing, 0);
+  if (!std::filesystem::is_regular_file(status)) refused(FileRefusal::kNotRegular, 0);
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_bytes) refused(FileRefusal::kTooLarge, size);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) refused(FileRefusal::kCannotOpen, 0);
+  std::string bytes;
+  if (!ec) bytes.reserve(static_cast<std::size_t>(size));
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof(chunk)) || in.gcount() > 0) {
+    bytes.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (bytes.size() > max_bytes) refused(FileRefusal::kTooLarge, bytes.size());
+  }
+  if (in.bad()) throw std::runtime_error("cannot read " + path.string() + ": " + std::system_category().message(errno));
+  return bytes;
+}
+
 std::string read_text_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a directory (expected a readable file)");

@@ -3,7 +3,9 @@
 /// its bytes under a temporary name in the destination folder and renames it
 /// over the final name, so no reader ever sees a half-written file.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace lct {
@@ -29,6 +31,21 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& tex
 /// created as one: neither `dir` nor any of its existing ancestors is a file.
 /// Throws InputError "<flag>: <path>: exists and is not a directory ..." otherwise.
 void check_output_directory(const std::filesystem::path& dir, const std::string& flag);
+
+/// Why read_file_bounded refused a file.
+struct FileRefusal {
+  enum Kind { kMissing, kNotRegular, kTooLarge, kCannotOpen } kind;
+  std::uintmax_t size = 0;  ///< kTooLarge: the size found (or the bytes read when it grew past the limit)
+};
+
+/// Reads a regular file (a symbolic link is followed; a device, FIFO or
+/// folder is refused) of at most `max_bytes`: checked on its size, then
+/// again while reading, so a file that grows meanwhile stops at the limit.
+/// A refused file calls `refuse`, which throws the caller's own InputError
+/// (each reader names its file kind and limit); an OS read error throws
+/// std::runtime_error naming the file and the reason.
+std::string read_file_bounded(const std::filesystem::path& path, std::uintmax_t max_bytes,
+                              const std::function<void(const FileRefusal&)>& refuse);
 
 /// Reads a whole file. Throws InputError naming the file when it cannot be read.
 std::string read_text_file(const std::filesystem::path& path);

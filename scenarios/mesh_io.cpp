@@ -28,15 +28,16 @@ std::string mesh_extension(const std::filesystem::path& path) {
 }
 
 std::string read_mesh_bytes(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) fail(path, std::string("mesh file does not exist (") + kExpected + " file)");
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "not a regular file (expected a mesh file, not a device, folder or pipe)");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) fail(path, "cannot read the file size: " + ec.message());
-  if (size > static_cast<std::uintmax_t>(limits::kMaxMeshFileBytes)) {
-    fail(path, std::to_string(size) + " bytes (expected at most " + std::to_string(limits::kMaxMeshFileBytes) + " bytes per mesh file)");
-  }
-  return read_text_file(path);
+  return read_file_bounded(path, static_cast<std::uintmax_t>(limits::kMaxMeshFileBytes), [&](const FileRefusal& r) {
+    switch (r.kind) {
+      case FileRefusal::kMissing: fail(path, std::string("mesh file does not exist (") + kExpected + " file)");
+      case FileRefusal::kNotRegular: fail(path, "not a regular file (expected a mesh file, not a device, folder or pipe)");
+      case FileRefusal::kTooLarge:
+        fail(path, std::to_string(r.size) + " bytes (expected at most " + std::to_string(limits::kMaxMeshFileBytes) + " bytes per mesh file)");
+      case FileRefusal::kCannotOpen: break;
+    }
+    fail(path, "cannot open the file for reading (expected a readable file)");
+  });
 }
 
 TriMesh load_mesh(const std::filesystem::path& path) {

@@ -204,14 +204,16 @@ class Converter {
       : urdf_(urdf), urdf_dir_(fs::absolute(urdf).parent_path()), out_(fs::absolute(out)), options_(options) {}
 
   UrdfConversion run() {
-    std::error_code ec;
-    if (!fs::exists(urdf_, ec)) fail(urdf_, "URDF file does not exist (expected a robot description, .urdf)");
-    if (!fs::is_regular_file(urdf_, ec)) fail(urdf_, "not a regular file (expected a robot description, .urdf)");
-    const auto size = fs::file_size(urdf_, ec);
-    if (ec || size > static_cast<std::uintmax_t>(limits::kMaxUrdfFileBytes)) {
-      fail(urdf_, "expected a URDF of at most " + std::to_string(limits::kMaxUrdfFileBytes) + " bytes");
-    }
-    const std::string xml = read_text_file(urdf_);
+    const std::string xml = read_file_bounded(urdf_, static_cast<std::uintmax_t>(limits::kMaxUrdfFileBytes), [&](const FileRefusal& r) {
+      switch (r.kind) {
+        case FileRefusal::kMissing: fail(urdf_, "URDF file does not exist (expected a robot description, .urdf)");
+        case FileRefusal::kNotRegular: fail(urdf_, "not a regular file (expected a robot description, .urdf)");
+        case FileRefusal::kTooLarge:
+          fail(urdf_, std::to_string(r.size) + " bytes (expected a URDF of at most " + std::to_string(limits::kMaxUrdfFileBytes) + " bytes)");
+        case FileRefusal::kCannotOpen: break;
+      }
+      fail(urdf_, "cannot open the file for reading (expected a readable file)");
+    });
     const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, urdf_, result_.warnings);
     order_ = link_file_order(xml);
     result_.urdf_links = static_cast<int>(model->links_.size());

@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "scenarios/input_limits.hpp"
+#include "scenarios/io_util.hpp"
 
 namespace lct {
 namespace fs = std::filesystem;
@@ -63,28 +64,17 @@ struct CheckedPng {
 /// limits::kMaxImageFileBytes, read in one pass that stops past the limit
 /// (a link to /dev/zero, a FIFO or a file that grows is never read whole).
 std::string read_frame_bytes(const fs::path& file) {
-  std::error_code ec;
-  const fs::file_status status = fs::status(file, ec);
-  if (ec || !fs::exists(status)) throw InputError(file.string() + ": cannot open the file for reading (expected a readable file)");
-  if (!fs::is_regular_file(status)) throw InputError(file.string() + ": not a regular file (expected a PNG file)");
-  const auto too_big = [&](std::uintmax_t size) {
-    throw InputError(file.string() + ": " + std::to_string(size) + " bytes, more than any frame (expected a PNG of " +
-                     std::to_string(limits::kMaxImageFileBytes >> 20) + " MiB at most)");
-  };
-  const auto limit = static_cast<std::uintmax_t>(limits::kMaxImageFileBytes);
-  const std::uintmax_t size = fs::file_size(file, ec);
-  if (!ec && size > limit) too_big(size);
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot open the file for reading (expected a readable file)");
-  std::string bytes;
-  if (!ec) bytes.reserve(static_cast<std::size_t>(size));
-  char chunk[1 << 16];
-  while (in.read(chunk, sizeof(chunk)) || in.gcount() > 0) {
-    bytes.append(chunk, static_cast<std::size_t>(in.gcount()));
-    if (bytes.size() > limit) too_big(bytes.size());
-  }
-  if (in.bad()) throw std::runtime_error("cannot read " + file.string() + ": " + std::system_category().message(errno));
-  return bytes;
+  return read_file_bounded(file, static_cast<std::uintmax_t>(limits::kMaxImageFileBytes), [&](const FileRefusal& r) {
+    switch (r.kind) {
+      case FileRefusal::kNotRegular: throw InputError(file.string() + ": not a regular file (expected a PNG file)");
+      case FileRefusal::kTooLarge:
+        throw InputError(file.string() + ": " + std::to_string(r.size) + " bytes, more than any frame (expected a PNG of " +
+                         std::to_string(limits::kMaxImageFileBytes >> 20) + " MiB at most)");
+      case FileRefusal::kMissing:
+      case FileRefusal::kCannotOpen: break;
+    }
+    throw InputError(file.string() + ": cannot open the file for reading (expected a readable file)");
+  });
 }
 
 CheckedPng read_checked_png(const fs::path& file, const char* what, const char* expected) {
