@@ -14,7 +14,13 @@ struct TriMesh {
   std::vector<Eigen::Vector3f> positions;  ///< metres, link frame
   std::vector<Eigen::Vector3f> normals;    ///< unit, same size as positions (may be empty: flat shading)
   std::vector<std::uint32_t> indices;      ///< 3 per triangle, counter-clockwise seen from outside
-  Eigen::Vector3f base_color{0.8f, 0.8f, 0.8f};  ///< linear RGB in [0, 1]
+  /// Texture coordinates, one per position or none (glTF convention: (0, 0)
+  /// is the texture image's top-left, (1, 1) its bottom-right). The image
+  /// itself is not core's: scenarios/ loads it beside the mesh, render/ draws it.
+  std::vector<Eigen::Vector2f> texcoords;
+  /// Linear RGB in [0, 1]; with a texture, the factor the texture's (linear)
+  /// colour is multiplied by.
+  Eigen::Vector3f base_color{0.8f, 0.8f, 0.8f};
 
   std::size_t num_triangles() const { return indices.size() / 3; }
   bool empty() const { return indices.empty(); }

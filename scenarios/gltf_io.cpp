@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -13,6 +14,7 @@
 #include <tiny_gltf.h>
 
 #include <Eigen/Geometry>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/error.hpp"
 #include "scenarios/input_limits.hpp"
@@ -151,6 +153,34 @@ std::vector<float> read_float_accessor(const tinygltf::Model& model, int index, 
   return out;
 }
 
+/// Reads a TEXCOORD_n accessor (VEC2 of floats, or of normalized unsigned
+/// bytes or shorts, as the glTF spec allows) as floats.
+std::vector<float> read_texcoord_accessor(const tinygltf::Model& model, int index, const std::filesystem::path& path,
+                                          const std::string& what) {
+  if (index < 0 || index >= static_cast<int>(model.accessors.size())) fail(path, what + ": accessor index out of range");
+  const tinygltf::Accessor& acc = model.accessors[static_cast<std::size_t>(index)];
+  if (acc.type != TINYGLTF_TYPE_VEC2) fail(path, what + ": expected a VEC2 accessor");
+  if (acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) return read_float_accessor(model, index, 2, path, what);
+  std::size_t size = 0;
+  if (acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) size = 1;
+  if (acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) size = 2;
+  if (size == 0 || !acc.normalized) {
+    fail(path, what + ": expected float, or normalized unsigned byte or short components");
+  }
+  const std::vector<unsigned char> bytes = accessor_bytes(model, acc, 2 * size, limits::kMaxMeshVertices, path, what);
+  std::vector<float> out(2 * acc.count);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (size == 1) {
+      out[i] = static_cast<float>(bytes[i]) / 255.0f;
+    } else {
+      std::uint16_t v;
+      std::memcpy(&v, &bytes[2 * i], 2);
+      out[i] = static_cast<float>(v) / 65535.0f;
+    }
+  }
+  return out;
+}
+
 std::vector<std::uint32_t> read_index_accessor(const tinygltf::Model& model, int index,
                                                const std::filesystem::path& path) {
   if (index < 0 || index >= static_cast<int>(model.accessors.size())) fail(path, "indices: accessor index out of range");
@@ -261,9 +291,183 @@ std::vector<ExternalFile> external_files(const std::filesystem::path& path, cons
   return out;
 }
 
-void append_primitive(const tinygltf::Model& model, const tinygltf::Primitive& prim,
+std::uint32_t big_endian(const unsigned char* p, int bytes) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+/// The pixel size a PNG or JPEG image's header claims, read before anything
+/// is decoded (a header may claim any size: the decoder would allocate it),
+/// or what is wrong with the header.
+struct ImageHeader {
+  int width = 0;
+  int height = 0;
+  std::string problem;  ///< empty: width and height are set
+};
+
+ImageHeader image_header(const std::string& bytes) {
+  ImageHeader h;
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  std::uint32_t width = 0, height = 0;
+  if (bytes.size() >= 8 && std::memcmp(b, kPng, 8) == 0) {
+    // Signature, then the 13-byte IHDR chunk: length, "IHDR", width, height, ...
+    if (bytes.size() < 8 + 8 + 13 + 4 || big_endian(b + 8, 4) != 13 || std::memcmp(b + 12, "IHDR", 4) != 0) {
+      h.problem = "truncated PNG header (no IHDR chunk)";
+      return h;
+    }
+    width = big_endian(b + 16, 4);
+    height = big_endian(b + 20, 4);
+  } else if (bytes.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) {
+    // JPEG: segments FF xx <16-bit length> up to a start-of-frame (SOF0..SOF15
+    // but DHT C4, JPG C8 and DAC CC), whose payload is precision, height, width.
+    std::size_t i = 2;
+    bool found = false;
+    while (i + 4 <= bytes.size() && !found) {
+      if (b[i] != 0xFF) break;
+      const unsigned char marker = b[i + 1];
+      if (marker == 0xFF) {  // fill byte
+        ++i;
+        continue;
+      }
+      const std::uint32_t length = big_endian(b + i + 2, 2);
+      if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
+        if (length < 7 || i + 2 + 7 > bytes.size()) break;
+        height = big_endian(b + i + 5, 2);
+        width = big_endian(b + i + 7, 2);
+        found = true;
+      } else if (marker == 0xD9 || marker == 0xDA || length < 2) {
+        break;  // end of image, or the scan, before any frame header
+      } else {
+        i += 2 + length;
+      }
+    }
+    if (!found) {
+      h.problem = "truncated JPEG header (no frame header)";
+      return h;
+    }
+  } else {
+    h.problem = "not a PNG or JPEG image (" + std::to_string(bytes.size()) + " bytes)";
+    return h;
+  }
+  if (width < 1 || height < 1 || width > limits::kMaxImageSide || height > limits::kMaxImageSide) {
+    h.problem = "its header claims " + std::to_string(width) + "x" + std::to_string(height) + " pixels (1.." +
+                std::to_string(limits::kMaxImageSide) + " per side at most)";
+    return h;
+  }
+  h.width = static_cast<int>(width);
+  h.height = static_cast<int>(height);
+  return h;
+}
+
+/// The encoded bytes of each image, as tinygltf hands them to its image
+/// loader (from a buffer view, a data: URI or a checked external file):
+/// decoded by lctrack afterwards, with its own checks and messages, and only
+/// the images a base colour texture uses.
+struct ImageBytes {
+  std::map<int, std::string> by_index;
+};
+
+bool keep_image_bytes(tinygltf::Image*, const int index, std::string*, std::string*, int, int, const unsigned char* bytes,
+                      int size, void* user) {
+  static_cast<ImageBytes*>(user)->by_index[index].assign(reinterpret_cast<const char*>(bytes), static_cast<std::size_t>(std::max(size, 0)));
+  return true;
+}
+
+/// images[index] decoded: CV_8UC3 BGR, sRGB-encoded as the glTF spec has base
+/// colour textures (alpha dropped, grey expanded, 16 bits scaled to 8).
+cv::Mat decode_image(const tinygltf::Model& model, const ImageBytes& images, int index, const std::filesystem::path& path) {
+  const tinygltf::Image& image = model.images[static_cast<std::size_t>(index)];
+  std::string where = "images[" + std::to_string(index) + "]";
+  if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0) {
+    where += " (" + (std::filesystem::absolute(path).parent_path() / decode_uri(image.uri)).lexically_normal().string() + ")";
+  }
+  constexpr const char* kExpected = "expected a PNG or JPEG base colour texture";
+  const auto it = images.by_index.find(index);
+  if (it == images.by_index.end() || it->second.empty()) fail(path, where + ": no image data (" + kExpected + ")");
+  const ImageHeader header = image_header(it->second);
+  if (!header.problem.empty()) fail(path, where + ": unreadable texture image: " + header.problem + " (" + kExpected + ")");
+  const cv::Mat buffer(1, static_cast<int>(it->second.size()), CV_8UC1, const_cast<char*>(it->second.data()));
+  cv::Mat decoded;
+  try {
+    decoded = cv::imdecode(buffer, cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+    decoded.release();
+  }
+  if (decoded.empty() || decoded.cols != header.width || decoded.rows != header.height) {
+    fail(path, where + ": unreadable texture image: truncated or corrupt image data (" + kExpected + ")");
+  }
+  return decoded;
+}
+
+/// What the triangle primitives say about a base colour texture: the image
+/// used by the textured ones (one per file: a link is one mesh with one
+/// texture), and how many are textured and how many not (all or none).
+struct TextureUse {
+  int image = -1;
+  int wrap_s = TINYGLTF_TEXTURE_WRAP_REPEAT;
+  int wrap_t = TINYGLTF_TEXTURE_WRAP_REPEAT;
+  std::string first_textured;  ///< e.g. "meshes[0].primitives[1]"
+  std::string first_plain;
+};
+
+/// The TEXCOORD_n accessor of a primitive whose material has a
+/// baseColorTexture, or -1 when it has none; records the image in `use`.
+int texture_accessor(const tinygltf::Model& model, const tinygltf::Primitive& prim, const std::string& where,
+                     const std::filesystem::path& path, TextureUse& use) {
+  if (prim.material < 0 || prim.material >= static_cast<int>(model.materials.size())) {
+    if (use.first_plain.empty()) use.first_plain = where;
+    return -1;
+  }
+  const std::string mat = "materials[" + std::to_string(prim.material) + "]";
+  const tinygltf::TextureInfo& info = model.materials[static_cast<std::size_t>(prim.material)].pbrMetallicRoughness.baseColorTexture;
+  if (info.index < 0) {
+    if (use.first_plain.empty()) use.first_plain = where;
+    return -1;
+  }
+  const std::string at = mat + ".pbrMetallicRoughness.baseColorTexture";
+  if (!info.extensions.empty()) {
+    fail(path, at + ": extension " + info.extensions.begin()->first +
+                   " is not supported (expected a plain texture reference: the texture would be drawn wrong)");
+  }
+  if (info.index >= static_cast<int>(model.textures.size())) fail(path, at + ".index: texture index out of range");
+  const std::string tex_at = "textures[" + std::to_string(info.index) + "]";
+  const tinygltf::Texture& texture = model.textures[static_cast<std::size_t>(info.index)];
+  if (!texture.extensions.empty()) {
+    fail(path, tex_at + ": extension " + texture.extensions.begin()->first + " is not supported (expected a PNG or JPEG source)");
+  }
+  if (texture.source < 0 || texture.source >= static_cast<int>(model.images.size())) {
+    fail(path, tex_at + ".source: image index out of range (expected a PNG or JPEG image)");
+  }
+  if (use.image >= 0 && use.image != texture.source) {
+    fail(path, where + " uses images[" + std::to_string(texture.source) + "] as its base colour texture and " + use.first_textured +
+                   " uses images[" + std::to_string(use.image) +
+                   "] (expected one texture image per mesh file: a link is drawn with one texture)");
+  }
+  int wrap_s = TINYGLTF_TEXTURE_WRAP_REPEAT, wrap_t = TINYGLTF_TEXTURE_WRAP_REPEAT;
+  if (texture.sampler >= 0 && texture.sampler < static_cast<int>(model.samplers.size())) {
+    wrap_s = model.samplers[static_cast<std::size_t>(texture.sampler)].wrapS;
+    wrap_t = model.samplers[static_cast<std::size_t>(texture.sampler)].wrapT;
+  }
+  if (use.image >= 0 && (wrap_s != use.wrap_s || wrap_t != use.wrap_t)) {
+    fail(path, where + ": its texture's sampler wraps differently from " + use.first_textured + "'s (expected one sampler per mesh file)");
+  }
+  use.image = texture.source;
+  use.wrap_s = wrap_s;
+  use.wrap_t = wrap_t;
+  if (use.first_textured.empty()) use.first_textured = where;
+  const std::string attribute = "TEXCOORD_" + std::to_string(info.texCoord);
+  const auto it = prim.attributes.find(attribute);
+  if (it == prim.attributes.end()) {
+    fail(path, where + ": no " + attribute + " attribute (expected texture coordinates for " + at + ")");
+  }
+  return it->second;
+}
+
+void append_primitive(const tinygltf::Model& model, const tinygltf::Primitive& prim, const std::string& where,
                       const Eigen::Matrix4d& M, const std::filesystem::path& path, TriMesh& mesh,
-                      bool& color_set) {
+                      bool& color_set, TextureUse& texture_use) {
   const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
   if (mode != TINYGLTF_MODE_TRIANGLES) return;  // points / lines carry no surface
   const auto pos_it = prim.attributes.find("POSITION");
@@ -275,6 +479,15 @@ void append_primitive(const tinygltf::Model& model, const tinygltf::Primitive& p
   if (n_it != prim.attributes.end()) {
     nrm = read_float_accessor(model, n_it->second, 3, path, "NORMAL");
     if (nrm.size() != pos.size()) fail(path, "NORMAL: expected as many normals as positions");
+  }
+  std::vector<float> uv;
+  const int uv_accessor = texture_accessor(model, prim, where, path, texture_use);
+  if (uv_accessor >= 0) {
+    const std::string what = where + " TEXCOORD";
+    uv = read_texcoord_accessor(model, uv_accessor, path, what);
+    if (uv.size() / 2 != n) fail(path, what + ": expected as many texture coordinates as positions");
+    for (float v : uv)
+      if (!std::isfinite(v)) fail(path, what + ": non-finite texture coordinate");
   }
   std::vector<std::uint32_t> idx;
   if (prim.indices >= 0) {
@@ -301,6 +514,7 @@ void append_primitive(const tinygltf::Model& model, const tinygltf::Primitive& p
       part.normals.emplace_back((len > 0 ? Eigen::Vector3d(q / len) : Eigen::Vector3d::UnitZ()).cast<float>());
     }
   }
+  for (std::size_t i = 0; i < uv.size() / 2; ++i) part.texcoords.emplace_back(uv[2 * i], uv[2 * i + 1]);
   part.indices = idx;
   // A mirroring transform flips the winding.
   if (M.topLeftCorner<3, 3>().determinant() < 0) {
@@ -309,6 +523,7 @@ void append_primitive(const tinygltf::Model& model, const tinygltf::Primitive& p
   if (part.normals.empty()) compute_vertex_normals(part);
   mesh.positions.insert(mesh.positions.end(), part.positions.begin(), part.positions.end());
   mesh.normals.insert(mesh.normals.end(), part.normals.begin(), part.normals.end());
+  mesh.texcoords.insert(mesh.texcoords.end(), part.texcoords.begin(), part.texcoords.end());
   for (std::uint32_t i : part.indices) mesh.indices.push_back(i + offset);
 
   if (!color_set && prim.material >= 0 && prim.material < static_cast<int>(model.materials.size())) {
@@ -355,10 +570,15 @@ void check_mesh(const TriMesh& mesh, const std::string& what) {
   if (!mesh.normals.empty() && mesh.normals.size() != mesh.positions.size()) {
     throw InputError(what + ": expected one normal per vertex");
   }
+  if (!mesh.texcoords.empty() && mesh.texcoords.size() != mesh.positions.size()) {
+    throw InputError(what + ": expected one texture coordinate per vertex (or none)");
+  }
+  for (const auto& t : mesh.texcoords)
+    if (!t.allFinite()) throw InputError(what + ": non-finite texture coordinate");
   if (!mesh.base_color.allFinite()) throw InputError(what + ": non-finite base colour");
 }
 
-TriMesh load_gltf_mesh(const std::filesystem::path& path) {
+TriMesh load_gltf_mesh(const std::filesystem::path& path, cv::Mat* texture) {
   const std::string ext = mesh_extension(path);
   if (ext != ".glb" && ext != ".gltf") fail(path, "unsupported glTF extension '" + path.extension().string() + "' (expected .glb or .gltf)");
   const std::string bytes = read_mesh_bytes(path);
@@ -394,6 +614,8 @@ TriMesh load_gltf_mesh(const std::filesystem::path& path) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(fs);
+  ImageBytes image_bytes;
+  loader.SetImageLoader(keep_image_bytes, &image_bytes);
   std::string err, warn;
   const std::string base_dir = std::filesystem::absolute(path).parent_path().lexically_normal().string();
   if (bytes.size() > std::numeric_limits<unsigned int>::max()) fail(path, "file too large for tinygltf");
@@ -405,6 +627,7 @@ TriMesh load_gltf_mesh(const std::filesystem::path& path) {
 
   TriMesh mesh;
   bool color_set = false;
+  TextureUse texture_use;
   // Depth-first over each scene's node trees, without recursion (a file's
   // hierarchy may be arbitrarily deep). glTF requires disjoint strict trees:
   // a node reached twice within one scene (a cycle, or two parents) is an
@@ -434,8 +657,10 @@ TriMesh load_gltf_mesh(const std::filesystem::path& path) {
       if (!M.allFinite()) fail(path, node_name(item.node) + ": non-finite node transform");
       if (node.mesh >= 0) {
         if (node.mesh >= static_cast<int>(model.meshes.size())) fail(path, node_name(item.node) + ".mesh: mesh index out of range");
-        for (const auto& prim : model.meshes[static_cast<std::size_t>(node.mesh)].primitives) {
-          append_primitive(model, prim, M, path, mesh, color_set);
+        const auto& prims = model.meshes[static_cast<std::size_t>(node.mesh)].primitives;
+        for (std::size_t p = 0; p < prims.size(); ++p) {
+          const std::string where = "meshes[" + std::to_string(node.mesh) + "].primitives[" + std::to_string(p) + "]";
+          append_primitive(model, prims[p], where, M, path, mesh, color_set, texture_use);
         }
       }
       for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) {
@@ -461,6 +686,25 @@ TriMesh load_gltf_mesh(const std::filesystem::path& path) {
   } else {
     for (std::size_t s = 0; s < model.scenes.size(); ++s) visit_scene(model.scenes[s].nodes, "scenes[" + std::to_string(s) + "]");
   }
+  if (texture) texture->release();
+  if (texture_use.image >= 0) {
+    if (!texture_use.first_plain.empty()) {
+      fail(path, texture_use.first_plain + " has no base colour texture and " + texture_use.first_textured +
+                     " has one (expected all triangle primitives of a mesh file textured, or none)");
+    }
+    // The renderer repeats a texture (glTF's default wrap); clamping or
+    // mirroring only agree with it inside [0, 1].
+    if (texture_use.wrap_s != TINYGLTF_TEXTURE_WRAP_REPEAT || texture_use.wrap_t != TINYGLTF_TEXTURE_WRAP_REPEAT) {
+      for (const Eigen::Vector2f& t : mesh.texcoords) {
+        if (t.minCoeff() < 0.0f || t.maxCoeff() > 1.0f) {
+          fail(path, texture_use.first_textured + ": texture coordinates outside [0, 1] with a clamping or mirroring sampler "
+                                                  "(expected coordinates in [0, 1], or the default repeat wrap)");
+        }
+      }
+    }
+    cv::Mat image = decode_image(model, image_bytes, texture_use.image, path);
+    if (texture) *texture = std::move(image);
+  }
   check_mesh(mesh, path.string());
   return mesh;
 }
@@ -473,8 +717,13 @@ std::vector<std::filesystem::path> gltf_dependencies(const std::filesystem::path
   return out;
 }
 
-void save_mesh_glb(const TriMesh& mesh, const std::filesystem::path& path) {
-  check_mesh(mesh, "save_mesh_glb(" + path.string() + ")");
+void save_mesh_glb(const TriMesh& mesh, const std::filesystem::path& path, const cv::Mat& texture) {
+  const std::string what = "save_mesh_glb(" + path.string() + ")";
+  check_mesh(mesh, what);
+  if (texture.empty() != mesh.texcoords.empty()) {
+    throw InputError(what + ": expected texture coordinates with a texture image, and neither without");
+  }
+  if (!texture.empty() && texture.type() != CV_8UC3) throw InputError(what + ": expected a CV_8UC3 BGR texture image");
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "lctrack";
@@ -528,8 +777,32 @@ void save_mesh_glb(const TriMesh& mesh, const std::filesystem::path& path) {
                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER,
                               TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
                               mesh.indices.size());
+  std::vector<unsigned char> png;
+  if (!texture.empty()) {
+    std::vector<float> flat(nv * 2);
+    for (std::size_t i = 0; i < nv; ++i) {
+      flat[2 * i] = mesh.texcoords[i].x();
+      flat[2 * i + 1] = mesh.texcoords[i].y();
+    }
+    prim.attributes["TEXCOORD_0"] = add_accessor(flat.data(), flat.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER,
+                                                 TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv);
+    if (!cv::imencode(".png", texture, png)) throw std::runtime_error("cannot encode the texture of " + path.string() + " as PNG");
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = append(png.data(), png.size());
+    view.byteLength = png.size();
+    model.bufferViews.push_back(view);
+    tinygltf::Image image;
+    image.bufferView = static_cast<int>(model.bufferViews.size()) - 1;
+    image.mimeType = "image/png";
+    model.images.push_back(image);
+    tinygltf::Texture gl_texture;
+    gl_texture.source = 0;
+    model.textures.push_back(gl_texture);
+  }
   model.buffers.push_back(buffer);
   tinygltf::Material material;
+  if (!texture.empty()) material.pbrMetallicRoughness.baseColorTexture.index = 0;
   material.pbrMetallicRoughness.baseColorFactor = {mesh.base_color.x(), mesh.base_color.y(), mesh.base_color.z(), 1.0};
   material.pbrMetallicRoughness.metallicFactor = 0.0;
   material.pbrMetallicRoughness.roughnessFactor = 0.8;

@@ -241,6 +241,7 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
     mech.links.push_back(link);
 
     TriMesh mesh;
+    cv::Mat texture;
     std::filesystem::path mesh_file;
     MeshTransform mesh_transform;
     const json* mt = jr::optional(lj, kMeshTransform);
@@ -249,7 +250,7 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
       const std::string rel = jr::string(ctx, *m, jr::join(lp, "mesh"));
       mesh_file = std::filesystem::absolute(base_dir / rel).lexically_normal();
       try {
-        mesh = load_mesh(mesh_file);
+        mesh = load_mesh(mesh_file, &texture);
       } catch (const InputError& e) {
         jr::fail(ctx, jr::join(lp, "mesh"), std::string("expected a mesh file with triangles: ") + e.what());
       }
@@ -273,6 +274,7 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
       color_given = true;
     }
     model.link_meshes.push_back(std::move(mesh));
+    model.link_textures.push_back(std::move(texture));
     model.link_mesh_files.push_back(mesh_file);
     model.link_mesh_transforms.push_back(mesh_transform);
     model.link_color_given.push_back(color_given);

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "core/mechanism.hpp"
+#include <opencv2/core.hpp>
+
 #include "core/mesh.hpp"
 #include "scenarios/mesh_io.hpp"
 
@@ -49,6 +51,12 @@ struct MechanismModel {
   /// without a mesh. base_color is the file's "color" when given, else the
   /// mesh's own.
   std::vector<TriMesh> link_meshes;
+  /// Each link's base colour texture (CV_8UC3 BGR, sRGB-encoded, row 0 the
+  /// top), drawn with link_meshes[k].texcoords and multiplied by its
+  /// base_color; an empty Mat for an untextured link (scenarios/gltf_io.hpp).
+  /// May be shorter than the links (a model built in code): a missing entry
+  /// is an untextured link.
+  std::vector<cv::Mat> link_textures;
   /// Absolute path of each link's mesh file (empty when none).
   std::vector<std::filesystem::path> link_mesh_files;
   /// Each link's "mesh_transform" (identity when none; may be shorter than

@@ -32,6 +32,7 @@ TriMesh subdivide(const TriMesh& mesh, float max_edge) {
   TriMesh out;
   out.base_color = mesh.base_color;
   out.positions = mesh.positions;
+  out.texcoords = mesh.texcoords;
   std::vector<std::array<std::uint32_t, 3>> stack;
   for (std::size_t t = 0; t < mesh.num_triangles(); ++t) stack.push_back({mesh.indices[3 * t], mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]});
   while (!stack.empty()) {
@@ -53,6 +54,7 @@ TriMesh subdivide(const TriMesh& mesh, float max_edge) {
     const std::uint32_t a = tri[static_cast<std::size_t>(longest)], b = tri[static_cast<std::size_t>((longest + 1) % 3)],
                         c = tri[static_cast<std::size_t>((longest + 2) % 3)];
     out.positions.push_back(0.5f * (out.positions[a] + out.positions[b]));
+    if (!out.texcoords.empty()) out.texcoords.push_back(0.5f * (out.texcoords[a] + out.texcoords[b]));
     const auto m = static_cast<std::uint32_t>(out.positions.size() - 1);
     stack.push_back({a, m, c});
     stack.push_back({m, b, c});
@@ -132,6 +134,7 @@ TriMesh apply_mesh_defects(const TriMesh& clean, const MeshDefectOptions& o, std
       if (remap[i] < 0) {
         remap[i] = static_cast<std::int64_t>(out.positions.size());
         out.positions.push_back(mesh.positions[i]);
+        if (!mesh.texcoords.empty()) out.texcoords.push_back(mesh.texcoords[i]);
       }
       out.indices.push_back(static_cast<std::uint32_t>(remap[i]));
     }
@@ -169,7 +172,7 @@ std::vector<MeshDefectReport> write_mesh_defects_variant(const MechanismModel& m
   }
   for (std::size_t k : changed) {
     const std::filesystem::path file = mesh_dir / (model.mechanism.links[k].name + ".glb");
-    save_mesh_glb(variant.link_meshes[k], file);
+    save_mesh_glb(variant.link_meshes[k], file, k < model.link_textures.size() ? model.link_textures[k] : cv::Mat());
     variant.link_mesh_files[k] = file;
     // The mesh written is in the link frame already: no transform on reading it back.
     if (k < variant.link_mesh_transforms.size()) variant.link_mesh_transforms[k] = MeshTransform{};

@@ -38,9 +38,10 @@ std::string read_mesh_bytes(const std::filesystem::path& path) {
   return read_text_file(path);
 }
 
-TriMesh load_mesh(const std::filesystem::path& path) {
+TriMesh load_mesh(const std::filesystem::path& path, cv::Mat* texture) {
   const std::string ext = mesh_extension(path);
-  if (ext == ".glb" || ext == ".gltf") return load_gltf_mesh(path);
+  if (ext == ".glb" || ext == ".gltf") return load_gltf_mesh(path, texture);
+  if (texture) texture->release();
   if (ext == ".obj") return load_obj_mesh(path);
   if (ext == ".ply") return load_ply_mesh(path);
   if (ext == ".stl") return load_stl_mesh(path);

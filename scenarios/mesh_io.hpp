@@ -4,7 +4,8 @@
 ///
 /// Formats, chosen by the file's extension (case-insensitive):
 ///   .glb, .gltf   glTF 2.0 through tinygltf (scenarios/gltf_io.hpp): node
-///                 transforms, base colour, external buffers beside the file
+///                 transforms, base colour and base colour texture,
+///                 external buffers and images beside the file
 ///   .obj          Wavefront OBJ, read by lctrack (geometry only: v, vn, f;
 ///                 an .mtl is never read)
 ///   .ply          Stanford PLY, ASCII or binary, read by lctrack
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <opencv2/core.hpp>
 
 #include "core/mesh.hpp"
 
@@ -25,7 +27,9 @@ namespace lct {
 /// InputError naming the file and what was expected when it is missing, not
 /// a regular file, of an unsupported extension, unreadable, empty, beyond the
 /// mesh limits (scenarios/input_limits.hpp) or has non-finite coordinates.
-TriMesh load_mesh(const std::filesystem::path& path);
+/// A textured glTF's texture image (load_gltf_mesh) goes to `*texture` when
+/// given (an empty Mat for an untextured mesh; the image is checked either way).
+TriMesh load_mesh(const std::filesystem::path& path, cv::Mat* texture = nullptr);
 
 /// The files `path` needs besides itself, relative to its folder, in the
 /// form the file names them (a .gltf's external buffers and images); empty
@@ -59,7 +63,7 @@ struct MeshTransform {
 };
 
 /// Applies `t` to the positions, and its inverse transpose to the normals
-/// (renormalised), of `mesh`.
+/// (renormalised), of `mesh` (texture coordinates stay as they are).
 void apply_mesh_transform(const MeshTransform& t, TriMesh& mesh);
 
 }  // namespace lct

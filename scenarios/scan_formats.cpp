@@ -27,43 +27,6 @@ namespace {
   throw InputError(path.string() + ": " + what);
 }
 
-/// Merges vertices with the same position and normal (bit for bit): an STL
-/// or a triangle soup gives every triangle its own three.
-void join_identical_vertices(TriMesh& mesh) {
-  struct Key {
-    std::array<float, 6> v;
-    bool operator==(const Key& o) const { return std::memcmp(v.data(), o.v.data(), sizeof(v)) == 0; }
-  };
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::size_t h = 1469598103934665603ull;
-      const auto* b = reinterpret_cast<const unsigned char*>(k.v.data());
-      for (std::size_t i = 0; i < sizeof(k.v); ++i) h = (h ^ b[i]) * 1099511628211ull;
-      return h;
-    }
-  };
-  const bool normals = mesh.normals.size() == mesh.positions.size();
-  std::unordered_map<Key, std::uint32_t, Hash> index;
-  index.reserve(mesh.positions.size());
-  std::vector<std::uint32_t> remap(mesh.positions.size());
-  TriMesh out;
-  out.base_color = mesh.base_color;
-  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-    Key key{};
-    for (int c = 0; c < 3; ++c) key.v[static_cast<std::size_t>(c)] = mesh.positions[i][c];
-    if (normals) for (int c = 0; c < 3; ++c) key.v[static_cast<std::size_t>(3 + c)] = mesh.normals[i][c];
-    const auto [it, added] = index.emplace(key, static_cast<std::uint32_t>(out.positions.size()));
-    if (added) {
-      out.positions.push_back(mesh.positions[i]);
-      if (normals) out.normals.push_back(mesh.normals[i]);
-    }
-    remap[i] = it->second;
-  }
-  out.indices.reserve(mesh.indices.size());
-  for (const std::uint32_t idx : mesh.indices) out.indices.push_back(remap[idx]);
-  mesh = std::move(out);
-}
-
 /// The words of a text, separated by blanks (space, tab, CR, LF), one at a
 /// time: no copy and no list of them, so a line of a gigabyte costs no more
 /// than the words read from it. line() is the line of the last word (from 1).
@@ -229,6 +192,47 @@ TriMesh finished(TriMesh mesh, const std::filesystem::path& path) {
 }
 
 }  // namespace
+
+/// Merges vertices with the same position, normal and texture coordinates
+/// (bit for bit): an STL or a triangle soup gives every triangle its own
+/// three; a texture seam (one position, two texture coordinates) stays two.
+void join_identical_vertices(TriMesh& mesh) {
+  struct Key {
+    std::array<float, 8> v;
+    bool operator==(const Key& o) const { return std::memcmp(v.data(), o.v.data(), sizeof(v)) == 0; }
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t h = 1469598103934665603ull;
+      const auto* b = reinterpret_cast<const unsigned char*>(k.v.data());
+      for (std::size_t i = 0; i < sizeof(k.v); ++i) h = (h ^ b[i]) * 1099511628211ull;
+      return h;
+    }
+  };
+  const bool normals = mesh.normals.size() == mesh.positions.size();
+  const bool texcoords = mesh.texcoords.size() == mesh.positions.size();
+  std::unordered_map<Key, std::uint32_t, Hash> index;
+  index.reserve(mesh.positions.size());
+  std::vector<std::uint32_t> remap(mesh.positions.size());
+  TriMesh out;
+  out.base_color = mesh.base_color;
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    Key key{};
+    for (int c = 0; c < 3; ++c) key.v[static_cast<std::size_t>(c)] = mesh.positions[i][c];
+    if (normals) for (int c = 0; c < 3; ++c) key.v[static_cast<std::size_t>(3 + c)] = mesh.normals[i][c];
+    if (texcoords) for (int c = 0; c < 2; ++c) key.v[static_cast<std::size_t>(6 + c)] = mesh.texcoords[i][c];
+    const auto [it, added] = index.emplace(key, static_cast<std::uint32_t>(out.positions.size()));
+    if (added) {
+      out.positions.push_back(mesh.positions[i]);
+      if (normals) out.normals.push_back(mesh.normals[i]);
+      if (texcoords) out.texcoords.push_back(mesh.texcoords[i]);
+    }
+    remap[i] = it->second;
+  }
+  out.indices.reserve(mesh.indices.size());
+  for (const std::uint32_t idx : mesh.indices) out.indices.push_back(remap[idx]);
+  mesh = std::move(out);
+}
 
 /// Wavefront OBJ, read by lctrack itself (assimp 5.2's OBJ reader crashed on
 /// malformed files, docs/reliability.md). Geometry only: `v` (x y z, an

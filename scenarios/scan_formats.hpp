@@ -16,4 +16,10 @@ TriMesh load_obj_mesh(const std::filesystem::path& path);
 TriMesh load_ply_mesh(const std::filesystem::path& path);
 TriMesh load_stl_mesh(const std::filesystem::path& path);
 
+/// Merges vertices with the same position, normal and texture coordinates
+/// (bit for bit; normals and texture coordinates when there is one per
+/// vertex), as every reader here does last: a texture seam (one position,
+/// two texture coordinates) stays two vertices.
+void join_identical_vertices(TriMesh& mesh);
+
 }  // namespace lct
