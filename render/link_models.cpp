@@ -6,7 +6,8 @@
 
 namespace lct::render {
 
-std::vector<LinkModel> link_models(const Mechanism& mechanism, const std::vector<TriMesh>& link_meshes) {
+std::vector<LinkModel> link_models(const Mechanism& mechanism, const std::vector<TriMesh>& link_meshes,
+                                   const std::vector<cv::Mat>& link_textures) {
   if (static_cast<int>(link_meshes.size()) != mechanism.num_links()) {
     throw std::logic_error("render: expected one mesh per link of mechanism '" + mechanism.name + "' (" +
                      std::to_string(mechanism.num_links()) + "), got " + std::to_string(link_meshes.size()));
@@ -14,7 +15,9 @@ std::vector<LinkModel> link_models(const Mechanism& mechanism, const std::vector
   std::vector<LinkModel> models(link_meshes.size());
   for (std::size_t k = 0; k < models.size(); ++k) {
     models[k].role = mechanism.links[k].role;
-    if (models[k].role != LinkRole::kHidden && !link_meshes[k].empty()) models[k].meshes.push_back(link_meshes[k]);
+    if (models[k].role == LinkRole::kHidden || link_meshes[k].empty()) continue;
+    models[k].meshes.push_back(link_meshes[k]);
+    if (k < link_textures.size() && !link_textures[k].empty()) models[k].textures.push_back(link_textures[k]);
   }
   return models;
 }

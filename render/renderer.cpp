@@ -43,7 +43,7 @@ in vec3 v_mesh;
 in vec3 v_cam;
 in vec3 v_normal_cam;
 in vec2 v_uv;
-uniform vec3 u_albedo;         // linear RGB
+uniform vec3 u_albedo;         // linear RGB; with a texture, its factor
 uniform uint u_id;
 uniform int u_has_normals;
 uniform int u_textured;
@@ -67,7 +67,7 @@ void main() {
   float len = length(n);
   n = len > 0.0 ? n / len : vec3(0.0, 0.0, -1.0);
   if (dot(n, v_cam) > 0.0) n = -n;  // two-sided: the normal faces the camera
-  vec3 albedo = u_textured != 0 ? texture(u_texture, v_uv).rgb : u_albedo;
+  vec3 albedo = u_textured != 0 ? u_albedo * texture(u_texture, v_uv).rgb : u_albedo;
   float diffuse = max(dot(n, u_to_light_cam), 0.0);
   o_color = vec4(srgb_encode(albedo * (u_ambient + u_intensity * diffuse)), 1.0);
   o_id = u_id;
@@ -147,6 +147,22 @@ void validate_mesh(const TriMesh& mesh, const std::string& what) {
   }
   for (const auto& p : mesh.positions) {
     if (!p.allFinite()) throw InputError("render: " + what + " has a non-finite vertex position");
+  }
+}
+
+/// A texture for `mesh`: a non-empty CV_8UC3 image, and one texture
+/// coordinate per vertex.
+void validate_texture(const TriMesh& mesh, const cv::Mat& image, const std::string& what) {
+  if (image.type() != CV_8UC3) {
+    throw InputError("render: " + what + " texture must be a non-empty CV_8UC3 BGR image");
+  }
+  if (mesh.texcoords.size() != mesh.positions.size()) {
+    throw InputError("render: " + what + " has " + std::to_string(mesh.texcoords.size()) +
+                     " texture coordinates for " + std::to_string(mesh.positions.size()) +
+                     " vertices, expected one per vertex with a texture");
+  }
+  for (const auto& t : mesh.texcoords) {
+    if (!t.allFinite()) throw InputError("render: " + what + " has a non-finite texture coordinate");
   }
 }
 
@@ -295,7 +311,8 @@ struct Renderer::Impl {
     mesh = GpuMesh{};
   }
 
-  GpuMesh upload(const TriMesh& mesh, const std::vector<Eigen::Vector2f>* uv) {
+  /// The mesh's vertices and indices; its texcoords only when `textured`.
+  GpuMesh upload(const TriMesh& mesh, bool textured) {
     GpuMesh gpu;
     gpu.albedo = mesh.base_color;
     gpu.has_normals = !mesh.normals.empty();
@@ -328,9 +345,9 @@ struct Renderer::Impl {
         v[4] = mesh.normals[i].y();
         v[5] = mesh.normals[i].z();
       }
-      if (uv != nullptr) {
-        v[6] = (*uv)[i].x();
-        v[7] = (*uv)[i].y();
+      if (textured) {
+        v[6] = mesh.texcoords[i].x();
+        v[7] = mesh.texcoords[i].y();
       }
     }
     gl.glGenVertexArrays(1, &gpu.vao);
@@ -358,7 +375,8 @@ struct Renderer::Impl {
     return gpu;
   }
 
-  void upload_texture(GpuMesh& gpu, const cv::Mat& image) {
+  /// `wrap`: GL_REPEAT (glTF's default, link meshes) or GL_CLAMP_TO_EDGE.
+  void upload_texture(GpuMesh& gpu, const cv::Mat& image, GLint wrap) {
     const cv::Mat continuous = image.isContinuous() ? image : image.clone();
     gl.glGenTextures(1, &gpu.texture);
     gl.glActiveTexture(GL_TEXTURE0);
@@ -370,8 +388,8 @@ struct Renderer::Impl {
     gl.glGenerateMipmap(GL_TEXTURE_2D);
     gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
     gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, wrap);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap);
     gl.glBindTexture(GL_TEXTURE_2D, 0);
     check_error("uploading a texture");
   }
@@ -624,9 +642,15 @@ Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 void Renderer::set_links(const std::vector<LinkModel>& links) {
   for (std::size_t k = 0; k < links.size(); ++k) {
-    for (std::size_t m = 0; m < links[k].meshes.size(); ++m) {
-      validate_mesh(links[k].meshes[m],
-                    "link " + std::to_string(k) + " mesh " + std::to_string(m));
+    const LinkModel& model = links[k];
+    if (!model.textures.empty() && model.textures.size() != model.meshes.size()) {
+      throw InputError("render: link " + std::to_string(k) + " has " + std::to_string(model.textures.size()) +
+                       " textures for " + std::to_string(model.meshes.size()) + " meshes, expected one per mesh or none");
+    }
+    for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+      const std::string what = "link " + std::to_string(k) + " mesh " + std::to_string(m);
+      validate_mesh(model.meshes[m], what);
+      if (!model.textures.empty() && !model.textures[m].empty()) validate_texture(model.meshes[m], model.textures[m], what);
     }
   }
   impl_->context->make_current();
@@ -637,7 +661,11 @@ void Renderer::set_links(const std::vector<LinkModel>& links) {
   for (const LinkModel& model : links) {
     GpuLink link;
     link.role = model.role;
-    for (const TriMesh& mesh : model.meshes) link.meshes.push_back(impl_->upload(mesh, nullptr));
+    for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+      const bool textured = !model.textures.empty() && !model.textures[m].empty();
+      link.meshes.push_back(impl_->upload(model.meshes[m], textured));
+      if (textured) impl_->upload_texture(link.meshes.back(), model.textures[m], GL_REPEAT);
+    }
     impl_->links.push_back(std::move(link));
   }
 }
@@ -645,27 +673,18 @@ void Renderer::set_links(const std::vector<LinkModel>& links) {
 int Renderer::num_links() const { return static_cast<int>(impl_->links.size()); }
 
 int Renderer::add_static_mesh(const TriMesh& mesh, const SE3& T_world_mesh, int label,
-                              const std::optional<StaticTexture>& texture) {
+                              const cv::Mat& texture) {
   const std::string what = "static mesh " + std::to_string(impl_->statics.size());
   validate_mesh(mesh, what);
   if (label < 0 || label > 65535) {
     throw InputError("render: " + what + " label " + std::to_string(label) +
                      " is outside [0, 65535]");
   }
-  if (texture) {
-    if (texture->image.empty() || texture->image.type() != CV_8UC3) {
-      throw InputError("render: " + what + " texture must be a non-empty CV_8UC3 BGR image");
-    }
-    if (texture->uv.size() != mesh.positions.size()) {
-      throw InputError("render: " + what + " has " + std::to_string(texture->uv.size()) +
-                       " uv coordinates for " + std::to_string(mesh.positions.size()) +
-                       " vertices, expected one per vertex");
-    }
-  }
+  if (!texture.empty()) validate_texture(mesh, texture, what);
   impl_->context->make_current();
   GpuStatic s;
-  s.mesh = impl_->upload(mesh, texture ? &texture->uv : nullptr);
-  if (texture) impl_->upload_texture(s.mesh, texture->image);
+  s.mesh = impl_->upload(mesh, !texture.empty());
+  if (!texture.empty()) impl_->upload_texture(s.mesh, texture, GL_CLAMP_TO_EDGE);
   s.T_world_mesh = T_world_mesh;
   s.label = label;
   impl_->statics.push_back(s);

@@ -32,20 +32,21 @@
 namespace lct::render {
 
 /// The visual of one link: its meshes in link-local coordinates (metres).
+/// A texture is CV_8UC3 BGR, sRGB-encoded, row 0 the top, drawn with its
+/// mesh's texcoords ((0,0) the image's top-left, (1,1) its bottom-right;
+/// repeating outside [0, 1]) and multiplied by its base_color: albedo =
+/// base_color × texture, in linear RGB.
 struct LinkModel {
   std::vector<TriMesh> meshes;
   LinkRole role = LinkRole::kTracked;
-};
-
-/// Optional texture of a static mesh.
-struct StaticTexture {
-  cv::Mat image;                       ///< CV_8UC3 BGR, sRGB-encoded; row 0 is the top
-  std::vector<Eigen::Vector2f> uv;     ///< per vertex; (0,0) top-left, (1,1) bottom-right of image
+  /// Empty (no textures), or one per mesh: an empty Mat for an untextured one.
+  std::vector<cv::Mat> textures;
 };
 
 /// Lambertian + ambient shading of the colour buffer: c = albedo ·
 /// (ambient + intensity · max(0, n·l)), computed in linear RGB from the mesh's
-/// base_color (or texture), then sRGB-encoded to 8 bits.
+/// base_color (times its texture, decoded from sRGB, when it has one), then
+/// sRGB-encoded to 8 bits.
 struct Lighting {
   /// Direction the light travels, camera frame (default: a headlight).
   Vec3 direction_cam{0.0, 0.0, 1.0};
@@ -116,15 +117,19 @@ class Renderer {
 
   /// Uploads the meshes of a mechanism's links (replacing earlier ones); link
   /// k is drawn with T_world_link[k] and id k + 1. Throws lct::InputError on
-  /// malformed meshes (index out of range, normals size, index count % 3).
+  /// malformed meshes (index out of range, normals size, index count % 3) or
+  /// textures (not CV_8UC3, not one per mesh, texcoords not one per vertex).
   void set_links(const std::vector<LinkModel>& links);
   int num_links() const;
 
   /// Adds geometry fixed in the world (backgrounds, occluders): a mesh in its
   /// own frame placed at T_world_mesh, written into ids as `label`
-  /// (0..65535), optionally textured. Returns a handle for the setters below.
+  /// (0..65535), optionally textured (as a link mesh, LinkModel, but clamped
+  /// to the edge outside [0, 1]; empty: untextured). Returns a handle for the
+  /// setters below. Throws lct::InputError on a malformed mesh or a texture
+  /// that is not CV_8UC3 or without one texture coordinate per vertex.
   int add_static_mesh(const TriMesh& mesh, const SE3& T_world_mesh, int label,
-                      const std::optional<StaticTexture>& texture = std::nullopt);
+                      const cv::Mat& texture = cv::Mat());
   void set_static_mesh_pose(int handle, const SE3& T_world_mesh);
   void set_static_mesh_visible(int handle, bool visible);
   void clear_static_meshes();

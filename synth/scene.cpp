@@ -44,13 +44,13 @@ Mat3 frame_with_z(const Vec3& z, const Vec3& x_hint) {
 
 /// A rectangle in the z = 0 plane centred at the origin, facing +z, with
 /// texture coordinates (0,0) at (-w/2, -h/2) and (1,1) at (w/2, h/2).
-TriMesh make_textured_plane(float width, float height, std::vector<Eigen::Vector2f>* uv) {
+TriMesh make_textured_plane(float width, float height) {
   TriMesh m;
   const float w = width * 0.5f, h = height * 0.5f;
   m.positions = {{-w, -h, 0}, {w, -h, 0}, {w, h, 0}, {-w, h, 0}};
   m.normals.assign(4, Eigen::Vector3f::UnitZ());
   m.indices = {0, 1, 2, 0, 2, 3};
-  *uv = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  m.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   return m;
 }
 
@@ -78,7 +78,7 @@ SceneRenderer::SceneRenderer(const Scenario& scenario) : scenario_(scenario) {
   }
   renderer_ = std::make_unique<render::Renderer>(max_w, max_h);
 
-  const std::vector<render::LinkModel> links = render::link_models(scenario.mechanism, scenario.link_meshes);
+  const std::vector<render::LinkModel> links = render::link_models(scenario.mechanism, scenario.link_meshes, scenario.link_textures);
 
   for (const CameraSpec& c : scenario.cameras) {
     distortion_.push_back(has_distortion(c.distortion)
@@ -124,29 +124,27 @@ void SceneRenderer::build_background() {
     }
   }
   const float w = static_cast<float>(2.4 * half_w), h = static_cast<float>(2.4 * half_h);
-  std::vector<Eigen::Vector2f> uv;
-  TriMesh plane = make_textured_plane(w, h, &uv);
+  TriMesh plane = make_textured_plane(w, h);
   // Plane frame: x right, y down (so texture rows run down the image), z towards camera 0.
   Mat3 R;
   R.col(0) = right_world_;
   R.col(1) = down_world_;
   R.col(2) = right_world_.cross(down_world_);
-  render::StaticTexture texture;
+  cv::Mat texture;
   const int tex_w = 1024;
   const int tex_h = std::max(16, static_cast<int>(tex_w * h / w));
-  texture.image = scene.background == Background::kClutter ? make_clutter(cv::Size(tex_w, tex_h), scene.seed)
+  texture = scene.background == Background::kClutter ? make_clutter(cv::Size(tex_w, tex_h), scene.seed)
                                                            : make_plain(cv::Size(tex_w, tex_h), scene.seed);
   if (scene.background == Background::kPlain) {
     // Tint the plain texture with the scenario's background colour (linear → 8-bit sRGB-ish scale).
     const Eigen::Vector3f c = scene.background_color;
     std::vector<cv::Mat> ch;
-    cv::split(texture.image, ch);
+    cv::split(texture, ch);
     const float rgb[3] = {c.z(), c.y(), c.x()};  // BGR order
     for (int i = 0; i < 3; ++i) ch[i].convertTo(ch[i], CV_8U, std::pow(std::clamp(rgb[i], 0.0f, 1.0f), 1.0f / 2.2f) / 0.65);
-    cv::merge(ch, texture.image);
+    cv::merge(ch, texture);
   }
-  plane.base_color = Eigen::Vector3f::Ones();
-  texture.uv = uv;
+  plane.base_color = Eigen::Vector3f::Ones();  // the texture's colours as they are
   // The plane never moves: render it once per camera, alone (the renderer has
   // no links or other static meshes yet), and composite it where nothing else
   // is drawn, instead of shading every background pixel again in every frame.

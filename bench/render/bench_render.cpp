@@ -68,24 +68,24 @@ Engine make_engine() {
   const Mat3 along_y = Eigen::AngleAxisd(M_PI / 2, Vec3::UnitX()).toRotationMatrix();
   Engine engine;
   // Block: floor, back and two side walls (the front is cut open), a liner.
-  LinkModel block{{}, LinkRole::kStaticOccluder};
+  LinkModel block{{}, LinkRole::kStaticOccluder, {}};
   block.meshes.push_back(placed(make_box({0.17f, 0.01f, 0.12f}), pose(Mat3::Identity(), {0, 0.06, 0}), white));
   block.meshes.push_back(placed(make_box({0.17f, 0.2f, 0.01f}), pose(Mat3::Identity(), {0, -0.04, 0.06}), white));
   block.meshes.push_back(placed(make_box({0.01f, 0.2f, 0.12f}), pose(Mat3::Identity(), {-0.085, -0.04, 0}), white));
   block.meshes.push_back(placed(make_box({0.01f, 0.2f, 0.12f}), pose(Mat3::Identity(), {0.085, -0.04, 0}), white));
   block.meshes.push_back(placed(make_cylinder(0.036f, 0.06f, 128), pose(along_y, {0.05, -0.11, 0.02}), white));
   // Crank: shaft along x, a web disc and the pin at the crank radius.
-  LinkModel crank{{}, LinkRole::kTracked};
+  LinkModel crank{{}, LinkRole::kTracked, {}};
   crank.meshes.push_back(placed(make_cylinder(0.01f, 0.16f, 64), pose(along_x, {0, 0, 0}), black));
   crank.meshes.push_back(placed(make_cylinder(0.045f, 0.012f, 128), pose(along_x, {0.02, 0, 0}), black));
   crank.meshes.push_back(placed(make_cylinder(0.008f, 0.03f, 64), pose(along_x, {0, -0.03, 0}), black));
   // Rod: shank along -y from the crank pin, big and small end eyes.
-  LinkModel rod{{}, LinkRole::kTracked};
+  LinkModel rod{{}, LinkRole::kTracked, {}};
   rod.meshes.push_back(placed(make_box({0.012f, 0.09f, 0.008f}), pose(Mat3::Identity(), {0, -0.045, 0}), black));
   rod.meshes.push_back(placed(make_cylinder(0.016f, 0.014f, 96), pose(along_x, {0, 0, 0}), black));
   rod.meshes.push_back(placed(make_cylinder(0.01f, 0.014f, 64), pose(along_x, {0, -0.09, 0}), black));
   // Piston: a cylinder along y above the wrist pin, and the wrist pin.
-  LinkModel piston{{}, LinkRole::kTracked};
+  LinkModel piston{{}, LinkRole::kTracked, {}};
   piston.meshes.push_back(placed(make_cylinder(0.034f, 0.05f, 160), pose(along_y, {0, -0.015, 0}), black));
   piston.meshes.push_back(placed(make_cylinder(0.006f, 0.06f, 48), pose(along_x, {0, 0, 0}), black));
   engine.links = {block, crank, rod, piston};

@@ -44,7 +44,7 @@ TEST_CASE("a failed context creation gives a clear error", "[render]") {
   CHECK_THROWS_AS(Renderer(nullptr), InputError);
   // The largest size works and renders.
   Renderer renderer(4096, 4096);
-  renderer.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked}});
+  renderer.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked, {}}});
   const PinholeCamera camera = make_camera(4096, 4096, 3000.0, 2048.0, 2048.0, SE3::Identity());
   SE3 T = SE3::Identity();
   T.translation() = Vec3(0.0, 0.0, 1.0);
@@ -59,8 +59,8 @@ TEST_CASE("a failed context creation gives a clear error", "[render]") {
 TEST_CASE("two renderers on one thread keep their own state", "[render]") {
   Renderer a(320, 240);
   Renderer b(320, 240);
-  a.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked}});
-  b.set_links({{{make_box({0.3f, 0.3f, 0.3f})}, LinkRole::kTracked}});
+  a.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked, {}}});
+  b.set_links({{{make_box({0.3f, 0.3f, 0.3f})}, LinkRole::kTracked, {}}});
   const PinholeCamera camera = make_camera(320, 240, 300.0, 160.0, 120.0, SE3::Identity());
   SE3 T = SE3::Identity();
   T.translation() = Vec3(0.0, 0.0, 1.0);
@@ -75,7 +75,7 @@ TEST_CASE("200 renders in a row keep memory flat", "[render][memory]") {
   std::mt19937 rng(3);
   const Assembly assembly = random_assembly(rng, SE3::Identity(), 32);
   std::vector<LinkModel> links;
-  for (const TriMesh& mesh : assembly.meshes) links.push_back({{mesh}, LinkRole::kTracked});
+  for (const TriMesh& mesh : assembly.meshes) links.push_back({{mesh}, LinkRole::kTracked, {}});
   renderer.set_links(links);
   const PinholeCamera camera = make_camera(640, 480, 600.0, 320.0, 240.0, SE3::Identity());
   RenderRequest request;

@@ -153,7 +153,7 @@ TEST_CASE("culling back faces changes no buffer of random assemblies", "[render]
   std::vector<LinkModel> links;
   for (const TriMesh& mesh : first.meshes) {
     REQUIRE(is_closed_outward(mesh));
-    links.push_back({{mesh}, LinkRole::kTracked});
+    links.push_back({{mesh}, LinkRole::kTracked, {}});
   }
   renderer.set_links(links);
   for (int trial = 0; trial < 6; ++trial) {
@@ -171,7 +171,7 @@ TEST_CASE("meshes that cannot be culled exactly are drawn two-sided", "[render]"
   request.color = false;
 
   SECTION("an inverted cube still shows") {
-    renderer.set_links({{{flipped(make_box({0.1f, 0.1f, 0.1f}))}, LinkRole::kTracked}});
+    renderer.set_links({{{flipped(make_box({0.1f, 0.1f, 0.1f}))}, LinkRole::kTracked, {}}});
     const RenderOutput out =
         renderer.render(camera, {pose(Mat3::Identity(), Vec3(0.0, 0.0, 0.5))}, request);
     CHECK(out.ids.at<std::uint16_t>(120, 160) == 1);
@@ -180,7 +180,7 @@ TEST_CASE("meshes that cannot be culled exactly are drawn two-sided", "[render]"
     CHECK(out.depth.at<float>(120, 160) == Approx(0.45).epsilon(1e-5));
   }
   SECTION("a closed box around the camera shows its inside") {
-    renderer.set_links({{{make_box({1.0f, 1.0f, 1.0f})}, LinkRole::kTracked}});
+    renderer.set_links({{{make_box({1.0f, 1.0f, 1.0f})}, LinkRole::kTracked, {}}});
     const RenderOutput out =
         renderer.render(camera, {pose(Mat3::Identity(), Vec3(0.0, 0.0, 0.1))}, request);
     CHECK(cv::countNonZero(out.ids) == out.ids.rows * out.ids.cols);
@@ -189,14 +189,14 @@ TEST_CASE("meshes that cannot be culled exactly are drawn two-sided", "[render]"
     CHECK(out.depth.at<float>(120, 160) == Approx(0.6).epsilon(1e-5));
   }
   SECTION("a mirroring pose flips the winding, so the box is drawn two-sided") {
-    renderer.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked}});
+    renderer.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked, {}}});
     const Mat3 mirror = Vec3(1.0, 1.0, -1.0).asDiagonal();
     const RenderOutput out = renderer.render(camera, {pose(mirror, Vec3(0.0, 0.0, 0.5))}, request);
     CHECK(out.culled_draws == 0);
     CHECK(out.depth.at<float>(120, 160) == Approx(0.45).epsilon(1e-5));
   }
   SECTION("a closed box cut by an explicit near plane shows its inside") {
-    renderer.set_links({{{make_box({0.2f, 0.2f, 0.2f})}, LinkRole::kTracked}});
+    renderer.set_links({{{make_box({0.2f, 0.2f, 0.2f})}, LinkRole::kTracked, {}}});
     request.znear = 0.5;  // the box spans z = 0.4 .. 0.6
     request.zfar = 2.0;
     const RenderOutput out =
@@ -218,7 +218,7 @@ TEST_CASE("meshes that cannot be culled exactly are drawn two-sided", "[render]"
 TEST_CASE("culling applies to static meshes and to regions of interest", "[render]") {
   Renderer renderer(320, 240);
   const PinholeCamera camera = make_camera(320, 240, 300.0, 159.5, 119.5, SE3::Identity());
-  renderer.set_links({{{make_cylinder(0.03f, 0.1f, 32)}, LinkRole::kTracked}});
+  renderer.set_links({{{make_cylinder(0.03f, 0.1f, 32)}, LinkRole::kTracked, {}}});
   renderer.add_static_mesh(make_box({0.3f, 0.3f, 0.05f}), pose(Mat3::Identity(), Vec3(0, 0, 0.7)), 9);
   std::mt19937 rng(3);
   const std::vector<SE3> T{pose(random_rotation(rng), Vec3(0.0, 0.0, 0.5))};
@@ -242,7 +242,7 @@ TEST_CASE("culling applies to static meshes and to regions of interest", "[rende
 TEST_CASE("render writes into the caller's buffers, views included", "[render]") {
   Renderer renderer(320, 240);
   const PinholeCamera camera = make_camera(320, 240, 300.0, 159.5, 119.5, SE3::Identity());
-  renderer.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked}});
+  renderer.set_links({{{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kTracked, {}}});
   const std::vector<SE3> T{pose(Mat3::Identity(), Vec3(0.0, 0.0, 0.5))};
   RenderOutput out;
   renderer.render(camera, T, everything(true), out);

@@ -2,10 +2,12 @@
 
 #include "tests/throws_bug.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
 #include "render/renderer.hpp"
@@ -33,7 +35,7 @@ SE3 camera_pose(std::mt19937& rng) {
 
 std::vector<LinkModel> tracked_links(const std::vector<TriMesh>& meshes) {
   std::vector<LinkModel> links;
-  for (const TriMesh& mesh : meshes) links.push_back({{mesh}, LinkRole::kTracked});
+  for (const TriMesh& mesh : meshes) links.push_back({{mesh}, LinkRole::kTracked, {}});
   return links;
 }
 
@@ -267,9 +269,9 @@ TEST_CASE("static occluder links hide what is behind them and can leave the ids"
   // Link 0 occluder (big plate at 0.8 m, left half of the view), link 1
   // tracked cube behind it straddling the plate's edge, link 2 hidden.
   TriMesh plate = make_box({0.4f, 0.6f, 0.01f});
-  std::vector<LinkModel> links{{{plate}, LinkRole::kStaticOccluder},
-                               {{make_box({0.2f, 0.2f, 0.2f})}, LinkRole::kTracked},
-                               {{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kHidden}};
+  std::vector<LinkModel> links{{{plate}, LinkRole::kStaticOccluder, {}},
+                               {{make_box({0.2f, 0.2f, 0.2f})}, LinkRole::kTracked, {}},
+                               {{make_box({0.1f, 0.1f, 0.1f})}, LinkRole::kHidden, {}}};
   renderer.set_links(links);
   const PinholeCamera camera = make_camera(kWidth, kHeight, 500.0, 320.0, 240.0, SE3::Identity());
   const std::vector<SE3> T_world_link{pose(Mat3::Identity(), Vec3(-0.2, 0.0, 0.8)),
@@ -311,7 +313,7 @@ TEST_CASE("static occluder links hide what is behind them and can leave the ids"
   CHECK(cube.ids.at<std::uint16_t>(240, 300) == 2);
   CHECK(cube.depth.at<float>(240, 300) == Approx(1.4).epsilon(1e-6));
   Renderer cube_only(kWidth, kHeight);
-  cube_only.set_links({{{}, LinkRole::kHidden}, links[1], {{}, LinkRole::kHidden}});
+  cube_only.set_links({{{}, LinkRole::kHidden, {}}, links[1], {{}, LinkRole::kHidden, {}}});
   const RenderOutput reference = cube_only.render(camera, T_world_link, all);
   CHECK(cv::norm(cube.ids, reference.ids, cv::NORM_INF) == 0.0);
   CHECK(cv::norm(cube.depth, reference.depth, cv::NORM_INF) == 0.0);
@@ -325,11 +327,11 @@ TEST_CASE("static meshes: labels, poses, visibility and texture orientation", "[
   // A 6 m wall 2 m in front of the camera, textured red on top, green below.
   // Square vertices (-s,-s), (s,-s), (s,s), (-s,s) in camera x/y (y down):
   // uv (0,0) at the top-left (-s,-s).
-  const TriMesh wall = make_square(6.0f);
-  StaticTexture texture;
-  texture.image = cv::Mat(64, 64, CV_8UC3, cv::Scalar(0, 255, 0));
-  texture.image(cv::Rect(0, 0, 64, 32)).setTo(cv::Scalar(0, 0, 255));
-  texture.uv = {{0.0f, 0.0f}, {1.0f, 0.0f}, {1.0f, 1.0f}, {0.0f, 1.0f}};
+  TriMesh wall = make_square(6.0f);
+  wall.base_color = Eigen::Vector3f::Ones();  // the texture's colours as they are
+  wall.texcoords = {{0.0f, 0.0f}, {1.0f, 0.0f}, {1.0f, 1.0f}, {0.0f, 1.0f}};
+  cv::Mat texture(64, 64, CV_8UC3, cv::Scalar(0, 255, 0));
+  texture(cv::Rect(0, 0, 64, 32)).setTo(cv::Scalar(0, 0, 255));
   const int handle =
       renderer.add_static_mesh(wall, pose(Mat3::Identity(), Vec3(0.0, 0.0, 2.0)), 9, texture);
   const PinholeCamera camera = make_camera(kWidth, kHeight, 300.0, 320.0, 240.0, SE3::Identity());
@@ -420,4 +422,89 @@ TEST_CASE("bad render input is rejected with a clear error", "[render]") {
   broken.indices.back() = 1000;
   CHECK_THROWS_WITH(renderer.set_links(tracked_links({broken})), Catch::Contains("index 1000"));
   CHECK(renderer.num_links() == 1);  // a rejected upload leaves the old meshes
+}
+
+namespace {
+
+/// 8-bit sRGB of a linear value in [0, 1] (the shader's encoding).
+double srgb8(double linear) {
+  const double c = std::clamp(linear, 0.0, 1.0);
+  return 255.0 * (c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
+}
+
+/// Linear value of an 8-bit sRGB level (GL_SRGB8's decoding).
+double linear_of(int level) {
+  const double c = level / 255.0;
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+}  // namespace
+
+TEST_CASE("textured link meshes: texture regions where their texcoords put them, albedo = factor x texture", "[render]") {
+  // A 1 m square link 2 m in front of the camera (150 px wide at f = 300),
+  // uv (0,0) at its top-left, textured with 2x2 regions of distinct colours
+  // (an 8x8 texture of 4x4-texel blocks: linear filtering gives a block's
+  // own colour at its centre).
+  TriMesh square = make_square(1.0f);
+  square.texcoords = {{0.0f, 0.0f}, {1.0f, 0.0f}, {1.0f, 1.0f}, {0.0f, 1.0f}};
+  cv::Mat regions(2, 2, CV_8UC3);
+  regions.at<cv::Vec3b>(0, 0) = {30, 60, 200};   // BGR, top-left
+  regions.at<cv::Vec3b>(0, 1) = {10, 220, 40};   // top-right
+  regions.at<cv::Vec3b>(1, 0) = {240, 90, 20};   // bottom-left
+  regions.at<cv::Vec3b>(1, 1) = {128, 128, 128};  // bottom-right
+  cv::Mat texture;
+  cv::resize(regions, texture, cv::Size(8, 8), 0, 0, cv::INTER_NEAREST);
+  const PinholeCamera camera = make_camera(kWidth, kHeight, 300.0, 320.0, 240.0, SE3::Identity());
+  const std::vector<SE3> T_world_link{pose(Mat3::Identity(), Vec3(0.0, 0.0, 2.0))};
+  RenderRequest request;
+  request.lighting.ambient = 1.0;
+  request.lighting.intensity = 0.0;
+  // Region (row, col) -> the centre of its image quadrant.
+  const auto centre = [](int row, int col) { return cv::Point(320 - 37 + 75 * col, 240 - 37 + 75 * row); };
+  for (const Eigen::Vector3f& factor : {Eigen::Vector3f(1.0f, 1.0f, 1.0f), Eigen::Vector3f(0.5f, 1.0f, 0.25f)}) {
+    INFO("factor " << factor.transpose());
+    square.base_color = factor;
+    LinkModel link;
+    link.meshes = {square};
+    link.textures = {texture};
+    Renderer renderer(kWidth, kHeight);
+    renderer.set_links({link});
+    const RenderOutput out = renderer.render(camera, T_world_link, request);
+    for (int row = 0; row < 2; ++row) {
+      for (int col = 0; col < 2; ++col) {
+        const cv::Vec3b texel = regions.at<cv::Vec3b>(row, col);
+        const cv::Vec3b got = out.color.at<cv::Vec3b>(centre(row, col));
+        CHECK(out.ids.at<std::uint16_t>(centre(row, col)) == 1);
+        for (int c = 0; c < 3; ++c) {
+          // BGR channel c is RGB component 2 - c of the factor.
+          const double expected = srgb8(factor[2 - c] * linear_of(texel[c]));
+          INFO("region " << row << "," << col << " channel " << c);
+          CHECK(std::abs(got[c] - expected) <= 2.0);
+        }
+      }
+    }
+    // With the factor 1, a texel comes back as itself (sRGB round trip).
+    if (factor == Eigen::Vector3f::Ones()) {
+      for (int c = 0; c < 3; ++c) CHECK(std::abs(out.color.at<cv::Vec3b>(centre(0, 0))[c] - regions.at<cv::Vec3b>(0, 0)[c]) <= 2);
+    }
+  }
+
+  // The untextured path is unchanged: a flat base colour.
+  square.base_color = {0.5f, 0.5f, 0.5f};
+  Renderer plain(kWidth, kHeight);
+  plain.set_links(tracked_links({square}));
+  const cv::Vec3b grey = plain.render(camera, T_world_link, request).color.at<cv::Vec3b>(centre(0, 0));
+  CHECK(std::abs(grey[1] - srgb8(0.5)) <= 1.0);
+
+  // Malformed textures are InputErrors.
+  LinkModel bad;
+  bad.meshes = {square};
+  bad.textures = {texture, texture};
+  CHECK_THROWS_AS(plain.set_links({bad}), InputError);
+  bad.textures = {texture};
+  bad.meshes[0].texcoords.clear();
+  CHECK_THROWS_AS(plain.set_links({bad}), InputError);
+  bad.meshes = {square};
+  bad.textures = {cv::Mat(2, 2, CV_8UC1, cv::Scalar(0))};
+  CHECK_THROWS_AS(plain.set_links({bad}), InputError);
 }
