@@ -18,6 +18,8 @@
 #include "render/link_models.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/calib_io.hpp"
+#include "scenarios/gltf_io.hpp"
+#include "scenarios/mesh_io.hpp"
 #include "scenarios/state_io.hpp"
 
 using namespace lct;
@@ -267,4 +269,48 @@ TEST_CASE("blur softens the colour images but not the masks", "[synth]") {
   synth::SynthOverrides bad;
   bad.blur_sigma_px = -1.0;
   CHECK_THROWS_WITH(synth::apply_overrides(soft, bad), Catch::Contains("--blur"));
+}
+
+TEST_CASE("a textured link is drawn with its texture and its mesh file travels with the sequence", "[synth]") {
+  Scenario s = small_piston(1, false);
+  const int crank = s.link_index("crank");
+  REQUIRE(crank >= 0);
+  // The crank (dark grey untextured) with planar texture coordinates over
+  // its x-z extent and a uniform green texture, factor 1: drawn green.
+  TriMesh mesh = s.link_meshes[static_cast<std::size_t>(crank)];
+  Eigen::Vector3f lo = mesh.positions[0], hi = mesh.positions[0];
+  for (const auto& p : mesh.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  mesh.texcoords.clear();
+  for (const auto& p : mesh.positions) mesh.texcoords.emplace_back((p.x() - lo.x()) / (hi.x() - lo.x()), (hi.z() - p.z()) / (hi.z() - lo.z()));
+  mesh.base_color = Eigen::Vector3f::Ones();
+  const cv::Mat green(4, 4, CV_8UC3, cv::Scalar(40, 200, 40));
+  const fs::path dir = scratch("textured_in");
+  fs::create_directories(dir);
+  save_mesh_glb(mesh, dir / "crank_textured.glb", green);
+  s.link_mesh_files[static_cast<std::size_t>(crank)] = dir / "crank_textured.glb";
+  s.link_meshes[static_cast<std::size_t>(crank)] = load_mesh(dir / "crank_textured.glb", &s.link_textures[static_cast<std::size_t>(crank)]);
+  if (static_cast<std::size_t>(crank) < s.link_mesh_transforms.size()) s.link_mesh_transforms[static_cast<std::size_t>(crank)] = MeshTransform{};
+  REQUIRE(!s.link_textures[static_cast<std::size_t>(crank)].empty());
+
+  synth::SynthOptions opt;
+  opt.out = scratch("textured");
+  synth::synthesize(s, opt);
+  for (int c = 0; c < 2; ++c) {
+    const cv::Mat color = cv::imread((opt.out / ("cam" + std::to_string(c)) / "000000.png").string(), cv::IMREAD_COLOR);
+    const cv::Mat mask = cv::imread((opt.out / ("mask" + std::to_string(c)) / "000000.png").string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat on_crank = mask == crank + 1;
+    REQUIRE(cv::countNonZero(on_crank) > 20);
+    const cv::Scalar mean = cv::mean(color, on_crank);
+    INFO("camera " << c << ": mean BGR on the crank " << mean);
+    CHECK(mean[1] > 2.0 * mean[0]);  // green, as the texture (untextured: dark grey)
+    CHECK(mean[1] > 2.0 * mean[2]);
+  }
+  // The sequence's copy of the scenario loads the same texture.
+  const Scenario copy = load_scenario(opt.out / "scenario.json");
+  const cv::Mat& tex = copy.link_textures[static_cast<std::size_t>(crank)];
+  REQUIRE(tex.size() == green.size());
+  CHECK(cv::norm(tex, green, cv::NORM_INF) == 0.0);
 }
