@@ -250,6 +250,36 @@ sparse["accessors"][0]["sparse"] = {"count": 1, "indices": {"bufferView": 0, "by
                                     "values": {"bufferView": 0}}
 mesh_scenario("gltf_sparse_index_out_of_range", "sparse_range.gltf", sparse)
 
+
+
+# --- base colour textures (issue 15) --------------------------------------
+def png(width, height, rgb_rows):
+    """An 8-bit RGB PNG of `rgb_rows` (rows of (r, g, b) tuples)."""
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    raw = b"".join(b"\0" + bytes(c for px in row for c in px) for row in rgb_rows)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
+def textured_gltf(image_uri):
+    """The one-triangle glTF with TEXCOORD_0 and a baseColorTexture whose image is `image_uri`."""
+    data = tri + struct.pack("<6f", 0, 0, 1, 0, 0, 1)
+    doc = gltf([{"mesh": 0}], data=data)
+    doc["bufferViews"] = [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24}]
+    doc["accessors"].append({"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"})
+    doc["meshes"][0]["primitives"][0].update({"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0})
+    doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]
+    doc["textures"] = [{"source": 0}]
+    doc["images"] = [{"uri": image_uri}]
+    return doc
+
+
+write(J(scen, "meshes", "tex", "checker.png"), png(2, 2, [[(255, 0, 0), (0, 255, 0)], [(0, 0, 255), (255, 255, 255)]]))
+mesh_scenario("gltf_textured", "tex/textured.gltf", textured_gltf("checker.png"))
+write(J(scen, "meshes", "tex", "not_an_image.png"), b"this is no image\n")
+mesh_scenario("gltf_texture_not_image", "tex/bad_texture.gltf", textured_gltf("not_an_image.png"))
+
 # --- mechanism files (track --model) --------------------------------------
 mdir = J(fx, "mech")
 shutil.copytree(J(src, "scenarios/piston/meshes"), J(mdir, "meshes"))
