@@ -337,6 +337,13 @@ ImageHeader image_header(const std::string& bytes) {
         height = big_endian(b + i + 5, 2);
         width = big_endian(b + i + 7, 2);
         found = true;
+        // A JPEG cut short still decodes (libjpeg fills the rest with grey):
+        // its end-of-image marker must follow (FF D9 cannot occur inside the
+        // entropy-coded data, where an FF is followed by 00 or a restart marker).
+        if (bytes.find("\xFF\xD9", i) == std::string::npos) {
+          h.problem = "truncated JPEG image (no end-of-image marker)";
+          return h;
+        }
       } else if (marker == 0xD9 || marker == 0xDA || length < 2) {
         break;  // end of image, or the scan, before any frame header
       } else {

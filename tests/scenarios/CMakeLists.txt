@@ -1,7 +1,7 @@
 # scenarios/: formats, loaders, seed mechanisms, ground truth, DOF, mesh defects.
 file(GLOB LCTRACK_SCENARIOS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(scenarios_tests ${LCTRACK_SCENARIOS_TESTS})
-target_link_libraries(scenarios_tests PRIVATE lctrack_scenarios lctrack_catch_main opencv_core opencv_calib3d opencv_imgcodecs)
+target_link_libraries(scenarios_tests PRIVATE lctrack_scenarios lctrack_catch_main opencv_core opencv_calib3d opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(scenarios_tests PRIVATE
   LCTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" LCTRACK_TEST_TMP="${LCTRACK_TEST_TMP}")
 catch_discover_tests(scenarios_tests PROPERTIES LABELS scenarios)

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
 #include "scenarios/gltf_io.hpp"
@@ -108,6 +109,16 @@ TEST_CASE("glTF base colour texture: texcoords and the image from a file beside 
     CHECK(m.base_color == Eigen::Vector3f(0.5f, 1.0f, 1.0f));  // the factor the texture is multiplied by
   }
   CHECK(mesh_dependencies(dir / "file.gltf") == std::vector<std::filesystem::path>{"tex.png"});
+  // A JPEG loads too (lossy: compared loosely).
+  cv::Mat big;
+  cv::resize(img, big, cv::Size(32, 32), 0, 0, cv::INTER_NEAREST);
+  REQUIRE(cv::imwrite((dir / "tex.jpg").string(), big));
+  test::write_file(dir / "jpeg.gltf", quad_gltf(R"({"uri": "tex.jpg"})"));
+  cv::Mat jpeg;
+  load_mesh(dir / "jpeg.gltf", &jpeg);
+  REQUIRE(jpeg.size() == big.size());
+  REQUIRE(jpeg.type() == CV_8UC3);
+  CHECK(cv::norm(jpeg(cv::Rect(4, 4, 8, 8)), big(cv::Rect(4, 4, 8, 8)), cv::NORM_INF) < 40);
   // Without an out-parameter the image is still checked, and untextured
   // files give an empty texture.
   CHECK(load_mesh(dir / "file.gltf").texcoords == kQuadUv);
@@ -199,6 +210,11 @@ TEST_CASE("a glTF texture image that is not a readable PNG or JPEG is an InputEr
   huge[17] = 0;
   huge[18] = 0x75;
   huge[19] = 0x30;
+  std::vector<unsigned char> jpeg_bytes;
+  cv::Mat big;
+  cv::resize(four_colours(), big, cv::Size(64, 64), 0, 0, cv::INTER_NEAREST);
+  REQUIRE(cv::imencode(".jpg", big, jpeg_bytes));
+  const std::string jpeg(jpeg_bytes.begin(), jpeg_bytes.end());
   struct Case {
     const char* file;
     std::string bytes;
@@ -210,6 +226,7 @@ TEST_CASE("a glTF texture image that is not a readable PNG or JPEG is an InputEr
       {"header.png", good.substr(0, 20), "truncated PNG header"},
       {"huge.png", huge, "its header claims 30000x2 pixels (1..4096 per side at most)"},
       {"jpeg.jpg", std::string("\xFF\xD8\xFF\xD9", 4), "truncated JPEG header"},
+      {"cut.jpg", jpeg.substr(0, jpeg.size() / 2), "truncated JPEG image (no end-of-image marker)"},
   };
   for (const Case& c : cases) {
     INFO(c.file);
