@@ -13,7 +13,7 @@ namespace lct::limits {
 inline constexpr int kMaxJsonDepth = 64;
 
 /// Pixels per image side (cameras[*].image_size, `synth --size`, calib.yaml,
-/// a recording's frames): at most the renderer's largest framebuffer
+/// a recording's frames; kMaxImageSide also a glTF's texture image): at most the renderer's largest framebuffer
 /// (render/osmesa_context.hpp), at least what a silhouette can be
 /// segmented in (a 10x10 camera is a typo, not a camera).
 inline constexpr int kMaxImageSide = 4096;
