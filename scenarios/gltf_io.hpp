@@ -32,7 +32,8 @@ namespace lct {
 /// or not at all, with one image: several images, textured and untextured
 /// primitives mixed, an extension on the texture (KHR_texture_transform,
 /// ...) and coordinates outside [0, 1] under a non-repeating sampler are
-/// refused (a link is drawn with one texture, repeating).
+/// refused (a link is drawn with one texture, repeating). A sampler's
+/// filters are not kept (render/ filters linearly, mipmapped), nor alpha.
 /// Throws InputError naming the file when it does not load, holds no
 /// triangles, or has non-finite or unsupported data (for a texture image:
 /// its glTF path, e.g. images[0], and what was expected).
