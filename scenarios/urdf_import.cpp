@@ -537,6 +537,10 @@ class Converter {
         MeshTransform t;
         TriMesh part = visual_mesh(v, t, nullptr);
         apply_mesh_transform(t, part);
+        if (!part.texcoords.empty()) {
+          result_.warnings.push_back(urdf_.string() + ": link '" + v.urdf_link + "': visual[" + std::to_string(v.index) +
+                                     "]: its mesh's texture is not kept when visuals are joined into one mesh (its colour is used)");
+        }
         if (joined.positions.empty()) joined.base_color = part.base_color;
         normals = normals && part.normals.size() == part.positions.size();
         const auto offset = static_cast<std::uint32_t>(joined.positions.size());
