@@ -76,7 +76,8 @@ list(TRANSFORM lctrack_modules PREPEND lctrack_ OUTPUT_VARIABLE lctrack_librarie
 install(TARGETS ${lctrack_libraries} EXPORT lctrackTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS lctrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${CMAKE_BINARY_DIR}/generated/lctrack/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lctrack/lctrack)
-foreach(seed piston crank3 fourbar pantograph)
+# The seed scenarios, and the piston as a URDF package (scenarios/urdf).
+foreach(seed piston crank3 fourbar pantograph urdf)
   install(DIRECTORY scenarios/${seed} DESTINATION ${CMAKE_INSTALL_DATADIR}/lctrack/scenarios)
 endforeach()
 install(EXPORT lctrackTargets NAMESPACE lctrack:: DESTINATION ${LCTRACK_INSTALL_CMAKEDIR})

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <memory>
 
+#include <opencv2/core.hpp>
+
 #include "apps/commands.hpp"
 #include "core/error.hpp"
 #include "scenarios/gltf_io.hpp"
@@ -29,7 +31,13 @@ int run_mesh_convert(const MeshConvertArgs& a) {
   }
   const std::string ext = mesh_extension(a.out);
   if (ext != ".glb" && ext != ".ply") throw InputError(a.out + ": cannot write a mesh as '" + std::filesystem::path(a.out).extension().string() + "' (expected .glb or .ply)");
-  TriMesh mesh = load_mesh(a.in);
+  cv::Mat texture;
+  TriMesh mesh = load_mesh(a.in, &texture);
+  if (ext == ".ply" && !mesh.texcoords.empty()) {
+    std::cerr << "lctrack mesh-convert: warning: " << a.in << ": its texture is not written to a PLY (write .glb to keep it)\n";
+    mesh.texcoords.clear();
+    texture.release();
+  }
   if (a.scale != 1.0) {
     MeshTransform t;
     t.scale.setConstant(a.scale);
@@ -38,7 +46,7 @@ int run_mesh_convert(const MeshConvertArgs& a) {
   check_mesh(mesh, a.out);  // e.g. a scale that overflows float
   const std::filesystem::path out = std::filesystem::absolute(a.out);
   std::filesystem::create_directories(out.parent_path());
-  save_mesh(mesh, out);
+  save_mesh(mesh, out, texture);
   Eigen::Vector3f lo = mesh.positions.front(), hi = lo;
   for (const auto& p : mesh.positions) {
     lo = lo.cwiseMin(p);

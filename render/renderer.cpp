@@ -658,15 +658,17 @@ void Renderer::set_links(const std::vector<LinkModel>& links) {
     for (auto& mesh : link.meshes) impl_->release(mesh);
   }
   impl_->links.clear();
+  // Each mesh goes into impl_->links as soon as it exists on the GPU, so a
+  // later upload's failure (a GL error) leaves nothing unreleased.
   for (const LinkModel& model : links) {
-    GpuLink link;
+    impl_->links.emplace_back();
+    GpuLink& link = impl_->links.back();
     link.role = model.role;
     for (std::size_t m = 0; m < model.meshes.size(); ++m) {
       const bool textured = !model.textures.empty() && !model.textures[m].empty();
       link.meshes.push_back(impl_->upload(model.meshes[m], textured));
       if (textured) impl_->upload_texture(link.meshes.back(), model.textures[m], GL_REPEAT);
     }
-    impl_->links.push_back(std::move(link));
   }
 }
 
@@ -684,7 +686,12 @@ int Renderer::add_static_mesh(const TriMesh& mesh, const SE3& T_world_mesh, int 
   impl_->context->make_current();
   GpuStatic s;
   s.mesh = impl_->upload(mesh, !texture.empty());
-  if (!texture.empty()) impl_->upload_texture(s.mesh, texture, GL_CLAMP_TO_EDGE);
+  try {
+    if (!texture.empty()) impl_->upload_texture(s.mesh, texture, GL_CLAMP_TO_EDGE);
+  } catch (...) {
+    impl_->release(s.mesh);
+    throw;
+  }
   s.T_world_mesh = T_world_mesh;
   s.label = label;
   impl_->statics.push_back(s);

@@ -398,7 +398,8 @@ cv::Mat decode_image(const tinygltf::Model& model, const ImageBytes& images, int
   const cv::Mat buffer(1, static_cast<int>(it->second.size()), CV_8UC1, const_cast<char*>(it->second.data()));
   cv::Mat decoded;
   try {
-    decoded = cv::imdecode(buffer, cv::IMREAD_COLOR);
+    // glTF texture coordinates address the stored pixels: an EXIF orientation is not applied.
+    decoded = cv::imdecode(buffer, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
   } catch (const cv::Exception&) {
     decoded.release();
   }

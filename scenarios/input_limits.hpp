@@ -54,7 +54,7 @@ inline constexpr int kMaxThreads = 256;
 inline constexpr long long kMaxMeshVertices = 10000000;
 inline constexpr long long kMaxMeshTriangles = 20000000;
 inline constexpr long long kMaxMeshFileBytes = 1LL << 30;
-/// A URDF file (robot descriptions with many links are a few MB), its
+/// A URDF file and its extras file (robot descriptions with many links are a few MB), its
 /// <link> elements (a humanoid has ~100; urdfdom and the importer walk the
 /// tree recursively) and its XML nesting (a URDF nests ~5 deep; TinyXML
 /// parses recursively, so a deeper file is refused before it sees it).

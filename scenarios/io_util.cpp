@@ -102,7 +102,8 @@ std::string read_file_bounded(const std::filesystem::path& path, std::uintmax_t 
   };
   std::error_code ec;
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(status)) refused(FileRefusal::kMissing, 0);
+  if (status.type() == std::filesystem::file_type::not_found) refused(FileRefusal::kMissing, 0);
+  if (ec || !std::filesystem::exists(status)) refused(FileRefusal::kCannotOpen, 0);  // e.g. a folder it may not search
   if (!std::filesystem::is_regular_file(status)) refused(FileRefusal::kNotRegular, 0);
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (!ec && size > max_bytes) refused(FileRefusal::kTooLarge, size);

@@ -50,9 +50,9 @@ TriMesh load_mesh(const std::filesystem::path& path, cv::Mat* texture) {
   fail(path, "unsupported mesh extension '" + path.extension().string() + "' (" + kExpected + ")");
 }
 
-void save_mesh(const TriMesh& mesh, const std::filesystem::path& path) {
+void save_mesh(const TriMesh& mesh, const std::filesystem::path& path, const cv::Mat& texture) {
   const std::string ext = mesh_extension(path);
-  if (ext == ".glb") return save_mesh_glb(mesh, path);
+  if (ext == ".glb") return save_mesh_glb(mesh, path, texture);
   if (ext == ".ply") return save_mesh_ply(mesh, path);
   fail(path, "cannot write a mesh as '" + path.extension().string() + "' (expected .glb or .ply)");
 }

@@ -32,9 +32,11 @@ namespace lct {
 TriMesh load_mesh(const std::filesystem::path& path, cv::Mat* texture = nullptr);
 
 /// Writes `mesh` in the format of `path`'s extension (case-insensitive):
-/// .glb (save_mesh_glb) or .ply (binary, save_mesh_ply). Throws InputError
-/// naming the file for any other extension or an invalid mesh.
-void save_mesh(const TriMesh& mesh, const std::filesystem::path& path);
+/// .glb (save_mesh_glb, with `texture` when the mesh has texture
+/// coordinates) or .ply (binary, save_mesh_ply: no texture coordinates, no
+/// texture). Throws InputError naming the file for any other extension or
+/// an invalid mesh.
+void save_mesh(const TriMesh& mesh, const std::filesystem::path& path, const cv::Mat& texture = cv::Mat());
 
 /// The files `path` needs besides itself, relative to its folder, in the
 /// form the file names them (a .gltf's external buffers and images); empty

@@ -59,8 +59,9 @@ std::mutex& urdfdom_mutex() {
 
 /// Refuses, before any recursive parser sees the text, XML nested deeper than
 /// limits::kMaxXmlDepth and more <link> elements than limits::kMaxUrdfLinks.
-/// A scan of the tags: comments, processing instructions, CDATA and
-/// declarations are skipped, quoted attribute values too.
+/// A scan of the tags: comments, CDATA and declarations are skipped, quoted
+/// attribute values too; a processing instruction ends at its first '>', as
+/// TinyXML ends it (any other end would let TinyXML see tags the scan hid).
 void check_xml_shape(const std::string& xml, const fs::path& file) {
   int depth = 0, links = 0;
   const auto skip_to = [&](std::size_t from, const char* end) {
@@ -70,7 +71,7 @@ void check_xml_shape(const std::string& xml, const fs::path& file) {
   for (std::size_t i = xml.find('<'); i < xml.size(); i = xml.find('<', i)) {
     if (xml.compare(i, 4, "<!--") == 0) { i = skip_to(i + 4, "-->"); continue; }
     if (xml.compare(i, 9, "<![CDATA[") == 0) { i = skip_to(i + 9, "]]>"); continue; }
-    if (xml.compare(i, 2, "<?") == 0) { i = skip_to(i + 2, "?>"); continue; }
+    if (xml.compare(i, 2, "<?") == 0) { i = skip_to(i + 2, ">"); continue; }  // TinyXML ends it at the first '>'
     if (xml.compare(i, 2, "<!") == 0) { i = skip_to(i + 2, ">"); continue; }
     if (xml.compare(i, 2, "</") == 0) {
       depth = std::max(0, depth - 1);
@@ -217,6 +218,19 @@ class Converter {
     const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, urdf_, result_.warnings);
     order_ = link_file_order(xml);
     result_.urdf_links = static_cast<int>(model->links_.size());
+    // A link that is the child of two joints (or of itself) passes urdfdom,
+    // which then links it under both parents.
+    std::map<std::string, std::string> parent_joint;
+    for (const auto& [name, joint] : model->joints_) {
+      if (!joint) continue;
+      if (joint->child_link_name == joint->parent_link_name) {
+        fail(urdf_, "joint '" + name + "': link '" + joint->child_link_name + "' is its own parent (expected one tree of links)");
+      }
+      if (auto [it, fresh] = parent_joint.emplace(joint->child_link_name, name); !fresh) {
+        fail(urdf_, "link '" + joint->child_link_name + "' is the child of joints '" + it->second + "' and '" + name +
+                        "' (expected one tree of links: URDF cannot close a loop, the extras file's constraints can)");
+      }
+    }
     const urdf::LinkConstSharedPtr root = model->getRoot();
     if (!root) fail(urdf_, "the URDF has no root link (expected one tree of links)");
     add_link(root, -1, SE3::Identity(), nullptr);
@@ -248,7 +262,9 @@ class Converter {
       const urdf::VisualSharedPtr& visual = link->visual_array[v];
       if (!visual) continue;
       const std::string what = "link '" + link->name + "': visual[" + std::to_string(v) + "]";
-      links_[static_cast<std::size_t>(owner)].visuals.push_back({visual, T_owner_link * to_se3(visual->origin, urdf_, what), link->name, v});
+      const SE3 T_owner_visual = T_owner_link * to_se3(visual->origin, urdf_, what);
+      if (!T_owner_visual.matrix().allFinite()) fail(urdf_, what + ": origin: overflows in its link's frame (expected finite xyz)");
+      links_[static_cast<std::size_t>(owner)].visuals.push_back({visual, T_owner_visual, link->name, v});
     }
     std::vector<urdf::LinkSharedPtr> children = link->child_links;
     std::sort(children.begin(), children.end(), [this](const urdf::LinkSharedPtr& a, const urdf::LinkSharedPtr& b) {
@@ -258,8 +274,14 @@ class Converter {
       const urdf::JointConstSharedPtr joint = child->parent_joint;
       if (!joint) fail(urdf_, "link '" + child->name + "' has no parent joint (expected one tree of links)");
       const std::string what = "joint '" + joint->name + "'";
+      if (owner_.count(child->name)) {  // urdfdom builds the tree without checking this
+        fail(urdf_, "link '" + child->name + "' is reached twice, through " + what + " (expected one tree of links: each link the child of one joint, no loop)");
+      }
       const SE3 T_link_child = to_se3(joint->parent_to_joint_origin_transform, urdf_, what);
       const SE3 T_owner_child = T_owner_link * T_link_child;
+      if (!T_owner_child.matrix().allFinite() || !(links_[static_cast<std::size_t>(owner)].T_base_link * T_owner_child).matrix().allFinite()) {
+        fail(urdf_, what + ": origin: the link's pose in the root's frame overflows (expected finite xyz)");
+      }
       switch (joint->type) {
         case urdf::Joint::FIXED:
           owner_[child->name] = {owner, T_owner_child};
@@ -346,7 +368,17 @@ class Converter {
   // --- the side file ------------------------------------------------------
   void read_extras() {
     if (options_.extras.empty()) return;
-    const std::string text = read_text_file(options_.extras);
+    const std::string text = read_file_bounded(options_.extras, static_cast<std::uintmax_t>(limits::kMaxUrdfFileBytes), [&](const FileRefusal& r) {
+      const std::string f = options_.extras.string();
+      switch (r.kind) {
+        case FileRefusal::kMissing: throw InputError(f + ": extras file does not exist (expected a \"" + std::string(kUrdfExtrasFormat) + "\" file)");
+        case FileRefusal::kNotRegular: throw InputError(f + ": not a regular file (expected a \"" + std::string(kUrdfExtrasFormat) + "\" file)");
+        case FileRefusal::kTooLarge:
+          throw InputError(f + ": " + std::to_string(r.size) + " bytes (expected at most " + std::to_string(limits::kMaxUrdfFileBytes) + " bytes)");
+        case FileRefusal::kCannotOpen: break;
+      }
+      throw InputError(f + ": cannot open the file for reading (expected a readable file)");
+    });
     extras_ = jr::parse_text(text, options_.extras.string());
     // The same text kept in its key order for the output (comments allowed as parse_text allows them).
     extras_ordered_ = ojson::parse(text, nullptr, true, true);
@@ -643,24 +675,41 @@ UrdfConversion convert_urdf(const fs::path& urdf, const fs::path& out, const Urd
 UrdfConversion import_urdf(const fs::path& urdf, const fs::path& out, const UrdfImportOptions& options) {
   UrdfConversion c = convert_urdf(urdf, out, options);
   const fs::path abs_out = fs::absolute(out);
-  std::vector<fs::path> written;
+  const fs::path dir = abs_out.parent_path();
+  // The joined meshes are staged in a folder of their own and checked there
+  // with the mechanism: a failed import must not replace (nor delete) the
+  // meshes of an earlier one, which its mechanism file still names.
+  fs::path staging;
+  json staged = json::parse(c.mechanism.dump());
   try {
-    for (const auto& [file, mesh] : c.joined_meshes) {
-      fs::create_directories(file.parent_path());
-      save_mesh_glb(mesh, file);
-      written.push_back(file);
+    if (!c.joined_meshes.empty()) {
+      staging = temporary_path_for(c.joined_meshes.front().first.parent_path());
+      fs::create_directories(staging);
+      for (const auto& [file, mesh] : c.joined_meshes) {
+        const fs::path staged_file = staging / file.filename();
+        save_mesh_glb(mesh, staged_file);
+        const std::string name = fs::proximate(file, dir).generic_string();
+        for (json& link : staged["links"]) {
+          if (link.contains("mesh") && link["mesh"] == name) link["mesh"] = fs::proximate(staged_file, dir).generic_string();
+        }
+      }
     }
-    // The mechanism parser's checks, before the file exists: constraint and
-    // assembly errors name the extras file (their JSON paths are the same).
+    // The mechanism parser's checks, before anything is in place: constraint
+    // and assembly errors name the extras file (their JSON paths are the same).
     const fs::path& named = options.extras.empty() ? urdf : options.extras;
-    parse_mechanism_json(jr::Context{named.string(), &c.warnings}, json::parse(c.mechanism.dump()), "", abs_out.parent_path());
-    write_text_atomic(abs_out, jr::dump_pretty(c.mechanism));
+    parse_mechanism_json(jr::Context{named.string(), &c.warnings}, staged, "", dir);
   } catch (...) {
     std::error_code ec;
-    for (const fs::path& f : written) fs::remove(f, ec);
-    if (!c.joined_meshes.empty()) fs::remove(c.joined_meshes.front().first.parent_path(), ec);  // only when empty
+    if (!staging.empty()) fs::remove_all(staging, ec);
     throw;
   }
+  if (!staging.empty()) {
+    fs::create_directories(c.joined_meshes.front().first.parent_path());
+    for (const auto& joined : c.joined_meshes) commit_temporary(staging / joined.first.filename(), joined.first);
+    std::error_code ec;
+    fs::remove(staging, ec);
+  }
+  write_text_atomic(abs_out, jr::dump_pretty(c.mechanism));
   return c;
 }
 

@@ -81,8 +81,9 @@ UrdfConversion convert_urdf(const std::filesystem::path& urdf, const std::filesy
 /// convert_urdf, then writes the joined meshes and the mechanism file at
 /// `out`, after the mechanism has passed load_mechanism's own checks
 /// (constraints and assembly errors name the extras file and their JSON
-/// path). On failure nothing is left behind: meshes already written are
-/// removed and `out` is untouched.
+/// path). The meshes are staged and checked beside their folder, then
+/// renamed into it: on failure nothing is left behind, and an earlier
+/// import's `out` and meshes are untouched.
 UrdfConversion import_urdf(const std::filesystem::path& urdf, const std::filesystem::path& out,
                            const UrdfImportOptions& options);
 

@@ -237,6 +237,25 @@ TEST_CASE("bad URDFs and extras are refused with the file, the element and what 
   std::string flat = "<?xml version='1.0'?><robot name='r'>";  // many siblings are no depth
   for (int i = 0; i < 200; ++i) flat += "<material name='m" + std::to_string(i) + "'><color rgba='1 0 0 1'/></material>";
   CHECK_THAT(import_error(flat + "</robot>"), Contains("robot.urdf: not a loadable URDF: "));
+  // A processing instruction ends at its first '>' (as TinyXML ends it): no hiding tags behind "?>".
+  std::string hidden = "<robot name='r'><?x>";
+  for (int i = 0; i < 100; ++i) hidden += "<a>";
+  CHECK_THAT(import_error(hidden + "?></robot>"), Contains("robot.urdf: XML nested more than 64 elements deep"));
+  // Trees only: urdfdom accepts a link under two joints, or under itself.
+  CHECK_THAT(import_error(R"(<robot name="r"><link name="r"/><link name="b"/><link name="c"/>
+    <joint name="j0" type="fixed"><parent link="r"/><child link="c"/></joint>
+    <joint name="j1" type="fixed"><parent link="r"/><child link="b"/></joint>
+    <joint name="j2" type="continuous"><parent link="c"/><child link="b"/></joint></robot>)"),
+             Contains("robot.urdf: link 'b' is the child of joints 'j1' and 'j2' (expected one tree of links"));
+  CHECK_THAT(import_error(R"(<robot name="r"><link name="r"/><link name="b"/>
+    <joint name="j1" type="fixed"><parent link="r"/><child link="b"/></joint>
+    <joint name="j2" type="fixed"><parent link="b"/><child link="b"/></joint></robot>)"),
+             Contains("robot.urdf: joint 'j2': link 'b' is its own parent"));
+  // Origins finite one by one, their product not.
+  CHECK_THAT(import_error(R"(<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+    <joint name="j1" type="fixed"><parent link="a"/><child link="b"/><origin xyz="1e308 0 0"/></joint>
+    <joint name="j2" type="continuous"><parent link="b"/><child link="c"/><origin xyz="1e308 0 0"/></joint></robot>)"),
+             Contains("robot.urdf: joint 'j2': origin: the link's pose in the root's frame overflows"));
   // Constraint errors come from the mechanism parser, named as in the extras file.
   CHECK_THAT(import_error(two_links("continuous"), R"({"format": "lctrack-urdf-extras/1", "constraints": [
                {"type": "point_on_point", "link": "arm", "point_m": [0, 0, 0], "other": {"link": "hand", "point_m": [0, 0, 0]}}]})"),
@@ -264,4 +283,28 @@ TEST_CASE("URDF import warns about what it cannot carry over", "[urdf]") {
   const MechanismModel m = load_mechanism(dir / "robot.json");
   CHECK(m.link_index("arm_1") == 1);
   CHECK(m.link_index("arm2") == 2);  // file order kept
+}
+
+TEST_CASE("a failed re-import leaves the earlier import's mechanism and joined meshes as they were", "[urdf]") {
+  const fs::path dir = test::scratch("urdf_reimport");
+  test::write_file(dir / "robot.urdf", two_links("continuous"));
+  import_urdf(dir / "robot.urdf", dir / "out/robot.json", {});
+  const std::string before = test::read_file(dir / "out/robot.json");
+  const std::string mesh_before = test::read_file(dir / "out/robot_meshes/arm.glb");
+  UrdfImportOptions options;
+  options.extras = dir / "bad.extras.json";
+  test::write_file(options.extras, R"({"format": "lctrack-urdf-extras/1", "constraints": [
+    {"type": "point_on_point", "link": "arm", "point_m": [0, 0, 0], "other": {"link": "hand", "point_m": [0, 0, 0]}}]})");
+  // A different box, so that a write of the new mesh would show.
+  std::string bigger = two_links("continuous");
+  bigger.replace(bigger.find("0.2 0.02 0.02"), 13, "0.4 0.04 0.04");
+  test::write_file(dir / "robot.urdf", bigger);
+  CHECK_THROWS_WITH(import_urdf(dir / "robot.urdf", dir / "out/robot.json", options), Contains("unknown link 'hand'"));
+  CHECK(test::read_file(dir / "out/robot.json") == before);
+  CHECK(test::read_file(dir / "out/robot_meshes/arm.glb") == mesh_before);
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir / "out")) ++entries;
+  CHECK(entries == 2);  // robot.json and robot_meshes/: no staging folder left
+  const MechanismModel m = load_mechanism(dir / "out/robot.json");
+  CHECK(m.mechanism.num_links() == 2);
 }

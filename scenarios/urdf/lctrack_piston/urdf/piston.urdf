@@ -6,10 +6,12 @@
      its link's pose in the block at zero, which puts the mesh (written in the
      block's frame, in millimetres, hence scale 0.001) back in place.
        crank      R = Rx(0.3)                 at the origin
-       crank_web  the crank's mesh on a fixed child: Ry(0.4), (10, 0, 5) mm
+       crank_web  the crank's mesh on a fixed child: Ry(0.4), (10, 0, 5) mm; the
+                  rod's joint hangs on it
        rod        R = Rx(pi/2)                at (0, 0, 25) mm
        piston     R = Rz(30 deg) Ry(20 deg)   at (0, 0, 110) mm
-       bore       the cylinder's axis frame, fixed to the block: Rz(0.5) at (0, 0, 60) mm
+       bore       the cylinder's axis frame, fixed to the block: Rz(0.5) Rx(pi/2) at
+                  (0, 0, 60) mm, so the axis (the block's z) is the bore's y
      Every revolute axis is the block's y in its link's frame. URDF cannot
      close the loop (the piston sliding in the bore): piston.extras.json adds
      it as point-on-line constraints. -->
@@ -32,7 +34,7 @@
   <joint name="bore_axis" type="fixed">
     <parent link="block"/>
     <child link="bore"/>
-    <origin xyz="0 0 0.06" rpy="0 0 0.5"/>
+    <origin xyz="0 0 0.06" rpy="1.5707963267948966 0 0.5"/>
   </joint>
 
   <link name="crank"/>
@@ -64,10 +66,11 @@
       <material name="black_steel"/>
     </visual>
   </link>
+  <!-- The rod hangs on the crank's fixed child: its origin is in crank_web's frame. -->
   <joint name="rod" type="continuous">
-    <parent link="crank"/>
+    <parent link="crank_web"/>
     <child link="rod"/>
-    <origin xyz="0 0.0073880051665334888 0.023883412228140152" rpy="1.2707963267948965 0 0"/>
+    <origin xyz="-0.016564157027042087 0.0073880051665334888 0.013498591013930496" rpy="1.2707963267948965 -0.4 0"/>
     <axis xyz="0 0 -1"/>
   </joint>
 
