@@ -46,10 +46,8 @@ LinkRole parse_role(const jr::Context& ctx, const json& link, const std::string&
 /// leading '.' would write outside meshes/ or hide the copy.
 bool is_safe_link_name(const std::string& name) {
   if (name.empty() || name.size() > 64 || name[0] == '.') return false;
-  for (const char ch : name) {
-    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
-    if (!ok) return false;
-  }
+  for (const char ch : name)
+    if (!is_link_name_char(ch)) return false;
   return true;
 }
 
@@ -137,6 +135,10 @@ int find_link(const jr::Context& ctx, const std::map<std::string, int>& index, c
 }
 
 }  // namespace
+
+bool is_link_name_char(char ch) {
+  return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
+}
 
 VecX AssemblySpec::initial_guess(const VecX& driving_values) const {
   if (driving_values.size() != static_cast<Eigen::Index>(driving_joints.size())) {

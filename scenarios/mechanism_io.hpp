@@ -21,6 +21,11 @@ inline constexpr const char* kMechanismFormat = "lctrack-mechanism/1";
 inline constexpr const char* kScenarioFormat = "lctrack-scenario/1";
 inline constexpr const char* kTrackingModelFormat = "lctrack-model/1";
 
+/// A character a link's name may hold: letters, digits, '_', '-', '.' (a
+/// name also names its mesh's copy in a sequence's meshes/; it may not
+/// start with '.' and has 1..64 characters).
+bool is_link_name_char(char ch);
+
 /// The deterministic start of the ground-truth assembly solve: for the driving
 /// joint values d, θ_guess = offset + gain · d (internal units: rad, m; gain
 /// is num_joints × num_driving, dimensionless for revolute-by-revolute). The

@@ -57,12 +57,24 @@ std::mutex& urdfdom_mutex() {
   return m;
 }
 
-/// Refuses, before any recursive parser sees the text, XML nested deeper than
+/// Refuses, before TinyXML sees the text, anything but UTF-8 text, XML nested deeper than
 /// limits::kMaxXmlDepth and more <link> elements than limits::kMaxUrdfLinks.
 /// A scan of the tags: comments, CDATA and declarations are skipped, quoted
 /// attribute values too; a processing instruction ends at its first '>', as
 /// TinyXML ends it (any other end would let TinyXML see tags the scan hid).
 void check_xml_shape(const std::string& xml, const fs::path& file) {
+  // TinyXML 2.6 skips a UTF-8 sequence by its lead byte's length without
+  // looking: a lead byte at the end of the text walks it past the string's
+  // end (a heap read overflow, fuzz_urdf). Only well-formed UTF-8 without
+  // NUL bytes goes on.
+  for (std::size_t i = 0; i < xml.size();) {
+    const auto b = static_cast<unsigned char>(xml[i]);
+    const std::size_t n = b < 0x80 ? 1 : (b >= 0xC2 && b <= 0xDF) ? 2 : (b >= 0xE0 && b <= 0xEF) ? 3 : (b >= 0xF0 && b <= 0xF4) ? 4 : 0;
+    bool ok = n != 0 && b != 0 && i + n <= xml.size();
+    for (std::size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(xml[i + k]) & 0xC0) == 0x80;
+    if (!ok) fail(file, "byte " + std::to_string(i) + ": not UTF-8 text (expected a URDF in UTF-8, without NUL bytes)");
+    i += n;
+  }
   int depth = 0, links = 0;
   const auto skip_to = [&](std::size_t from, const char* end) {
     const std::size_t e = xml.find(end, from);
@@ -103,7 +115,6 @@ void check_xml_shape(const std::string& xml, const fs::path& file) {
 }
 
 urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const fs::path& file, std::vector<std::string>& warnings) {
-  check_xml_shape(xml, file);
   std::lock_guard<std::mutex> lock(urdfdom_mutex());
   CapturedLog log;
   const console_bridge::LogLevel level = console_bridge::getLogLevel();
@@ -126,6 +137,42 @@ urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const fs::path&
     fail(file, "not a loadable URDF: " + why + " (expected a <robot> of links and joints forming one tree)");
   }
   return model;
+}
+
+/// The joints must form a tree, checked on the XML before urdfdom reads it:
+/// urdfdom links a link under every joint naming it as the child (its own
+/// included) and only then looks for the root, so a loop becomes shared
+/// pointers it never frees. (Joints without a parent or child are left to
+/// urdfdom's own message.)
+void check_joint_tree(const std::string& xml, const fs::path& file) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child -> (parent, joint)
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    const TiXmlElement* p = j->FirstChildElement("parent");
+    const TiXmlElement* c = j->FirstChildElement("child");
+    const char* parent = p ? p->Attribute("link") : nullptr;
+    const char* child = c ? c->Attribute("link") : nullptr;
+    if (!name || !parent || !child) continue;
+    if (std::string(parent) == child) fail(file, "joint '" + std::string(name) + "': link '" + child + "' is its own parent (expected one tree of links)");
+    if (auto [it, fresh] = parent_of.emplace(child, std::make_pair(std::string(parent), std::string(name))); !fresh) {
+      fail(file, "link '" + std::string(child) + "' is the child of joints '" + it->second.second + "' and '" + name +
+                     "' (expected one tree of links: URDF cannot close a loop, the extras file's constraints can)");
+    }
+  }
+  for (const auto& start : parent_of) {
+    std::string link = start.first;
+    for (std::size_t steps = 0; parent_of.count(link); ++steps) {
+      if (steps > parent_of.size()) {
+        fail(file, "the joints above link '" + start.first + "' form a loop (expected one tree of links: URDF cannot close a loop, "
+                   "the extras file's constraints can)");
+      }
+      link = parent_of.at(link).first;
+    }
+  }
 }
 
 /// The order of the <link> elements in the file, so that the mechanism lists
@@ -157,10 +204,8 @@ SE3 to_se3(const urdf::Pose& p, const fs::path& file, const std::string& what) {
 /// Letters, digits, '_', '-', '.' (a link name also names its mesh's copy in a sequence).
 std::string safe_link_name(const std::string& name) {
   std::string s = name;
-  for (char& ch : s) {
-    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
-    if (!ok) ch = '_';
-  }
+  for (char& ch : s)
+    if (!is_link_name_char(ch)) ch = '_';
   if (!s.empty() && s[0] == '.') s[0] = '_';
   return s;
 }
@@ -215,22 +260,21 @@ class Converter {
       }
       fail(urdf_, "cannot open the file for reading (expected a readable file)");
     });
+    check_xml_shape(xml, urdf_);  // first: TinyXML below must not see what it mishandles
+    check_joint_tree(xml, urdf_);
     const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, urdf_, result_.warnings);
+    // urdfdom links a link under every joint that names it as child, its own
+    // included: a loop of shared pointers that would never be freed. Each
+    // link's children are let go when the model is, on every path.
+    struct TreeRelease {
+      const urdf::ModelInterface& model;
+      ~TreeRelease() {
+        for (const auto& [name, link] : model.links_)
+          if (link) link->child_links.clear();
+      }
+    } release{*model};
     order_ = link_file_order(xml);
     result_.urdf_links = static_cast<int>(model->links_.size());
-    // A link that is the child of two joints (or of itself) passes urdfdom,
-    // which then links it under both parents.
-    std::map<std::string, std::string> parent_joint;
-    for (const auto& [name, joint] : model->joints_) {
-      if (!joint) continue;
-      if (joint->child_link_name == joint->parent_link_name) {
-        fail(urdf_, "joint '" + name + "': link '" + joint->child_link_name + "' is its own parent (expected one tree of links)");
-      }
-      if (auto [it, fresh] = parent_joint.emplace(joint->child_link_name, name); !fresh) {
-        fail(urdf_, "link '" + joint->child_link_name + "' is the child of joints '" + it->second + "' and '" + name +
-                        "' (expected one tree of links: URDF cannot close a loop, the extras file's constraints can)");
-      }
-    }
     const urdf::LinkConstSharedPtr root = model->getRoot();
     if (!root) fail(urdf_, "the URDF has no root link (expected one tree of links)");
     add_link(root, -1, SE3::Identity(), nullptr);

@@ -237,6 +237,9 @@ TEST_CASE("bad URDFs and extras are refused with the file, the element and what 
   std::string flat = "<?xml version='1.0'?><robot name='r'>";  // many siblings are no depth
   for (int i = 0; i < 200; ++i) flat += "<material name='m" + std::to_string(i) + "'><color rgba='1 0 0 1'/></material>";
   CHECK_THAT(import_error(flat + "</robot>"), Contains("robot.urdf: not a loadable URDF: "));
+  // TinyXML walks past the end of text that stops inside a UTF-8 sequence (fuzz_urdf): UTF-8 only.
+  CHECK_THAT(import_error("<robot name='r'><link name=\"a\xf2"), Contains("robot.urdf: byte 29: not UTF-8 text (expected a URDF in UTF-8, without NUL bytes)"));
+  CHECK_THAT(import_error(std::string("<robot name='r'>\0</robot>", 25)), Contains("robot.urdf: byte 16: not UTF-8 text"));
   // A processing instruction ends at its first '>' (as TinyXML ends it): no hiding tags behind "?>".
   std::string hidden = "<robot name='r'><?x>";
   for (int i = 0; i < 100; ++i) hidden += "<a>";
@@ -251,6 +254,10 @@ TEST_CASE("bad URDFs and extras are refused with the file, the element and what 
     <joint name="j1" type="fixed"><parent link="r"/><child link="b"/></joint>
     <joint name="j2" type="fixed"><parent link="b"/><child link="b"/></joint></robot>)"),
              Contains("robot.urdf: joint 'j2': link 'b' is its own parent"));
+  CHECK_THAT(import_error(R"(<robot name="r"><link name="r"/><link name="a"/><link name="b"/>
+    <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+    <joint name="j2" type="continuous"><parent link="b"/><child link="a"/></joint></robot>)"),
+             Contains("robot.urdf: the joints above link 'a' form a loop"));
   // Origins finite one by one, their product not.
   CHECK_THAT(import_error(R"(<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
     <joint name="j1" type="fixed"><parent link="a"/><child link="b"/><origin xyz="1e308 0 0"/></joint>
