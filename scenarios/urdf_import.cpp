@@ -58,7 +58,7 @@ std::mutex& urdfdom_mutex() {
 }
 
 /// Refuses, before TinyXML sees the text, anything but UTF-8 text, XML nested deeper than
-/// limits::kMaxXmlDepth and more <link> elements than limits::kMaxUrdfLinks.
+/// limits::kMaxXmlDepth and more <link> (or <joint>) elements than limits::kMaxUrdfLinks.
 /// A scan of the tags: comments, CDATA and declarations are skipped, quoted
 /// attribute values too; a processing instruction ends at its first '>', as
 /// TinyXML ends it (any other end would let TinyXML see tags the scan hid).
@@ -75,7 +75,7 @@ void check_xml_shape(const std::string& xml, const fs::path& file) {
     if (!ok) fail(file, "byte " + std::to_string(i) + ": not UTF-8 text (expected a URDF in UTF-8, without NUL bytes)");
     i += n;
   }
-  int depth = 0, links = 0;
+  int depth = 0, links = 0, joints = 0;
   const auto skip_to = [&](std::size_t from, const char* end) {
     const std::size_t e = xml.find(end, from);
     return e == std::string::npos ? xml.size() : e + std::strlen(end);
@@ -92,6 +92,10 @@ void check_xml_shape(const std::string& xml, const fs::path& file) {
     }
     if (xml.compare(i, 5, "<link") == 0 && ++links > limits::kMaxUrdfLinks) {
       fail(file, "more than " + std::to_string(limits::kMaxUrdfLinks) + " <link> elements (expected at most that many links)");
+    }
+    // A tree has fewer joints than links; the joint checks below are quadratic in them.
+    if (xml.compare(i, 6, "<joint") == 0 && ++joints > limits::kMaxUrdfLinks) {
+      fail(file, "more than " + std::to_string(limits::kMaxUrdfLinks) + " <joint> elements (expected at most that many joints)");
     }
     // The tag's end, outside quoted attribute values; "/>" closes it at once.
     std::size_t j = i + 1;

@@ -234,6 +234,9 @@ TEST_CASE("bad URDFs and extras are refused with the file, the element and what 
   std::string many = "<robot name='r'><!-- <a><a><a> --><![CDATA[<a><a>]]>";
   for (int i = 0; i < 5000; ++i) many += "<link name='l" + std::to_string(i) + "'/>";
   CHECK_THAT(import_error(many + "</robot>"), Contains("robot.urdf: more than 4096 <link> elements"));
+  std::string joints = "<robot name='r'><link name='a'/>";
+  for (int i = 0; i < 5000; ++i) joints += "<joint name='j" + std::to_string(i) + "' type='fixed'><parent link='p" + std::to_string(i) + "'/><child link='c" + std::to_string(i) + "'/></joint>";
+  CHECK_THAT(import_error(joints + "</robot>"), Contains("robot.urdf: more than 4096 <joint> elements"));
   std::string flat = "<?xml version='1.0'?><robot name='r'>";  // many siblings are no depth
   for (int i = 0; i < 200; ++i) flat += "<material name='m" + std::to_string(i) + "'><color rgba='1 0 0 1'/></material>";
   CHECK_THAT(import_error(flat + "</robot>"), Contains("robot.urdf: not a loadable URDF: "));
