@@ -504,11 +504,12 @@ void Renderer::Impl::render(const PinholeCamera& camera, const std::vector<SE3>&
     const GpuLink& link = links[k];
     if (link.role == LinkRole::kHidden) continue;
     if (!request.draw_untracked_links && link.role != LinkRole::kTracked) continue;
+    if (request.only_link >= 0 && static_cast<std::size_t>(request.only_link) != k) continue;
     const bool write_id = link.role == LinkRole::kTracked || !request.tracked_ids_only;
     const unsigned int id = write_id ? static_cast<unsigned int>(k + 1) : 0u;
     for (const GpuMesh& mesh : link.meshes) add(mesh, T_world_link[k], id);
   }
-  if (request.draw_static_meshes) {
+  if (request.draw_static_meshes && request.only_link < 0) {
     for (const GpuStatic& s : statics) {
       if (!s.visible) continue;
       add(s.mesh, s.T_world_mesh, request.tracked_ids_only ? 0u : static_cast<unsigned>(s.label));

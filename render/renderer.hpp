@@ -73,6 +73,10 @@ struct RenderRequest {
   /// are left out altogether (the tracker's silhouette of the tracked links
   /// alone, e.g. under an occluder).
   bool draw_untracked_links = true;
+  /// >= 0: draw link `only_link` alone (its silhouette as if nothing else
+  /// were there: no other link, no static mesh), with the roles' rules
+  /// above; -1: every link. A value past the last link draws no link.
+  int only_link = -1;
   /// Skip the back faces of closed, outward-oriented meshes (TriMesh winding,
   /// render/mesh_topology.hpp) under a proper rotation that lie wholly beyond
   /// the near plane; open, inverted, mirrored or near-clipped meshes are drawn

@@ -609,21 +609,33 @@ TriMesh load_stl_mesh(const std::filesystem::path& path) {
   return finished(std::move(mesh), path);  // has its facet normals
 }
 
-void save_mesh_ply(const TriMesh& mesh, const std::filesystem::path& path) {
-  check_mesh(mesh, "save_mesh_ply(" + path.string() + ")");
+std::string encode_mesh_ply(const TriMesh& mesh, const std::string& what, const std::vector<VertexColor>& colors) {
+  check_mesh(mesh, what);
+  if (!colors.empty() && colors.size() != mesh.positions.size()) {
+    throw InputError(what + ": " + std::to_string(colors.size()) + " vertex colours for " +
+                     std::to_string(mesh.positions.size()) + " vertices (expected none or one per vertex)");
+  }
   static_assert(std::endian::native == std::endian::little, "the PLY writer writes the host's bytes as little-endian");
   const bool normals = !mesh.normals.empty();
+  const bool colored = !colors.empty();
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by lctrack\nelement vertex " +
                     std::to_string(mesh.positions.size()) + "\nproperty float x\nproperty float y\nproperty float z\n";
   if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  if (colored) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "element face " + std::to_string(mesh.num_triangles()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   const std::size_t header = out.size();
-  const std::size_t vertex_bytes = (normals ? 6 : 3) * sizeof(float);
+  const std::size_t vertex_bytes = (normals ? 6 : 3) * sizeof(float) + (colored ? 3 : 0);
   out.resize(header + mesh.positions.size() * vertex_bytes + mesh.num_triangles() * (1 + 3 * sizeof(std::int32_t)));
   char* p = out.data() + header;
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-    std::memcpy(p, mesh.positions[i].data(), 3 * sizeof(float));
-    if (normals) std::memcpy(p + 3 * sizeof(float), mesh.normals[i].data(), 3 * sizeof(float));
+    char* v = p;
+    std::memcpy(v, mesh.positions[i].data(), 3 * sizeof(float));
+    v += 3 * sizeof(float);
+    if (normals) {
+      std::memcpy(v, mesh.normals[i].data(), 3 * sizeof(float));
+      v += 3 * sizeof(float);
+    }
+    if (colored) std::memcpy(v, colors[i].data(), 3);
     p += vertex_bytes;
   }
   for (std::size_t t = 0; t < mesh.num_triangles(); ++t) {
@@ -634,7 +646,12 @@ void save_mesh_ply(const TriMesh& mesh, const std::filesystem::path& path) {
       p += sizeof(index);
     }
   }
-  write_bytes_atomic(path, out.data(), out.size());
+  return out;
+}
+
+void save_mesh_ply(const TriMesh& mesh, const std::filesystem::path& path, const std::vector<VertexColor>& colors) {
+  const std::string bytes = encode_mesh_ply(mesh, "save_mesh_ply(" + path.string() + ")", colors);
+  write_bytes_atomic(path, bytes.data(), bytes.size());
 }
 
 }  // namespace lct

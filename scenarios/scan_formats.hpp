@@ -6,7 +6,11 @@
 /// the file and the mesh limits, and a malformed file is an InputError
 /// naming it and what was expected. load_mesh (scenarios/mesh_io.hpp) is the
 /// entry point that picks one by extension.
+#include <array>
+#include <cstdint>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "core/mesh.hpp"
 
@@ -22,11 +26,22 @@ TriMesh load_stl_mesh(const std::filesystem::path& path);
 /// two texture coordinates) stays two vertices.
 void join_identical_vertices(TriMesh& mesh);
 
-/// Writes `mesh` as a binary little-endian PLY: float x, y, z (and nx, ny, nz
-/// when the mesh has normals) per vertex, one uchar-counted int list per
-/// triangle (texture coordinates are not written). Written to a temporary name, then renamed. Throws InputError on
-/// an invalid mesh (check_mesh), std::runtime_error naming the file on a
-/// write failure.
-void save_mesh_ply(const TriMesh& mesh, const std::filesystem::path& path);
+/// 8-bit sRGB colour of one vertex (PLY's uchar red, green, blue).
+using VertexColor = std::array<std::uint8_t, 3>;
+
+/// The bytes of `mesh` as a binary little-endian PLY: float x, y, z (and nx,
+/// ny, nz when the mesh has normals; uchar red, green, blue when `colors`
+/// is not empty, one per vertex) per vertex, one uchar-counted int list per
+/// triangle (texture coordinates are not written). `what` names the mesh in
+/// the messages. Throws InputError on an invalid mesh (check_mesh) or a
+/// colour count other than 0 or one per vertex.
+std::string encode_mesh_ply(const TriMesh& mesh, const std::string& what,
+                            const std::vector<VertexColor>& colors = {});
+
+/// Writes encode_mesh_ply's bytes to a temporary name, then renames them to
+/// `path`. Throws as encode_mesh_ply does, std::runtime_error naming the
+/// file on a write failure.
+void save_mesh_ply(const TriMesh& mesh, const std::filesystem::path& path,
+                   const std::vector<VertexColor>& colors = {});
 
 }  // namespace lct

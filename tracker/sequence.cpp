@@ -18,7 +18,7 @@
 #include "scenarios/mechanism_io.hpp"
 #include "scenarios/sequence_manifest.hpp"
 #include "scenarios/state_io.hpp"
-#include "tracker/frame_io.hpp"
+#include "scenarios/frame_io.hpp"
 
 namespace lct {
 namespace fs = std::filesystem;

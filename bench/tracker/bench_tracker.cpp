@@ -8,7 +8,7 @@
 
 #include "tests/scenes/synthetic_scene.hpp"
 #include "tracker/correspondences.hpp"
-#include "tracker/frame_io.hpp"
+#include "scenarios/frame_io.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/segmentation.hpp"
 

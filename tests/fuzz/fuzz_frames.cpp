@@ -1,10 +1,10 @@
-/// libFuzzer harness: the frame reader of the tracker (tracker/frame_io.hpp):
+/// libFuzzer harness: the frame reader of the tracker (scenarios/frame_io.hpp):
 /// each input is read as a colour frame of a recording (any size), as one of
 /// a calibrated 64×48 sequence, and as a 64×48 depth frame.
 #include <filesystem>
 
 #include "tests/fuzz/fuzz_util.hpp"
-#include "tracker/frame_io.hpp"
+#include "scenarios/frame_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::filesystem::path p = lct::fuzz::write_input("000000.png", data, size);

@@ -319,6 +319,22 @@ TEST_CASE("static occluder links hide what is behind them and can leave the ids"
   CHECK(cv::norm(cube.depth, reference.depth, cv::NORM_INF) == 0.0);
   CHECK(cv::norm(cube.points, reference.points, cv::NORM_INF) == 0.0);
   CHECK(cv::norm(cube.color, reference.color, cv::NORM_INF) == 0.0);
+
+  // only_link draws that link as the renderer holding it alone does (the
+  // BOP export's silhouettes), whatever its role; static meshes are left out.
+  RenderRequest only = all;
+  only.only_link = 1;
+  const int wall = renderer.add_static_mesh(make_square(6.0f), SE3(Eigen::Translation3d(0, 0, 0.5)), 7);
+  const RenderOutput one = renderer.render(camera, T_world_link, only);
+  CHECK(one.draws == 1);
+  CHECK(cv::norm(one.ids, reference.ids, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(one.depth, reference.depth, cv::NORM_INF) == 0.0);
+  only.only_link = 0;  // the plate, a static occluder, alone
+  const RenderOutput plate_alone = renderer.render(camera, T_world_link, only);
+  CHECK(plate_alone.draws == 1);
+  CHECK(cv::countNonZero(plate_alone.ids == 2) == 0);
+  CHECK(cv::countNonZero(plate_alone.ids == 1) > 0);
+  renderer.set_static_mesh_visible(wall, false);
 }
 
 TEST_CASE("static meshes: labels, poses, visibility and texture orientation", "[render]") {

@@ -8,7 +8,7 @@
 #include "core/error.hpp"
 #include "lctrack/version.hpp"
 #include "scenarios/scenario.hpp"
-#include "tracker/frame_io.hpp"
+#include "scenarios/frame_io.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

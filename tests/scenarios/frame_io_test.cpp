@@ -1,4 +1,4 @@
-// The frame reader (tracker/frame_io.hpp): PNG only, the header checked
+// The frame reader (scenarios/frame_io.hpp): PNG only, the header checked
 // before decoding, each refusal naming the file and what was expected; the
 // decoded pixels compared with what cv::imwrite wrote.
 #include <catch2/catch.hpp>
@@ -13,8 +13,17 @@
 
 #include "core/error.hpp"
 #include "scenarios/input_limits.hpp"
-#include "tests/tracker/test_sequences.hpp"
-#include "tracker/frame_io.hpp"
+#include "scenarios/frame_io.hpp"
+
+namespace {
+/// An empty folder of this test under the build's test scratch space.
+std::filesystem::path scratch(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(LCTRACK_TEST_TMP) / "frame_io" / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+}  // namespace
 
 namespace lct {
 namespace {
@@ -60,8 +69,8 @@ cv::Mat gradient(int type, int width = 40, int height = 20) {
   return m;
 }
 
-TEST_CASE("frame reader: colour, grey and 16-bit PNGs decode to the pixels written", "[tracker]") {
-  const fs::path dir = test::scratch("frame_io_ok");
+TEST_CASE("frame reader: colour, grey and 16-bit PNGs decode to the pixels written", "[frames]") {
+  const fs::path dir = scratch("frame_io_ok");
   const cv::Mat bgr = gradient(CV_8UC3), grey = gradient(CV_8UC1), wide = gradient(CV_16UC3);
   cv::imwrite((dir / "bgr.png").string(), bgr);
   cv::imwrite((dir / "grey.png").string(), grey);
@@ -85,8 +94,8 @@ TEST_CASE("frame reader: colour, grey and 16-bit PNGs decode to the pixels writt
   CHECK(cv::norm(read_depth_frame(dir / "depth.png", {40, 20}, "the test's"), depth, cv::NORM_INF) == 0.0);
 }
 
-TEST_CASE("frame reader: what is no PNG, or claims another size, is refused before decoding", "[tracker]") {
-  const fs::path dir = test::scratch("frame_io_bad");
+TEST_CASE("frame reader: what is no PNG, or claims another size, is refused before decoding", "[frames]") {
+  const fs::path dir = scratch("frame_io_bad");
   cv::imwrite((dir / "ok.png").string(), gradient(CV_8UC3));
   const std::vector<std::uint8_t> ok = file_bytes(dir / "ok.png");
   REQUIRE(ok.size() > 33);

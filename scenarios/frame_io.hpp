@@ -1,5 +1,5 @@
 #pragma once
-/// The frame files of a sequence as the tracker reads them (DESIGN.md
+/// The frame files of a sequence as the tracker (and the BOP export) reads them (DESIGN.md
 /// "Contract": PNG only). A file is read once into memory, its PNG
 /// signature and IHDR header are checked (sides within limits, the
 /// calibrated size) and only then is it decoded from those very bytes. So a
@@ -23,5 +23,9 @@ cv::Mat read_colour_frame(const std::filesystem::path& file, cv::Size expected);
 /// A depth frame, CV_16UC1 of exactly `expected` pixels; `size_source` says
 /// where that size comes from, for the message.
 cv::Mat read_depth_frame(const std::filesystem::path& file, cv::Size expected, const std::string& size_source);
+
+/// A label frame (maskN/ of a synth sequence, docs/sequence.md), CV_8UC1 of
+/// exactly `expected` pixels: an 8-bit single-channel PNG.
+cv::Mat read_label_frame(const std::filesystem::path& file, cv::Size expected);
 
 }  // namespace lct

@@ -1,4 +1,4 @@
-#include "tracker/frame_io.hpp"
+#include "scenarios/frame_io.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -139,6 +139,26 @@ cv::Mat read_depth_frame(const fs::path& file, cv::Size expected, const std::str
   cv::Mat img = decode(file, png, "depth image", kExpected);
   if (img.type() != CV_16UC1) {
     throw InputError(file.string() + ": expected a 16-bit single-channel depth PNG, got " +
+                     std::to_string(img.channels()) + " channel(s) of " +
+                     (img.depth() == CV_8U ? "8" : img.depth() == CV_16U ? "16" : "other") + " bits");
+  }
+  if (img.size() != expected)
+    throw InputError(file.string() + ": decoded " + size_text(img.cols, img.rows) + " pixels, its header says " +
+                     size_text(h.width, h.height));
+  return img;
+}
+
+cv::Mat read_label_frame(const fs::path& file, cv::Size expected) {
+  constexpr const char* kExpected = "an 8-bit grey label PNG";
+  const CheckedPng png = read_checked_png(file, "label image", kExpected);
+  const PngHeader& h = png.header;
+  if (h.width != expected.width || h.height != expected.height) {
+    throw InputError(file.string() + ": label image size " + size_text(h.width, h.height) +
+                     " differs from the calibration's " + size_text(expected.width, expected.height));
+  }
+  cv::Mat img = decode(file, png, "label image", kExpected);
+  if (img.type() != CV_8UC1) {
+    throw InputError(file.string() + ": expected an 8-bit single-channel label PNG, got " +
                      std::to_string(img.channels()) + " channel(s) of " +
                      (img.depth() == CV_8U ? "8" : img.depth() == CV_16U ? "16" : "other") + " bits");
   }
