@@ -30,7 +30,7 @@ int run_mesh_convert(const MeshConvertArgs& a) {
     throw InputError("--scale: expected a positive finite factor, got " + got.str());
   }
   const std::string ext = mesh_extension(a.out);
-  if (ext != ".glb" && ext != ".ply") throw InputError(a.out + ": cannot write a mesh as '" + std::filesystem::path(a.out).extension().string() + "' (expected .glb or .ply)");
+  check_writable_mesh_path(a.out);
   cv::Mat texture;
   TriMesh mesh = load_mesh(a.in, &texture);
   if (ext == ".ply" && !mesh.texcoords.empty()) {

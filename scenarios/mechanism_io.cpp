@@ -33,14 +33,6 @@ std::string name_list(const std::vector<std::string>& names) {
   return s;
 }
 
-LinkRole parse_role(const jr::Context& ctx, const json& link, const std::string& path) {
-  const std::string role = jr::string_or(ctx, link, path, "role", "tracked");
-  if (role == "tracked") return LinkRole::kTracked;
-  if (role == "static_occluder") return LinkRole::kStaticOccluder;
-  if (role == "hidden") return LinkRole::kHidden;
-  jr::fail(ctx, jr::join(path, "role"), "expected \"tracked\", \"static_occluder\" or \"hidden\", got \"" + role + "\"");
-}
-
 /// A link name that is safe as a file name: synth copies the link's mesh to
 /// DIR/meshes/<link>_<file> (or DIR/meshes/<link>/), so '/', '..' or a
 /// leading '.' would write outside meshes/ or hide the copy.
@@ -51,14 +43,6 @@ bool is_safe_link_name(const std::string& name) {
   return true;
 }
 
-const char* role_name(LinkRole role) {
-  switch (role) {
-    case LinkRole::kTracked: return "tracked";
-    case LinkRole::kStaticOccluder: return "static_occluder";
-    case LinkRole::kHidden: return "hidden";
-  }
-  return "tracked";
-}
 
 /// [lo, hi] in the display unit (deg or mm), null for an open side.
 std::pair<double, double> parse_limits(const jr::Context& ctx, const json& j, const std::string& path, double scale) {
@@ -115,6 +99,40 @@ MeshTransform parse_mesh_transform(const jr::Context& ctx, const json& j, const 
   return t;
 }
 
+int find_link(const jr::Context& ctx, const std::map<std::string, int>& index, const std::vector<std::string>& names,
+              const json& j, const std::string& path) {
+  const std::string name = jr::string(ctx, j, path);
+  const auto it = index.find(name);
+  if (it == index.end()) jr::fail(ctx, path, "unknown link '" + name + "' (expected one of: " + name_list(names) + ")");
+  return it->second;
+}
+
+}  // namespace
+
+LinkRole parse_link_role(const jr::Context& ctx, const json& link, const std::string& path) {
+  const std::string role = jr::string_or(ctx, link, path, "role", "tracked");
+  if (role == "tracked") return LinkRole::kTracked;
+  if (role == "static_occluder") return LinkRole::kStaticOccluder;
+  if (role == "hidden") return LinkRole::kHidden;
+  jr::fail(ctx, jr::join(path, "role"), "expected \"tracked\", \"static_occluder\" or \"hidden\", got \"" + role + "\"");
+}
+
+const char* link_role_name(LinkRole role) {
+  switch (role) {
+    case LinkRole::kTracked: return "tracked";
+    case LinkRole::kStaticOccluder: return "static_occluder";
+    case LinkRole::kHidden: return "hidden";
+  }
+  return "tracked";
+}
+
+Vec3 parse_link_color(const jr::Context& ctx, const json& color, const std::string& path) {
+  const std::vector<double> rgb = jr::numbers(ctx, color, path, 3);
+  for (double v : rgb)
+    if (v < 0.0 || v > 1.0) jr::fail(ctx, path, "expected linear RGB components in [0, 1]");
+  return Vec3(rgb[0], rgb[1], rgb[2]);
+}
+
 ojson mesh_transform_to_json(const MeshTransform& t) {
   ojson j = ojson::object();
   if (t.scale != Eigen::Vector3d::Ones()) {
@@ -125,16 +143,6 @@ ojson mesh_transform_to_json(const MeshTransform& t) {
   if (!t.translation_m.isZero(0.0)) j[kMeshTranslation] = json_read::to_array(t.translation_m);
   return j;
 }
-
-int find_link(const jr::Context& ctx, const std::map<std::string, int>& index, const std::vector<std::string>& names,
-              const json& j, const std::string& path) {
-  const std::string name = jr::string(ctx, j, path);
-  const auto it = index.find(name);
-  if (it == index.end()) jr::fail(ctx, path, "unknown link '" + name + "' (expected one of: " + name_list(names) + ")");
-  return it->second;
-}
-
-}  // namespace
 
 bool is_link_name_char(char ch) {
   return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
@@ -238,7 +246,7 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
     Link link;
     link.name = names[k];
     link.parent = parent[k];
-    link.role = parse_role(ctx, lj, lp);
+    link.role = parse_link_role(ctx, lj, lp);
     if (const json* pz = jr::optional(lj, "pose_zero")) link.T_base_link_zero = jr::pose(ctx, *pz, jr::join(lp, "pose_zero"));
     mech.links.push_back(link);
 
@@ -269,10 +277,7 @@ MechanismModel parse_mechanism_json(const jr::Context& ctx, const json& j, const
     }
     bool color_given = false;
     if (const json* c = jr::optional(lj, "color")) {
-      const std::vector<double> rgb = jr::numbers(ctx, *c, jr::join(lp, "color"), 3);
-      for (double v : rgb)
-        if (v < 0.0 || v > 1.0) jr::fail(ctx, jr::join(lp, "color"), "expected linear RGB components in [0, 1]");
-      mesh.base_color = Eigen::Vector3f(static_cast<float>(rgb[0]), static_cast<float>(rgb[1]), static_cast<float>(rgb[2]));
+      mesh.base_color = parse_link_color(ctx, *c, jr::join(lp, "color")).cast<float>();
       color_given = true;
     }
     model.link_meshes.push_back(std::move(mesh));
@@ -408,7 +413,7 @@ nlohmann::ordered_json mechanism_to_json(const MechanismModel& model, const std:
     ojson lj;
     lj["name"] = link.name;
     if (k > 0) lj["parent"] = mech.links[static_cast<std::size_t>(link.parent)].name;
-    lj["role"] = role_name(link.role);
+    lj["role"] = link_role_name(link.role);
     if (ks < model.link_mesh_files.size() && !model.link_mesh_files[ks].empty()) {
       lj["mesh"] = std::filesystem::proximate(model.link_mesh_files[ks], dir).generic_string();
       if (ks < model.link_mesh_transforms.size() && !model.link_mesh_transforms[ks].is_identity()) {

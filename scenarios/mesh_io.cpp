@@ -50,11 +50,16 @@ TriMesh load_mesh(const std::filesystem::path& path, cv::Mat* texture) {
   fail(path, "unsupported mesh extension '" + path.extension().string() + "' (" + kExpected + ")");
 }
 
-void save_mesh(const TriMesh& mesh, const std::filesystem::path& path, const cv::Mat& texture) {
+void check_writable_mesh_path(const std::filesystem::path& path) {
   const std::string ext = mesh_extension(path);
-  if (ext == ".glb") return save_mesh_glb(mesh, path, texture);
-  if (ext == ".ply") return save_mesh_ply(mesh, path);
-  fail(path, "cannot write a mesh as '" + path.extension().string() + "' (expected .glb or .ply)");
+  if (ext != ".glb" && ext != ".ply")
+    fail(path, "cannot write a mesh as '" + path.extension().string() + "' (expected .glb or .ply)");
+}
+
+void save_mesh(const TriMesh& mesh, const std::filesystem::path& path, const cv::Mat& texture) {
+  check_writable_mesh_path(path);
+  if (mesh_extension(path) == ".glb") return save_mesh_glb(mesh, path, texture);
+  return save_mesh_ply(mesh, path);
 }
 
 std::vector<std::filesystem::path> mesh_dependencies(const std::filesystem::path& path) {

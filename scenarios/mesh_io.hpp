@@ -38,6 +38,10 @@ TriMesh load_mesh(const std::filesystem::path& path, cv::Mat* texture = nullptr)
 /// an invalid mesh.
 void save_mesh(const TriMesh& mesh, const std::filesystem::path& path, const cv::Mat& texture = cv::Mat());
 
+/// Throws save_mesh's InputError for a path it cannot write (an extension
+/// other than .glb or .ply), before anything is read or written.
+void check_writable_mesh_path(const std::filesystem::path& path);
+
 /// The files `path` needs besides itself, relative to its folder, in the
 /// form the file names them (a .gltf's external buffers and images); empty
 /// for a self-contained file (.glb without external URIs, OBJ, PLY, STL).

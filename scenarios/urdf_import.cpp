@@ -216,11 +216,17 @@ std::string safe_link_name(const std::string& name) {
 
 /// Written with the rounding of the frame products removed: an entry below
 /// 1e-12 of the vector's size (or of 1) is 0 (and -0 is 0).
-ojson array3(const Vec3& v) {
+/// `v` with the rounding noise of the URDF's rpy and frame compositions
+/// (below 1e-12 of its largest entry, or of 1) set to 0.
+Vec3 snap_tiny(Vec3 v) {
   const double tiny = 1e-12 * std::max(1.0, v.cwiseAbs().maxCoeff());
-  ojson a = ojson::array();
-  for (const double x : v) a.push_back(std::abs(x) < tiny ? 0.0 : x);
-  return a;
+  for (double& x : v) x = std::abs(x) < tiny ? 0.0 : x;
+  return v;
+}
+
+ojson array3(const Vec3& v) {
+  const Vec3 s = snap_tiny(v);
+  return ojson::array({s.x(), s.y(), s.z()});
 }
 
 /// A pose as a mechanism file writes it: position and roll-pitch-yaw.
@@ -450,22 +456,17 @@ class Converter {
                                target.urdf_name + "')");
         }
         jr::expect_object(ctx, it.value(), p, {"role", "color"});
-        if (const json* r = jr::optional(it.value(), "role")) {
-          const std::string role = jr::string(ctx, *r, jr::join(p, "role"));
-          if (role != "tracked" && role != "static_occluder" && role != "hidden") {
-            jr::fail(ctx, jr::join(p, "role"), "expected \"tracked\", \"static_occluder\" or \"hidden\", got \"" + role + "\"");
-          }
-          if (role != "hidden" && target.visuals.empty()) {
+        if (jr::optional(it.value(), "role")) {
+          const LinkRole parsed = parse_link_role(ctx, it.value(), p);
+          const std::string role = link_role_name(parsed);
+          if (parsed != LinkRole::kHidden && target.visuals.empty()) {
             jr::fail(ctx, jr::join(p, "role"), "link '" + it.key() + "' has no visual in " + urdf_.string() +
                                                    " (expected \"hidden\": only a link with a mesh can be " + role + ")");
           }
           roles_[target.name] = role;
         }
         if (const json* c = jr::optional(it.value(), "color")) {
-          const std::vector<double> rgb = jr::numbers(ctx, *c, jr::join(p, "color"), 3);
-          for (double v : rgb)
-            if (v < 0.0 || v > 1.0) jr::fail(ctx, jr::join(p, "color"), "expected linear RGB components in [0, 1]");
-          colors_[target.name] = Vec3(rgb[0], rgb[1], rgb[2]);
+          colors_[target.name] = parse_link_color(ctx, *c, jr::join(p, "color"));
         }
       }
     }
@@ -603,12 +604,9 @@ class Converter {
       fs::path file;
       visual_mesh(l.visuals[0], t, &file);
       lj["mesh"] = mesh_name(file);
-      ojson mt = ojson::object();
-      if (t.scale != Eigen::Vector3d::Ones()) {
-        mt["scale"] = t.scale.x() == t.scale.y() && t.scale.y() == t.scale.z() ? ojson(t.scale.x()) : array3(t.scale);
-      }
-      if (!t.rotation_rpy_deg.isZero(0.0)) mt["rotation_rpy_deg"] = array3(t.rotation_rpy_deg);
-      if (!t.translation_m.isZero(0.0)) mt["translation_m"] = array3(t.translation_m);
+      t.rotation_rpy_deg = snap_tiny(t.rotation_rpy_deg);
+      t.translation_m = snap_tiny(t.translation_m);
+      const ojson mt = mesh_transform_to_json(t);
       if (!mt.empty()) lj["mesh_transform"] = mt;
     } else {
       TriMesh joined;

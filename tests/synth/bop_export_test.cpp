@@ -402,7 +402,7 @@ TEST_CASE("export-bop: the mechanism in scene_joints.json loads, and its meshes 
   }
 }
 
-TEST_CASE("export-bop: object ids stay across exports; scenes are not overwritten; another model is refused", "[bop]") {
+TEST_CASE("export-bop: object ids stay across exports, scenes are not overwritten, another model is refused", "[bop]") {
   const Scenario sc = test_scenario(2, 0.0);
   const fs::path seq = write_sequence(sc, "seq_ids");
   const fs::path ds = test::scratch("bop", "ds_ids");
