@@ -223,10 +223,16 @@ Silhouette render_alone(render::Renderer& renderer, render::RenderOutput& out, c
       PinholeCamera shifted = camera;
       shifted.K(0, 2) -= tx * W;
       shifted.K(1, 2) -= ty * H;
-      request.roi = cv::Rect(part.x - tile.x, part.y - tile.y, part.width, part.height);
+      // The image itself is rendered whole, as synth rendered its labels: a
+      // region of interest shifts the viewport, and the rasteriser may then
+      // decide a pixel centre on an edge the other way (1 pixel in 60
+      // 640x480 stereo frames of the piston did).
+      const bool image = tx == 0 && ty == 0;
+      request.roi = image ? cv::Rect() : cv::Rect(part.x - tile.x, part.y - tile.y, part.width, part.height);
+      const cv::Rect covered = image ? tile : part;
       renderer.render(shifted, T_world_link, request, out);
-      s.px_count_all += count_id(out.ids, id, part.x, part.y, s.bounds);
-      if (tx == 0 && ty == 0) s.mask(part).setTo(255, out.ids == id);
+      s.px_count_all += count_id(out.ids, id, covered.x, covered.y, s.bounds);
+      if (image) s.mask.setTo(255, out.ids == id);
     }
   }
   return s;

@@ -31,3 +31,12 @@ set_tests_properties(synth.cli.depth PROPERTIES LABELS synth)
 add_test(NAME synth.cli.kill_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_kill_resume.sh $<TARGET_FILE:lctrack> ${CMAKE_SOURCE_DIR} ${synth_out}/kill_resume)
 set_tests_properties(synth.cli.kill_resume PROPERTIES LABELS synth TIMEOUT 300)
+
+# `lctrack export-bop` on a dressed 640x480 stereo sequence (clutter, two
+# distractor arms): every visible label pixel must lie in its link's
+# silhouette rendered alone (the export checks it and exits 1 otherwise; a
+# region-of-interest render once broke it at 1 pixel of frame 44).
+add_test(NAME synth.cli.export_bop_dressed
+         COMMAND bash -c "set -e; rm -rf \"$2\"; \"$1\" synth --scenario \"$3\" --out \"$2/seq\" --frames 60 --size 640x480 --background clutter --distractors 2 --force >/dev/null; \"$1\" export-bop --sequence \"$2/seq\" --out \"$2/bop\"; test -f \"$2/bop/test/000002/mask_visib/000059_000003.png\""
+                 _ $<TARGET_FILE:lctrack> ${synth_out}/export_bop ${piston})
+set_tests_properties(synth.cli.export_bop_dressed PROPERTIES LABELS synth PASS_REGULAR_EXPRESSION "2 scene\\(s\\) 000001..000002, 60 images each")
