@@ -1,12 +1,18 @@
 #include "synth/synthesizer.hpp"
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 
@@ -96,6 +102,30 @@ void remove_previous_outputs(const fs::path& out) {
   }
 }
 
+/// Another shard of this shard count that is starting at the same moment
+/// writes its in-progress manifest first and scenario.json a moment later
+/// (after meshes/): a shard that finds the directory in that state waits for
+/// the scenario.json to compare, for as long as the newest such manifest is
+/// less than kStartingShardSeconds old. Without the wait, two shards started
+/// together into one directory (GNU parallel, a Slurm array) could refuse
+/// each other as "holds no shard of this sequence".
+constexpr double kStartingShardSeconds = 60.0;
+
+void wait_for_starting_shard(const fs::path& out, int shard_count) {
+  using FileClock = fs::file_time_type::clock;
+  for (;;) {
+    if (fs::exists(out / "scenario.json")) return;
+    bool starting = false;
+    for (int i = 0; i < shard_count && !starting; ++i) {
+      std::error_code ec;
+      const fs::file_time_type t = fs::last_write_time(manifest_path(out, i, shard_count), ec);
+      starting = !ec && std::chrono::duration<double>(FileClock::now() - t).count() < kStartingShardSeconds;
+    }
+    if (!starting) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
 /// A shard run: the manifests of other shard counts (an earlier run of the
 /// directory, split otherwise) no longer describe it.
 void remove_other_shard_counts(const fs::path& out, int shard_count) {
@@ -121,9 +151,24 @@ int frame_of(const std::string& file) {
   return f;
 }
 
+/// True when the temporary NAME.tmp.PID.N was made by a process that is
+/// still running on this machine (another shard writing the common files).
+bool written_by_live_process(const std::string& name) {
+  const std::size_t at = name.find(".tmp.");
+  if (at == std::string::npos) return false;
+  const char* first = name.data() + at + 5;
+  const char* last = name.data() + name.size();
+  long pid = 0;
+  const auto [end, ec] = std::from_chars(first, last, pid);
+  if (ec != std::errc() || end == first || pid <= 0 || pid == static_cast<long>(::getpid())) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
 /// --resume: removes the temporaries (NAME.tmp.PID.N) a killed run of this
 /// shard left behind: of the common files, meshes/, its manifest and its
-/// frames. Those of other shards' frames are theirs (they may be running).
+/// frames. Those of other shards' frames are theirs (they may be running),
+/// and so are the common files' and meshes' of a process still running
+/// (another shard of the sequence, started at the same time).
 int remove_stray_temporaries(const fs::path& out, int shard_index, int shard_count) {
   const auto final_name = [](const std::string& name) {
     const std::size_t at = name.find(".tmp.");
@@ -140,14 +185,16 @@ int remove_stray_temporaries(const fs::path& out, int shard_index, int shard_cou
         const std::string base = final_name(inner.path().filename().string());
         if (base.empty() || inner.is_directory()) continue;
         const int f = frame_of(base);
-        if (!frames || (f >= 0 && f % shard_count == shard_index)) stray.push_back(inner.path());
+        if (frames ? (f >= 0 && f % shard_count == shard_index) : !written_by_live_process(inner.path().filename().string())) {
+          stray.push_back(inner.path());
+        }
       }
       continue;
     }
     const std::string base = final_name(name);
     if (base.empty()) continue;
     bool ours = base == manifest_name;
-    for (const char* c : kCommonFiles) ours = ours || base == c;
+    for (const char* c : kCommonFiles) ours = ours || (base == c && !written_by_live_process(name));
     if (ours) stray.push_back(entry.path());
   }
   for (const fs::path& p : stray) fs::remove(p);
@@ -370,6 +417,7 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
     }
   } else if (fs::exists(out) && !is_directory_empty(out)) {
     bool same_sequence = false;
+    if (options.shard_count > 1) wait_for_starting_shard(out, options.shard_count);
     if (options.shard_count > 1 && fs::exists(out / "scenario.json")) {
       same_sequence = read_text_file(out / "scenario.json") == scenario_text(seq, out / "scenario.json");
     }

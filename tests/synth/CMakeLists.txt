@@ -31,3 +31,12 @@ set_tests_properties(synth.cli.depth PROPERTIES LABELS synth)
 add_test(NAME synth.cli.kill_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_kill_resume.sh $<TARGET_FILE:lctrack> ${CMAKE_SOURCE_DIR} ${synth_out}/kill_resume)
 set_tests_properties(synth.cli.kill_resume PROPERTIES LABELS synth TIMEOUT 300)
+
+# Two shards of one sequence started together into one folder: the second
+# waits for the first one's scenario.json instead of refusing the folder; a
+# stale starting manifest is refused at once; --resume keeps a running
+# process's temporaries.
+add_test(NAME synth.cli.shards_start_together
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_shards_start_together.sh $<TARGET_FILE:lctrack> ${CMAKE_SOURCE_DIR}
+                 ${synth_out}/shards_start_together)
+set_tests_properties(synth.cli.shards_start_together PROPERTIES LABELS synth TIMEOUT 120)
