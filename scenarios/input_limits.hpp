@@ -47,6 +47,11 @@ inline constexpr long long kMaxImageFileBytes = 256LL << 20;
 /// --decode-threads`): more is a typo, and the OS would refuse them anyway.
 inline constexpr int kMaxThreads = 256;
 
+/// Jobs of one dataset plan (scenarios x variations x seeds x shards of a
+/// dataset spec, `lctrack dataset plan`): a plan is a file of one line per
+/// job and a Slurm array; a bigger dataset is split into several specs.
+inline constexpr long long kMaxDatasetJobs = 100000;
+
 /// Vertices and triangles of one mesh file (after triangulation), and the
 /// bytes of each file a mesh is read from (the mesh itself, a glTF's
 /// external buffers and images): a scan with more is decimated first; the
