@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs exactly the Debian 12 packages lctrack needs to build, test and run
 # (clang-14, its sanitizer and libFuzzer runtimes and llvm-14's symbolizer:
-# the sanitizer stage of scripts/test.sh).
+# the sanitizer stage of scripts/test.sh; GNU parallel: the local and ssh
+# engine of `lctrack dataset`, docs/dataset.md).
 # Idempotent: when everything is present it only checks (no apt-get update).
 set -euo pipefail
 
@@ -17,6 +18,7 @@ PACKAGES=(
   libcli11-dev
   libbenchmark-dev
   python3
+  parallel
   clang-14 libclang-rt-14-dev llvm-14
 )
 

@@ -67,3 +67,20 @@ add_test(NAME walkthrough.own_mechanism
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/urdf/walkthrough_test.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
                  ${LCTRACK_TEST_TMP}/own_mechanism)
 set_tests_properties(walkthrough.own_mechanism PROPERTIES LABELS apps TIMEOUT 600)
+
+# Datasets at scale (issue 17): `lctrack dataset plan` run for real with GNU
+# parallel (killed, damaged and unstarted jobs redone by a second run); the
+# Slurm array script's task -> job mapping without a cluster; a real
+# single-node Slurm when one can be started here (skipped, saying why, when
+# it cannot: exit 77).
+add_test(NAME dataset.parallel_e2e
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dataset/parallel_e2e.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
+                 ${LCTRACK_TEST_TMP}/dataset_parallel)
+add_test(NAME dataset.slurm_mapping
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dataset/slurm_mapping.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
+                 ${LCTRACK_TEST_TMP}/dataset_slurm_mapping)
+add_test(NAME dataset.slurm_single_node
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dataset/slurm_single_node.sh $<TARGET_FILE:lctrack> ${PROJECT_SOURCE_DIR}
+                 ${LCTRACK_TEST_TMP}/dataset_slurm_node)
+set_tests_properties(dataset.parallel_e2e dataset.slurm_mapping dataset.slurm_single_node PROPERTIES LABELS apps TIMEOUT 300)
+set_tests_properties(dataset.slurm_single_node PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
