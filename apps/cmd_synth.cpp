@@ -16,7 +16,7 @@ namespace lct::app {
 namespace {
 
 struct SynthArgs {
-  std::string scenario, out, preset, size, background, occluder, distortion, shard;
+  std::string scenario, out, preset, size, background, occluder, distortion, shard, png_compression;
   int frames = 0;
   long long seed = -1;
   int distractors = -1;
@@ -105,6 +105,10 @@ std::function<int()> setup(CLI::App& app) {
                 "(docs/sequence.md)");
   sub->add_option("--shard", args->shard, "I/N: write every N-th frame starting at I");
   sub->add_option("--threads", args->threads, "PNG encoder threads (default: number of cores)");
+  sub->add_option("--png-compression", args->png_compression,
+                  "default or huffman: the deflate of the colour and depth PNGs (masks keep the default). huffman (Huffman-only, "
+                  "no LZ matching) decodes to the same pixels for less encoder CPU on noisy images, at about the same size "
+                  "(BENCHMARKS.md); the files differ from the default's");
   CLI::Option* force = sub->add_flag("--force", args->force, "Write into a non-empty directory (clears an earlier sequence)");
   sub->add_flag("--resume", args->resume,
                 "Continue a killed run of this --out (and --shard) with the same scenario and flags: keeps the frames "
@@ -120,6 +124,13 @@ std::function<int()> setup(CLI::App& app) {
     options.force = args->force;
     options.resume = args->resume;
     options.threads = args->threads;
+    if (!args->png_compression.empty()) {
+      if (args->png_compression == "huffman") {
+        options.colour_depth_encoding = synth::PngEncoding::kHuffmanOnly;
+      } else if (args->png_compression != "default") {
+        throw InputError("--png-compression: expected default or huffman, got '" + args->png_compression + "'");
+      }
+    }
     if (!args->shard.empty()) {
       int i = -1, n = -1;
       if (!parse_int_pair(args->shard, "/", &i, &n) || n < 1 || i < 0 || i >= n) {

@@ -12,6 +12,13 @@
 
 namespace lct::synth {
 
+/// How a PNG's deflate stream is made. Both are lossless (the same pixels
+/// decode back); they differ in CPU and bytes (BENCHMARKS.md, "PNG options").
+enum class PngEncoding {
+  kDefault,     ///< OpenCV's default: zlib level 1, SUB filter, Z_RLE
+  kHuffmanOnly  ///< the same with Z_HUFFMAN_ONLY (no LZ matching): cheaper on noisy images
+};
+
 class PngWriterPool {
  public:
   /// threads >= 1 encoder threads; at most max_queued images wait at once
@@ -22,7 +29,7 @@ class PngWriterPool {
 
   /// Queues an image (the pool keeps a reference to the Mat's data: do not
   /// modify it afterwards). Rethrows an earlier worker error.
-  void submit(std::filesystem::path path, cv::Mat image);
+  void submit(std::filesystem::path path, cv::Mat image, PngEncoding encoding = PngEncoding::kDefault);
 
   /// Waits until every queued image is written; rethrows the first error.
   void finish();
@@ -31,7 +38,7 @@ class PngWriterPool {
   double busy_seconds() const;
 
  private:
-  void write(const std::filesystem::path& path, const cv::Mat& image);
+  void write(const std::filesystem::path& path, const cv::Mat& image, PngEncoding encoding);
 
   std::atomic<double> busy_seconds_{0.0};
   ThreadPool pool_;  ///< last member: joined (every queued image written) first

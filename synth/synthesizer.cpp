@@ -493,7 +493,8 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
     const std::vector<CameraImages> images = scene.render(f, gt.frames[static_cast<std::size_t>(f)].T_world_link);
     for (const FrameFile& file : frame_files(scenario, f)) {
       const CameraImages& im = images[file.camera];
-      pool.submit(out / file.path, file.image == FrameFile::kColor ? im.color : file.image == FrameFile::kMask ? im.mask : im.depth);
+      pool.submit(out / file.path, file.image == FrameFile::kColor ? im.color : file.image == FrameFile::kMask ? im.mask : im.depth,
+                  file.image == FrameFile::kMask ? PngEncoding::kDefault : options.colour_depth_encoding);
     }
     ++done;
     if (progress) progress({done, frames_in_shard, seconds_since(t_start)});

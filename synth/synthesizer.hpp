@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "scenarios/scenario.hpp"
+#include "synth/png_writer.hpp"
 
 namespace lct::synth {
 
@@ -49,6 +50,9 @@ struct SynthOptions {
   /// uninterrupted run). Not with force.
   bool resume = false;
   int threads = 0;      ///< encoder threads; 0 = number of cores
+  /// The deflate of the colour and depth PNGs (the masks always keep the
+  /// default, which suits their long runs). Lossless either way.
+  PngEncoding colour_depth_encoding = PngEncoding::kDefault;
 };
 
 struct SynthProgress {

@@ -1,6 +1,9 @@
 #include "synth/png_writer.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -42,5 +45,42 @@ TEST_CASE("a failed write surfaces as an exception naming the file", "[png]") {
     FAIL("expected an exception");
   } catch (const std::runtime_error& e) {
     CHECK(std::string(e.what()).find("no_such_dir") != std::string::npos);
+  }
+}
+
+TEST_CASE("the default encoding is OpenCV's default PNG, byte for byte, and huffman-only decodes to the same pixels", "[png]") {
+  const fs::path dir = fs::path(LCTRACK_TEST_TMP) / "png_writer_encodings";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A noisy colour image, a label image with long runs and a 16-bit depth image.
+  cv::Mat colour(48, 64, CV_8UC3), depth(48, 64, CV_16UC1);
+  cv::randu(colour, 0, 256);
+  cv::randu(depth, 0, 65536);
+  cv::Mat mask(48, 64, CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(10, 5, 30, 20)).setTo(3);
+  const std::vector<cv::Mat> images = {colour, mask, depth};
+  {
+    PngWriterPool pool(2, 4);
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      pool.submit(dir / ("default" + std::to_string(i) + ".png"), images[i]);
+      pool.submit(dir / ("huffman" + std::to_string(i) + ".png"), images[i], PngEncoding::kHuffmanOnly);
+    }
+    pool.finish();
+  }
+  const auto read_bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    std::vector<unsigned char> expected;
+    REQUIRE(cv::imencode(".png", images[i], expected));  // what synth wrote before the option
+    const std::vector<unsigned char> written = read_bytes(dir / ("default" + std::to_string(i) + ".png"));
+    CHECK(written == expected);
+    const std::vector<unsigned char> huffman = read_bytes(dir / ("huffman" + std::to_string(i) + ".png"));
+    CHECK(huffman != expected);  // another deflate stream ...
+    const cv::Mat back = cv::imread((dir / ("huffman" + std::to_string(i) + ".png")).string(), cv::IMREAD_UNCHANGED);
+    REQUIRE(back.type() == images[i].type());
+    REQUIRE(back.size() == images[i].size());
+    CHECK(cv::norm(back, images[i], cv::NORM_INF) == 0.0);  // ... of the same pixels
   }
 }

@@ -314,3 +314,38 @@ TEST_CASE("a textured link is drawn with its texture and its mesh file travels w
   REQUIRE(tex.size() == green.size());
   CHECK(cv::norm(tex, green, cv::NORM_INF) == 0.0);
 }
+
+TEST_CASE("huffman-only PNG encoding (synth --png-compression huffman): the colour and depth PNGs decode to the default run's pixels, the masks are the same bytes", "[synth]") {
+  Scenario s = small_piston(3, true);
+  synth::SynthOverrides depth;
+  depth.depth = true;
+  synth::apply_overrides(s, depth);
+  synth::SynthOptions a, b;
+  a.out = scratch("png_default");
+  b.out = scratch("png_huffman");
+  b.colour_depth_encoding = synth::PngEncoding::kHuffmanOnly;
+  synth::synthesize(s, a);
+  synth::synthesize(s, b);
+  const auto ta = tree(a.out), tb = tree(b.out);
+  REQUIRE(ta.size() == tb.size());
+  int colour_or_depth = 0;
+  for (const auto& [path, bytes] : ta) {
+    REQUIRE(tb.count(path) == 1);
+    const bool image = path.rfind("cam", 0) == 0 || path.rfind("depth", 0) == 0;
+    if (!image || path.find(".png") == std::string::npos) {
+      // masks, scenario.json, gt.json, ...; the manifests differ in the sizes they list
+      if (path.rfind("manifest", 0) != 0) CHECK(bytes == tb.at(path));
+      continue;
+    }
+    ++colour_or_depth;
+    CHECK(bytes != tb.at(path));
+    const cv::Mat x = cv::imread((a.out / path).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat y = cv::imread((b.out / path).string(), cv::IMREAD_UNCHANGED);
+    REQUIRE_FALSE(x.empty());
+    REQUIRE(x.type() == y.type());
+    CHECK(cv::norm(x, y, cv::NORM_INF) == 0.0);
+  }
+  CHECK(colour_or_depth == 3 * 2 * 2);  // 3 frames x 2 cameras x (colour, depth)
+  // The manifest lists the files as written: the sequence checks out.
+  CHECK(check_sequence_complete(b.out).marked);
+}
