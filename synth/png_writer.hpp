@@ -9,15 +9,9 @@
 #include <opencv2/core.hpp>
 
 #include "core/thread_pool.hpp"
+#include "synth/png_encoding.hpp"
 
 namespace lct::synth {
-
-/// How a PNG's deflate stream is made. Both are lossless (the same pixels
-/// decode back); they differ in CPU and bytes (BENCHMARKS.md, "PNG options").
-enum class PngEncoding {
-  kDefault,     ///< OpenCV's default: zlib level 1, SUB filter, Z_RLE
-  kHuffmanOnly  ///< the same with Z_HUFFMAN_ONLY (no LZ matching): cheaper on noisy images
-};
 
 class PngWriterPool {
  public:

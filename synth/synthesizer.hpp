@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "scenarios/scenario.hpp"
-#include "synth/png_writer.hpp"
+#include "synth/png_encoding.hpp"
 
 namespace lct::synth {
 
