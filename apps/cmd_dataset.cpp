@@ -235,7 +235,7 @@ std::string run_parallel_script(const DatasetPlan& plan, const fs::path& dir) {
        "if [[ $rc -ne "
     << kExitIncomplete
     << " ]]; then echo \"run_parallel.sh: lctrack dataset status failed (exit $rc)\" >&2; exit 1; fi\n"
-       "printf '%s\\n' \"$todo\" | parallel --will-cite --tag --line-buffer --joblog \"$DIR/logs/parallel.joblog\" \"$@\" \\\n"
+       "printf '%s\\n' \"$todo\" | parallel --will-cite -q --tag --line-buffer --joblog \"$DIR/logs/parallel.joblog\" \"$@\" \\\n"
        "  bash \"$DIR/run_job.sh\" {}\n"
        "left=$(\"$LCTRACK\" dataset status \"$DIR\" --todo)\n"
        "rc=$?\n"
@@ -300,6 +300,10 @@ int run_plan(const PlanArgs& a) {
   check_output_directory(a.out, "--out");
   const fs::path dir = fs::absolute(a.out).lexically_normal();
   check_printable_path(dir, "--out");
+  if (dir.string().find_first_of(" \t\n\r") != std::string::npos) {
+    // Slurm reads #SBATCH --output=DIR/logs/... up to the first space.
+    throw InputError("--out: " + dir.string() + ": holds a space (expected a plan folder without spaces: it goes into run_slurm.sbatch's #SBATCH lines)");
+  }
   fs::path lctrack;
   if (!a.lctrack.empty()) {
     lctrack = fs::absolute(a.lctrack).lexically_normal();

@@ -52,10 +52,12 @@ TEST_CASE("the default encoding is OpenCV's default PNG, byte for byte, and huff
   const fs::path dir = fs::path(LCTRACK_TEST_TMP) / "png_writer_encodings";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // A noisy colour image, a label image with long runs and a 16-bit depth image.
-  cv::Mat colour(48, 64, CV_8UC3), depth(48, 64, CV_16UC1);
-  cv::randu(colour, 0, 256);
-  cv::randu(depth, 0, 65536);
+  // Colour and 16-bit depth images half noise, half flat (runs, which the
+  // default's Z_RLE codes and Huffman-only does not: other bytes), and a
+  // label image with long runs.
+  cv::Mat colour(48, 64, CV_8UC3, cv::Scalar(40, 80, 120)), depth(48, 64, CV_16UC1, cv::Scalar(5000));
+  cv::randu(colour(cv::Rect(0, 0, 32, 48)), 0, 256);
+  cv::randu(depth(cv::Rect(0, 0, 32, 48)), 0, 65536);
   cv::Mat mask(48, 64, CV_8UC1, cv::Scalar(0));
   mask(cv::Rect(10, 5, 30, 20)).setTo(3);
   const std::vector<cv::Mat> images = {colour, mask, depth};
