@@ -340,7 +340,12 @@ int run_plan(const PlanArgs& a) {
         }
       }
     }
-    if (!same && a.force) fs::remove_all(dir / kSeqsDir);
+    if (!same && a.force) {
+      // The old plan.json goes first: until the new one is written last,
+      // DIR is no plan (status refuses it) rather than a mix of two.
+      fs::remove(old_plan);
+      fs::remove_all(dir / kSeqsDir);
+    }
   }
   fs::create_directories(dir / kLogsDir);
   write_text_atomic(dir / kJobsFile, jobs_tsv(plan, dir));
