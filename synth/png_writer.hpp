@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/thread_pool.hpp"
+#include "synth/png_encoding.hpp"
 
 namespace lct::synth {
 
@@ -22,7 +23,7 @@ class PngWriterPool {
 
   /// Queues an image (the pool keeps a reference to the Mat's data: do not
   /// modify it afterwards). Rethrows an earlier worker error.
-  void submit(std::filesystem::path path, cv::Mat image);
+  void submit(std::filesystem::path path, cv::Mat image, PngEncoding encoding = PngEncoding::kDefault);
 
   /// Waits until every queued image is written; rethrows the first error.
   void finish();
@@ -31,7 +32,7 @@ class PngWriterPool {
   double busy_seconds() const;
 
  private:
-  void write(const std::filesystem::path& path, const cv::Mat& image);
+  void write(const std::filesystem::path& path, const cv::Mat& image, PngEncoding encoding);
 
   std::atomic<double> busy_seconds_{0.0};
   ThreadPool pool_;  ///< last member: joined (every queued image written) first

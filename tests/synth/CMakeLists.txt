@@ -40,3 +40,11 @@ add_test(NAME synth.cli.export_bop_dressed
          COMMAND bash -c "set -e; rm -rf \"$2\"; \"$1\" synth --scenario \"$3\" --out \"$2/seq\" --frames 60 --size 640x480 --background clutter --distractors 2 --force >/dev/null; \"$1\" export-bop --sequence \"$2/seq\" --out \"$2/bop\"; test -f \"$2/bop/test/000002/mask_visib/000059_000003.png\""
                  _ $<TARGET_FILE:lctrack> ${synth_out}/export_bop ${piston})
 set_tests_properties(synth.cli.export_bop_dressed PROPERTIES LABELS synth PASS_REGULAR_EXPRESSION "2 scene\\(s\\) 000001..000002, 60 images each")
+# Two shards of one sequence started together into one folder: the second
+# waits for the first one's scenario.json instead of refusing the folder; a
+# stale starting manifest is refused at once; --resume keeps a running
+# process's temporaries.
+add_test(NAME synth.cli.shards_start_together
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_shards_start_together.sh $<TARGET_FILE:lctrack> ${CMAKE_SOURCE_DIR}
+                 ${synth_out}/shards_start_together)
+set_tests_properties(synth.cli.shards_start_together PROPERTIES LABELS synth TIMEOUT 120)
