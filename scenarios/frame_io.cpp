@@ -127,20 +127,30 @@ cv::Mat read_colour_frame(const fs::path& file, cv::Size expected) {
   return img;
 }
 
-cv::Mat read_depth_frame(const fs::path& file, cv::Size expected, const std::string& size_source) {
-  constexpr const char* kExpected = "a 16-bit grey PNG";
-  const CheckedPng png = read_checked_png(file, "depth image", kExpected);
+namespace {
+
+/// What a single-channel frame kind is: its name in messages, its OpenCV
+/// type and what the message says was expected.
+struct SingleChannelKind {
+  const char* what;       ///< "depth image"
+  int type;               ///< CV_16UC1
+  const char* expected;   ///< "a 16-bit grey PNG"
+  const char* got_what;   ///< "a 16-bit single-channel depth PNG"
+};
+
+cv::Mat read_single_channel_frame(const fs::path& file, cv::Size expected, const SingleChannelKind& kind,
+                                  const std::string& size_note) {
+  const CheckedPng png = read_checked_png(file, kind.what, kind.expected);
   const PngHeader& h = png.header;
   if (h.width != expected.width || h.height != expected.height) {
-    throw InputError(file.string() + ": depth image size " + size_text(h.width, h.height) +
-                     " differs from the calibration's " + size_text(expected.width, expected.height) + " (" +
-                     size_source + ")");
+    throw InputError(file.string() + ": " + kind.what + " size " + size_text(h.width, h.height) +
+                     " differs from the calibration's " + size_text(expected.width, expected.height) + size_note);
   }
-  cv::Mat img = decode(file, png, "depth image", kExpected);
-  if (img.type() != CV_16UC1) {
-    throw InputError(file.string() + ": expected a 16-bit single-channel depth PNG, got " +
-                     std::to_string(img.channels()) + " channel(s) of " +
-                     (img.depth() == CV_8U ? "8" : img.depth() == CV_16U ? "16" : "other") + " bits");
+  cv::Mat img = decode(file, png, kind.what, kind.expected);
+  if (img.type() != kind.type) {
+    throw InputError(file.string() + ": expected " + kind.got_what + ", got " + std::to_string(img.channels()) +
+                     " channel(s) of " + (img.depth() == CV_8U ? "8" : img.depth() == CV_16U ? "16" : "other") +
+                     " bits");
   }
   if (img.size() != expected)
     throw InputError(file.string() + ": decoded " + size_text(img.cols, img.rows) + " pixels, its header says " +
@@ -148,24 +158,16 @@ cv::Mat read_depth_frame(const fs::path& file, cv::Size expected, const std::str
   return img;
 }
 
+}  // namespace
+
+cv::Mat read_depth_frame(const fs::path& file, cv::Size expected, const std::string& size_source) {
+  static constexpr SingleChannelKind kDepth{"depth image", CV_16UC1, "a 16-bit grey PNG", "a 16-bit single-channel depth PNG"};
+  return read_single_channel_frame(file, expected, kDepth, " (" + size_source + ")");
+}
+
 cv::Mat read_label_frame(const fs::path& file, cv::Size expected) {
-  constexpr const char* kExpected = "an 8-bit grey label PNG";
-  const CheckedPng png = read_checked_png(file, "label image", kExpected);
-  const PngHeader& h = png.header;
-  if (h.width != expected.width || h.height != expected.height) {
-    throw InputError(file.string() + ": label image size " + size_text(h.width, h.height) +
-                     " differs from the calibration's " + size_text(expected.width, expected.height));
-  }
-  cv::Mat img = decode(file, png, "label image", kExpected);
-  if (img.type() != CV_8UC1) {
-    throw InputError(file.string() + ": expected an 8-bit single-channel label PNG, got " +
-                     std::to_string(img.channels()) + " channel(s) of " +
-                     (img.depth() == CV_8U ? "8" : img.depth() == CV_16U ? "16" : "other") + " bits");
-  }
-  if (img.size() != expected)
-    throw InputError(file.string() + ": decoded " + size_text(img.cols, img.rows) + " pixels, its header says " +
-                     size_text(h.width, h.height));
-  return img;
+  static constexpr SingleChannelKind kLabel{"label image", CV_8UC1, "an 8-bit grey label PNG", "an 8-bit single-channel label PNG"};
+  return read_single_channel_frame(file, expected, kLabel, "");
 }
 
 }  // namespace lct

@@ -218,17 +218,24 @@ fs::path write_sequence(const Scenario& sc, const std::string& name) {
   return dir;
 }
 
+/// The export options of these tests: `seq` into the dataset
+/// LCTRACK_TEST_TMP/bop/<dataset> (emptied), scenes from `scene_id`.
+synth::BopExportOptions export_options(const fs::path& seq, const std::string& dataset, int scene_id = 1) {
+  synth::BopExportOptions opt;
+  opt.sequence = seq;
+  opt.dataset = test::scratch("bop", dataset);
+  opt.scene_id = scene_id;
+  opt.threads = 2;
+  return opt;
+}
+
 TEST_CASE("export-bop: masks, visibility and counts agree with a CPU z-buffer over the exported models", "[bop]") {
   // Camera 0 sees the mechanism cut by the image's right edge (truncated
   // silhouettes), camera 1 whole.
   const Scenario sc = test_scenario(3, 140.0);
   const fs::path seq = write_sequence(sc, "seq_a");
-  const fs::path ds = test::scratch("bop", "ds_a");
-  synth::BopExportOptions opt;
-  opt.sequence = seq;
-  opt.dataset = ds;
-  opt.scene_id = 5;
-  opt.threads = 2;
+  const synth::BopExportOptions opt = export_options(seq, "ds_a", 5);
+  const fs::path ds = opt.dataset;
   const synth::BopExportSummary sum = synth::export_bop(opt);
   CHECK(sum.scenes == 2);
   CHECK(sum.obj_ids == std::vector<int>{1, 2, 3, 4});
@@ -377,11 +384,8 @@ TEST_CASE("export-bop: masks, visibility and counts agree with a CPU z-buffer ov
 
 TEST_CASE("export-bop: the mechanism in scene_joints.json loads, and its meshes are the links' own", "[bop]") {
   const Scenario sc = test_scenario(2, 0.0);
-  const fs::path seq = write_sequence(sc, "seq_mech");
-  const fs::path ds = test::scratch("bop", "ds_mech");
-  synth::BopExportOptions opt;
-  opt.sequence = seq;
-  opt.dataset = ds;
+  const synth::BopExportOptions opt = export_options(write_sequence(sc, "seq_mech"), "ds_mech");
+  const fs::path ds = opt.dataset;
   synth::export_bop(opt);
   const fs::path scene = ds / "test" / "000001";
   const json joints = read_json(scene / "scene_joints.json");
@@ -404,11 +408,8 @@ TEST_CASE("export-bop: the mechanism in scene_joints.json loads, and its meshes 
 
 TEST_CASE("export-bop: object ids stay across exports, scenes are not overwritten, another model is refused", "[bop]") {
   const Scenario sc = test_scenario(2, 0.0);
-  const fs::path seq = write_sequence(sc, "seq_ids");
-  const fs::path ds = test::scratch("bop", "ds_ids");
-  synth::BopExportOptions opt;
-  opt.sequence = seq;
-  opt.dataset = ds;
+  synth::BopExportOptions opt = export_options(write_sequence(sc, "seq_ids"), "ds_ids");
+  const fs::path ds = opt.dataset;
   CHECK(synth::export_bop(opt).new_objects == 4);
   const std::string scene_gt = test::bytes_of(ds / "test/000001/scene_gt.json");
   // The same scene again: refused, and left as it was.
@@ -444,9 +445,7 @@ TEST_CASE("export-bop: a sequence BOP cannot hold is refused naming why", "[bop]
   Scenario sc = test_scenario(1, 0.0);
   sc.cameras[1].distortion = {-0.1, 0.0, 0.0, 0.0, 0.0};
   const fs::path seq = write_sequence(sc, "seq_dist");
-  synth::BopExportOptions opt;
-  opt.sequence = seq;
-  opt.dataset = test::scratch("bop", "ds_bad");
+  synth::BopExportOptions opt = export_options(seq, "ds_bad");
   CHECK_THROWS_AS(synth::export_bop(opt), InputError);
   CHECK_THROWS_WITH(synth::export_bop(opt), Catch::Contains("cameras[1].distortion") && Catch::Contains("pinholes"));
   opt.split = "models_x";
