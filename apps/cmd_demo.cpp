@@ -3,7 +3,6 @@
 /// (soft constraints with --compare-hard, debug overlays) -> track with the
 /// constraints off (the paper's fig. 4 baseline) -> eval with the scenario's
 /// gates and the plots. Prints the summary and where everything is.
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/progress_line.hpp"
 #include "core/error.hpp"
 #include "scenarios/scenario.hpp"
 #include "synth/synthesizer.hpp"
@@ -56,26 +56,20 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 TrackRunSummary run_track(const fs::path& sequence, const fs::path& out, ConstraintMode mode, bool compare_hard,
-                          const fs::path& debug_dir, bool tty, const char* what) {
+                          const fs::path& debug_dir, const char* what) {
   TrackRunOptions run;
   run.sequence.dir = sequence;
   run.out_dir = out;
   run.overrides = {{"constraints", constraint_mode_name(mode)}, {"compare_hard", compare_hard}};
   run.overrides_source = "lctrack demo";
   run.debug_dir = debug_dir;
-  if (tty) {
-    run.progress = [what](int done, int total, double) {
-      std::fprintf(stderr, "\r  %s: frame %d/%d   ", what, done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    };
-  }
+  ProgressLine line;
+  if (line.enabled()) run.progress = [&line, what](int done, int total, double) { line.show("  %s: frame %d/%d", what, done, total); };
   return track_sequence(run);
 }
 
 int run_demo(const DemoOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();
-  const bool tty = isatty(STDERR_FILENO) != 0;
   const fs::path out = opt.out;
   const fs::path scenario_path = opt.scenario.empty() ? find_piston_scenario() : fs::path(opt.scenario);
   const fs::path seq = out / "sequence", soft_dir = out / "track-soft", off_dir = out / "track-off";
@@ -98,11 +92,11 @@ int run_demo(const DemoOptions& opt) {
   std::cout << "1/4 synth  " << ss.one_line() << "\n";
 
   auto t0 = std::chrono::steady_clock::now();
-  const TrackRunSummary soft = run_track(seq, soft_dir, ConstraintMode::kSoft, true, debug, tty, "track soft");
+  const TrackRunSummary soft = run_track(seq, soft_dir, ConstraintMode::kSoft, true, debug, "track soft");
   std::printf("2/4 track  soft constraints + compare-hard: %d frames, %d lost, median %.1f ms/frame (%.1f s)\n", soft.frames,
               soft.lost_frames, soft.median_time_ms, seconds_since(t0));
   t0 = std::chrono::steady_clock::now();
-  const TrackRunSummary off = run_track(seq, off_dir, ConstraintMode::kOff, false, {}, tty, "track off");
+  const TrackRunSummary off = run_track(seq, off_dir, ConstraintMode::kOff, false, {}, "track off");
   std::printf("3/4 track  constraints off (fig. 4 baseline): %d frames, %d lost, median %.1f ms/frame (%.1f s)\n", off.frames,
               off.lost_frames, off.median_time_ms, seconds_since(t0));
 

@@ -1,12 +1,12 @@
 /// `lctrack export-bop --sequence SEQ --out DATASET [--split S] [--scene-id N]`:
 /// a synthesised sequence as a BOP dataset (synth/bop_export.hpp, docs/bop.md).
-#include <unistd.h>
 
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "apps/commands.hpp"
+#include "apps/progress_line.hpp"
 #include "synth/bop_export.hpp"
 
 namespace lct::app {
@@ -25,14 +25,12 @@ std::function<int()> setup(CLI::App& app) {
   sub->add_option("--threads", options->threads, "PNG encoder threads (default: number of cores)");
   sub->add_flag("--force", options->force, "Replace scenes of these ids that exist already");
   return [options]() {
-    const bool tty = isatty(STDERR_FILENO) != 0;
-    auto progress = [tty](const synth::BopExportProgress& p) {
-      if (!tty) return;
-      std::fprintf(stderr, "\rexport-bop: %d/%d images, %.1f s   ", p.images_done, p.images_total, p.seconds);
-      std::fflush(stderr);
+    ProgressLine line;
+    auto progress = [&line](const synth::BopExportProgress& p) {
+      line.show("export-bop: %d/%d images, %.1f s", p.images_done, p.images_total, p.seconds);
     };
     const synth::BopExportSummary summary = synth::export_bop(*options, progress);
-    if (tty) std::fprintf(stderr, "\n");
+    line.finish();
     std::cout << summary.one_line() << "\n";
     return kExitOk;
   };

@@ -1,5 +1,4 @@
 /// `lctrack synth`: render a ground-truth stereo sequence of a scenario.
-#include <unistd.h>
 
 #include <charconv>
 #include <cstdio>
@@ -7,6 +6,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/progress_line.hpp"
 #include "core/error.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/scenario.hpp"
@@ -143,16 +143,14 @@ std::function<int()> setup(CLI::App& app) {
       throw InputError("--threads: expected 0 (one per core) .. " + std::to_string(limits::kMaxThreads) + ", got " +
                        std::to_string(args->threads));
     }
-    const bool tty = isatty(STDERR_FILENO) != 0;
-    auto progress = [tty](const synth::SynthProgress& p) {
-      if (!tty) return;
+    ProgressLine line;
+    auto progress = [&line](const synth::SynthProgress& p) {
       const double fps = p.seconds > 0 ? p.frames_done / p.seconds : 0.0;
       const double left = fps > 0 ? (p.frames_total - p.frames_done) / fps : 0.0;
-      std::fprintf(stderr, "\rsynth: %d/%d frames, %.1f frames/s, %.0f s left   ", p.frames_done, p.frames_total, fps, left);
-      std::fflush(stderr);
+      line.show("synth: %d/%d frames, %.1f frames/s, %.0f s left", p.frames_done, p.frames_total, fps, left);
     };
     const synth::SynthSummary summary = synth::synthesize(scenario, options, progress);
-    if (tty) std::fprintf(stderr, "\n");
+    line.finish();
     std::cout << summary.one_line() << "\n";
     return kExitOk;
   };

@@ -6,13 +6,13 @@
 /// flag is an override of the scenario's "tracker" object, read by the one
 /// parser of the tracker options (scenarios/tracker_options.hpp). A progress
 /// line on stderr when it is a terminal; a one-line summary on stdout.
-#include <unistd.h>
 
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "apps/commands.hpp"
+#include "apps/progress_line.hpp"
 #include "core/error.hpp"
 #include "scenarios/calib_io.hpp"
 #include "scenarios/input_limits.hpp"
@@ -113,16 +113,14 @@ int run_track(const TrackCliOptions& opt) {
   run.overrides_source = "command line";
   run.debug_dir = opt.debug_dir;
   run.warning = [](const std::string& w) { std::cerr << "lctrack track: warning: " << w << "\n"; };
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  if (tty) {
-    run.progress = [](int done, int total, double time_ms) {
-      std::fprintf(stderr, "\rlctrack track: frame %d/%d, %.1f ms (%.1f fps)   ", done, total, time_ms,
-                   time_ms > 0 ? 1000.0 / time_ms : 0.0);
-      if (done == total) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
+  ProgressLine line;
+  if (line.enabled()) {
+    run.progress = [&line](int done, int total, double time_ms) {
+      line.show("lctrack track: frame %d/%d, %.1f ms (%.1f fps)", done, total, time_ms, time_ms > 0 ? 1000.0 / time_ms : 0.0);
     };
   }
   const TrackRunSummary s = track_sequence(run);
+  line.finish();
   const double fps = s.median_time_ms > 0 ? 1000.0 / s.median_time_ms : 0.0;
   std::printf(
       "tracked %d frames, %d lost, %d recovered, median time_ms %.2f (%.1f fps; render %.2f, segment %.2f, correspond %.2f, "

@@ -277,7 +277,9 @@ int register_objects(const fs::path& dataset, const std::string& mechanism_name,
   int next_id = 1;
   for (const auto& r : registry) next_id = std::max(next_id, r.obj_id + 1);
   for (const auto& [id, m] : info) next_id = std::max(next_id, id + 1);
-  int added = 0;
+  // Every object is checked against the registry before anything is
+  // written: a refused link leaves no new model behind.
+  std::vector<const ObjectModel*> added;
   for (ObjectModel& m : objects) {
     const std::string& link = sc.mechanism.links[static_cast<std::size_t>(m.link)].name;
     const std::string digest = bop::fnv1a64_hex(m.ply);
@@ -296,13 +298,14 @@ int register_objects(const fs::path& dataset, const std::string& mechanism_name,
     }
     if (next_id > 999999) throw InputError(registry_file.string() + ": no object id left (at most 999999 objects)");
     m.obj_id = next_id++;
-    const fs::path ply = models / bop::model_file_name(m.obj_id);
-    write_bytes_atomic(ply, m.ply.data(), m.ply.size());
     info[m.obj_id] = m.info;
     registry.push_back({m.obj_id, mechanism_name, link, m.ply.size(), digest});
-    ++added;
+    added.push_back(&m);
   }
-  if (added > 0) {
+  for (const ObjectModel* m : added) {
+    write_bytes_atomic(models / bop::model_file_name(m->obj_id), m->ply.data(), m->ply.size());
+  }
+  if (!added.empty()) {
     bop::write_models_info(models / bop::keys::kModelsInfo, info);
     bop::write_object_registry(registry_file, registry);
   }
@@ -311,7 +314,7 @@ int register_objects(const fs::path& dataset, const std::string& mechanism_name,
     const CameraSpec& c0 = sc.cameras.front();
     bop::write_camera_json(camera_json, c0.camera, c0.depth.enabled ? c0.depth.scale_mm : DepthSpec{}.scale_mm);
   }
-  return added;
+  return static_cast<int>(added.size());
 }
 
 void check_split(const std::string& split) {
@@ -405,6 +408,22 @@ BopExportSummary export_bop(const BopExportOptions& options,
                        " of camera " + std::to_string(c) + "; --force replaces it, or give another --scene-id)");
     }
   }
+  // Frames: a sequence without a manifest (written before synth wrote
+  // one) is checked here, before anything is written.
+  for (int c = 0; c < num_cams; ++c) {
+    const std::string cam = std::to_string(c);
+    std::vector<std::string> folders = {"cam" + cam, "mask" + cam};
+    if (sc.cameras[static_cast<std::size_t>(c)].depth.enabled) folders.push_back("depth" + cam);
+    for (const StateFrame& st : gt.frames) {
+      for (const std::string& folder : folders) {
+        const fs::path file = seq / folder / (bop::six_digits(st.index) + ".png");
+        if (!fs::is_regular_file(file)) {
+          throw InputError(file.string() + ": missing (gt.json has frame " + std::to_string(st.index) +
+                           ": expected its image in every folder of camera " + cam + ")");
+        }
+      }
+    }
+  }
   BopExportSummary summary;
   summary.new_objects = register_objects(dataset, mech.name, sc, objects);
   fs::create_directories(split_dir);
@@ -417,17 +436,20 @@ BopExportSummary export_bop(const BopExportOptions& options,
 
   // Depth where the sequence has none: the exact depth of the whole scene
   // (links and dressing), rendered as synth renders its depth images.
-  Scenario depth_scenario = sc;
-  bool render_depth = false;
-  for (CameraSpec& cs : depth_scenario.cameras) {
-    if (cs.depth.enabled) continue;
-    render_depth = true;
-    cs.depth.enabled = true;
-    cs.depth.noise.enabled = false;
-  }
+  const bool render_depth =
+      std::any_of(sc.cameras.begin(), sc.cameras.end(), [](const CameraSpec& cs) { return !cs.depth.enabled; });
   summary.depth_rendered = render_depth;
+  std::optional<Scenario> depth_scenario;  // outlives scene_renderer, which refers to it
   std::unique_ptr<SceneRenderer> scene_renderer;
-  if (render_depth) scene_renderer = std::make_unique<SceneRenderer>(depth_scenario);
+  if (render_depth) {
+    depth_scenario = sc;
+    for (CameraSpec& cs : depth_scenario->cameras) {
+      if (cs.depth.enabled) continue;
+      cs.depth.enabled = true;
+      cs.depth.noise.enabled = false;
+    }
+    scene_renderer = std::make_unique<SceneRenderer>(*depth_scenario);
+  }
 
   int max_w = 1, max_h = 1;
   for (const CameraSpec& cs : sc.cameras) {
@@ -470,8 +492,7 @@ BopExportSummary export_bop(const BopExportOptions& options,
         }
         scene.links.push_back(l);
       }
-      const double depth_scale =
-          cs.depth.enabled ? cs.depth.scale_mm : depth_scenario.cameras[static_cast<std::size_t>(c)].depth.scale_mm;
+      const double depth_scale = cs.depth.scale_mm;  // the sequence's, or the rendered depth's: the same spec
       PngWriterPool pool(threads, 4 * threads);
       for (int f = 0; f < frames; ++f) {
         const StateFrame& st = gt.frames[static_cast<std::size_t>(f)];

@@ -428,15 +428,20 @@ TEST_CASE("export-bop: object ids stay across exports, scenes are not overwritte
   opt.scene_id = 1;
   opt.force = true;
   CHECK_NOTHROW(synth::export_bop(opt));
-  // The same mechanism name with another colour: another model, refused by name.
+  // The same mechanism name with another colour: another model, refused by
+  // name. Link 0 is renamed, a new object ahead of the refused one: the
+  // refusal comes before any model is written, so no obj_000005.ply.
   Scenario sc3 = sc;
   sc3.link_meshes[1].base_color = {0.9f, 0.1f, 0.1f};
   sc3.link_color_given[1] = true;
+  sc3.mechanism.links[0].name += "_v2";
   opt.sequence = write_sequence(sc3, "seq_ids3");
   opt.scene_id = 10;
   opt.force = false;
   CHECK_THROWS_WITH(synth::export_bop(opt), Catch::Contains("lctrack_objects.json") && Catch::Contains("link 'crank'"));
   CHECK_FALSE(fs::exists(ds / "test/000010"));
+  CHECK_FALSE(fs::exists(ds / "models/obj_000005.ply"));
+  CHECK(read_json(ds / "lctrack_objects.json")["objects"].size() == 4);
   // Nothing half-written is left: no temporary scene folder.
   for (const auto& e : fs::directory_iterator(ds / "test")) CHECK(e.path().filename().string()[0] != '.');
 }
@@ -451,8 +456,19 @@ TEST_CASE("export-bop: a sequence BOP cannot hold is refused naming why", "[bop]
   opt.split = "models_x";
   CHECK_THROWS_WITH(synth::export_bop(opt), Catch::Contains("--split"));
   CHECK_FALSE(fs::exists(opt.dataset));
-  fs::remove(seq / "gt.json");
   opt.split = "test";
+  // A frame missing from a sequence without a manifest: exit 2 naming the
+  // file, before the dataset is made.
+  sc.cameras[1].distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
+  const fs::path seq2 = write_sequence(sc, "seq_missing");
+  fs::remove(seq2 / "manifest.json");
+  fs::remove(seq2 / "cam1" / "000000.png");
+  opt.sequence = seq2;
+  CHECK_THROWS_AS(synth::export_bop(opt), InputError);
+  CHECK_THROWS_WITH(synth::export_bop(opt), Catch::Contains("cam1/000000.png: missing"));
+  CHECK_FALSE(fs::exists(opt.dataset));
+  fs::remove(seq / "gt.json");
+  opt.sequence = seq;
   CHECK_THROWS_WITH(synth::export_bop(opt), Catch::Contains("no gt.json"));
 }
 
