@@ -20,6 +20,7 @@ void visit_track_info(Info& i, V&& v) {
   v("confidence", i.confidence);
   v("redetected", i.redetected);
   v("hypotheses", i.hypotheses);
+  v("candidates", i.candidates);
   v("lost", i.lost);
   v("termination", i.termination);
   v("soft_hard_deg", i.soft_hard_deg);

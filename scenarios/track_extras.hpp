@@ -30,6 +30,7 @@ struct TrackFrameInfo {
   std::optional<double> confidence;      ///< [0, 1]; lost exactly when < 0.5
   std::optional<bool> redetected;        ///< the prediction's track was lost, a re-detection hypothesis's was not
   std::optional<int> hypotheses;         ///< re-detection hypotheses scored (0: no re-detection ran)
+  std::optional<int> candidates;         ///< of them, how many were tracked (TrackResult::candidates)
   std::optional<bool> lost;
   /// The last solve's termination (core termination_name: "converged",
   /// "max_iterations", "no_progress", "nothing_to_solve", "constraints_only",

@@ -18,6 +18,7 @@
 #include "core/kinematics.hpp"
 #include "core/thread_pool.hpp"
 #include "render/link_models.hpp"
+#include "render/mesh_simplify.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/track_extras.hpp"
 #include "tracker/debug.hpp"
@@ -107,6 +108,26 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
     for (std::size_t i = 0; i < pos.size(); i += step) roi_points_[k].push_back(pos[i].cast<double>());
   }
   renderer_.set_links(models);
+  {
+    // The hypotheses' meshes: clustered to a pixel of their 4x smaller
+    // views where the start state is nearest to a camera. A scanned model's
+    // tens of thousands of triangles cost more to draw than the few pixels
+    // they cover: the mesh-defects piston's 42k triangles become 8k, and
+    // re-detection's scoring costs a fifth (BENCHMARKS.md "Re-detection").
+    forward_kinematics(mechanism_, current_, chain_);
+    double z_min = std::numeric_limits<double>::infinity();
+    for (const PinholeCamera& cam : cameras_)
+      for (int k = 0; k < mechanism_.num_links(); ++k)
+        for (const Vec3& p : roi_points_[k]) {
+          const double z = cam.to_camera(chain_.T_world_link[k] * p).z();
+          if (z > 1e-6) z_min = std::min(z_min, z);
+        }
+    const double f_coarse = std::min(cameras_[0].K(0, 0), cameras_[0].K(1, 1)) / kCoarseFactor;
+    const float cell = std::isfinite(z_min) && f_coarse > 0.0 ? static_cast<float>(z_min / f_coarse) : 0.0f;
+    std::vector<TriMesh> coarse(link_meshes.size());
+    for (std::size_t k = 0; k < link_meshes.size(); ++k) coarse[k] = render::cluster_vertices(link_meshes[k], cell);
+    coarse_links_ = render::link_models(mechanism_, coarse);
+  }
   for (int k = 0; k < mechanism_.num_links(); ++k) {
     has_occluders_ = has_occluders_ || (roles[k] == LinkRole::kStaticOccluder && !models[k].meshes.empty());
   }
@@ -372,7 +393,11 @@ double Tracker::hypothesis_score(const State& state) {
       continue;
     }
     req.roi = roi;
-    renderer_.render(coarse_cameras_[c], chain_.T_world_link, req, coarse_render_);
+    if (!coarse_renderer_) {
+      coarse_renderer_ = std::make_unique<render::Renderer>(coarse_cameras_[c].width, coarse_cameras_[c].height);
+      coarse_renderer_->set_links(coarse_links_);
+    }
+    coarse_renderer_->render(coarse_cameras_[c], chain_.T_world_link, req, coarse_render_);
     const cv::Mat& inside = tracked_mask(coarse_render_.ids);
     score += colours_[c].ready() ? colours_[c].score(coarse_images_[c], roi, inside)
                                  : ColourModel::separation(coarse_images_[c], roi, inside);
@@ -432,7 +457,22 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
   }
   std::sort(hypotheses.begin(), hypotheses.end(),
             [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
-  const int candidates = std::min<int>(options_.recovery_candidates, static_cast<int>(hypotheses.size()));
+  int candidates = std::min<int>(options_.recovery_candidates, static_cast<int>(hypotheses.size()));
+  // After a lost frame, with the colours learned: when even the best
+  // hypothesis fails the lost flag's colour rule (its contrast, summed over
+  // the cameras, below lost_contrast_ratio times the confident frames'),
+  // the object is not where any hypothesis puts it (out of view, covered):
+  // no candidate is tracked. Its track would be flagged lost by that rule.
+  if (frame_ > 0 && !hypotheses.empty() && options_.lost_contrast_ratio > 0.0) {
+    double baseline = 0.0;
+    bool ready = true;
+    for (int c = 0; c < static_cast<int>(cameras_.size()); ++c) {
+      const double b = contrast_baseline(c);
+      ready = ready && colours_[c].ready() && b > 0.0;
+      baseline += b;
+    }
+    if (ready && hypotheses.front().score < options_.lost_contrast_ratio * baseline) candidates = 0;
+  }
   // Each candidate is up to half a grid step off in its driving joints, like
   // a rough init: the rounds of frame 0 (they stop once converged),
   // best-scored first, until one is confident.
@@ -467,8 +507,10 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
     }
     return 2;
   };
+  int tracked = 0;
   for (int i = 0; i < candidates && (try_all || best.result.lost); ++i) {
     Attempt a = attempt(images, hypotheses[i].state, rounds, true, false);
+    ++tracked;
     spent += a.result.timing;
     const bool same = keep_same && max_motion_px(cameras_, a.result.state, from_state) <= kSameStatePx;
     const int ta = tier(a.result), tb = tier(best.result);
@@ -482,6 +524,7 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
   best.result.timing = spent;
   best.result.redetected = best_index >= 0 && !best.result.lost;
   best.result.hypotheses = static_cast<int>(hypotheses.size());
+  best.result.candidates = tracked;
   return best;
 }
 
@@ -865,6 +908,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     again.result.timing = spent;
     again.result.redetected = best.result.redetected;
     again.result.hypotheses = best.result.hypotheses;
+    again.result.candidates = best.result.candidates;
     best = std::move(again);
   }
   TrackResult& result = best.result;
@@ -1019,6 +1063,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     info.confidence = r.confidence;
     info.redetected = r.redetected;
     info.hypotheses = r.hypotheses;
+    info.candidates = r.candidates;
     info.time_recover_ms = r.timing.recover_ms;
     info.cpu_recover_ms = r.timing.recover_cpu_ms;
     info.lost = r.lost;

@@ -79,6 +79,9 @@ struct TrackResult {
   /// the init search did.
   bool redetected = false;
   int hypotheses = 0;  ///< re-detection hypotheses scored on this frame (0: none ran)
+  /// Of them, how many were tracked (0 as well when the best one's colours
+  /// said the object is not there: TrackerOptions::recovery).
+  int candidates = 0;
   /// The last solve's termination (SolverSummary; kNothingToSolve when no
   /// round had anything to solve). When that solve was not usable the
   /// state is the previous round's (or, with no usable round, the previous
@@ -287,6 +290,11 @@ class Tracker {
   std::vector<PinholeCamera> coarse_cameras_;
   std::vector<cv::Mat> coarse_images_;
   render::RenderOutput coarse_render_;
+  /// hypothesis_score's renderer, made on its first use, and its meshes:
+  /// the links' clustered to half a pixel of the coarse views at the start
+  /// state's distance (render/mesh_simplify.hpp).
+  std::unique_ptr<render::Renderer> coarse_renderer_;
+  std::vector<render::LinkModel> coarse_links_;
   int frame_ = 0;
   /// The depth given to the running track() (null: none); level 0's.
   const std::vector<cv::Mat>* depth_ = nullptr;

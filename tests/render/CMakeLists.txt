@@ -1,5 +1,6 @@
 # render/ tests: real OSMesa contexts, real images, a CPU reference rasteriser.
-set(LCTRACK_RENDER_TEST_SOURCES renderer_test.cpp context_test.cpp culling_test.cpp link_models_test.cpp)
+set(LCTRACK_RENDER_TEST_SOURCES renderer_test.cpp context_test.cpp culling_test.cpp link_models_test.cpp
+                                 mesh_simplify_test.cpp)
 # The seed mechanisms' meshes come through scenarios/ when it is built.
 if(TARGET lctrack_scenarios)
   list(APPEND LCTRACK_RENDER_TEST_SOURCES seed_mechanisms_test.cpp textured_gltf_test.cpp)

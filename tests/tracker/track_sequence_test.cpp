@@ -265,6 +265,10 @@ TEST_CASE("leave and return: the frames without the object are lost, tracking re
     const bool lost = *back.frames[f].extras.flag("lost");
     if (away(f)) {
       CHECK(lost);
+      // Re-detection scored its hypotheses, and tracked none: the best
+      // one's colours said the engine is not there.
+      CHECK(back.frames[f].extras.number("hypotheses").value_or(0) > 0);
+      CHECK(back.frames[f].extras.number("candidates").value_or(-1) == 0);
       continue;
     }
     const double err = std::abs(test::wrap_deg(to_state(back.frames[f]).theta[crank] - truth[f].theta[crank]));
