@@ -100,6 +100,7 @@ nlohmann::ordered_json figures_json(const TrackFigures& t) {
     e["per_joint"] = per;
     j["joint_angle_error_deg"] = e;
   }
+  if (t.tracked_joint_angle_error_deg) j["tracked_joint_angle_error_deg"] = rms_max_json(*t.tracked_joint_angle_error_deg);
   if (t.joint_offset_error_mm) {
     nlohmann::ordered_json e = rms_max_json(*t.joint_offset_error_mm);
     nlohmann::ordered_json per = nlohmann::ordered_json::object();
@@ -143,15 +144,18 @@ void add_truth_figures(const Mechanism& mechanism, const StateFile& track, const
   const int n_joints = mechanism.num_joints();
   const FrameSeries& s = t.series;
   if (gt && n_frames > 1) {
-    std::vector<double> all_rev, all_pri;
+    std::vector<double> all_rev, all_pri, tracked_rev;
     std::vector<std::vector<double>> per(n_joints);
     for (int f = 1; f < n_frames; ++f) {
       for (int j = 0; j < n_joints; ++j) {
         const double e = s.joint_error[f][j];
         per[j].push_back(e);
-        (mechanism.joints[j].type == JointType::kRevolute ? all_rev : all_pri).push_back(e);
+        const bool revolute = mechanism.joints[j].type == JointType::kRevolute;
+        (revolute ? all_rev : all_pri).push_back(e);
+        if (revolute && !s.lost[f]) tracked_rev.push_back(e);
       }
     }
+    if (!tracked_rev.empty()) t.tracked_joint_angle_error_deg = rms_max_of_abs(tracked_rev);
     for (int j = 0; j < n_joints; ++j) {
       auto& target = mechanism.joints[j].type == JointType::kRevolute ? t.joint_angle_per_joint_deg : t.joint_offset_per_joint_mm;
       target.emplace_back(mechanism.joints[j].name, rms_max_of_abs(per[j]));
@@ -377,8 +381,14 @@ std::vector<GateCheck> check_gates(const Report& report, const GateThresholds& g
     add("ground_plane_deviation_mm.mean", "ground_plane_mean_mm", false, *gates.ground_plane_mean_mm,
         t.ground_plane_deviation_mm ? std::optional<double>(t.ground_plane_deviation_mm->mean) : std::nullopt,
         "not measured: the scenario declares no ground_plane");
+  if (gates.tracked_joint_angle_rms_deg)
+    add("tracked_joint_angle_error_deg.rms", "tracked_joint_angle_rms_deg", false, *gates.tracked_joint_angle_rms_deg,
+        rms(t.tracked_joint_angle_error_deg),
+        t.has_ground_truth && measured_frames && t.joint_angle_error_deg ? "not measured: every evaluated frame is lost" : why_joint);
   if (gates.max_lost_frames)
     add("lost_frames", "max_lost_frames", false, *gates.max_lost_frames, static_cast<double>(t.lost_frames), "");
+  if (gates.min_recovered)
+    add("recovered", "min_recovered", true, *gates.min_recovered, static_cast<double>(t.recovered), "");
   const auto fraction = [](int part, int whole) -> std::optional<double> {
     return whole > 0 ? std::optional<double>(static_cast<double>(part) / whole) : std::nullopt;
   };
@@ -444,6 +454,10 @@ std::string report_summary(const Report& report) {
     if (t.joint_angle_error_deg) {
       o << "  joint angle error     rms " << fmt("%8.4f", t.joint_angle_error_deg->rms) << " deg   max "
         << fmt("%8.4f", t.joint_angle_error_deg->max) << " deg\n";
+      if (t.tracked_joint_angle_error_deg && t.lost_frames > 0) {
+        o << "    not lost            rms " << fmt("%8.4f", t.tracked_joint_angle_error_deg->rms) << " deg   max "
+          << fmt("%8.4f", t.tracked_joint_angle_error_deg->max) << " deg\n";
+      }
       for (const auto& [name, e] : t.joint_angle_per_joint_deg) {
         o << "    " << name << std::string(name.size() < 18 ? 18 - name.size() : 1, ' ') << "rms " << fmt("%8.4f", e.rms)
           << " deg   max " << fmt("%8.4f", e.max) << " deg\n";

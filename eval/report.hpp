@@ -67,6 +67,9 @@ struct TrackFigures {
 
   /// Over revolute joints (absent without gt or without revolute joints).
   std::optional<RmsMax> joint_angle_error_deg;
+  /// The same over the evaluated frames the track did not flag lost (absent
+  /// when every one is lost): how well it tracks where it claims to.
+  std::optional<RmsMax> tracked_joint_angle_error_deg;
   std::vector<std::pair<std::string, RmsMax>> joint_angle_per_joint_deg;  ///< in the model's joint order
   /// Over prismatic joints (absent without gt or without prismatic joints).
   std::optional<RmsMax> joint_offset_error_mm;

@@ -355,7 +355,8 @@ GateThresholds parse_gates(const jr::Context& ctx, const json& j, const std::str
   jr::expect_object(ctx, j, path, {"joint_angle_rms_deg", "joint_angle_max_deg", "joint_offset_rms_mm", "base_translation_rms_mm",
                                    "base_rotation_rms_deg", "constraint_deviation_mean_mm",
                                    "soft_hard_max_deg", "off_soft_ratio_min", "ground_plane_mean_mm", "max_lost_frames",
-                                   "lost_flag_recall_min", "lost_flag_false_alarm_max"});
+                                   "min_recovered", "tracked_joint_angle_rms_deg", "lost_flag_recall_min",
+                                   "lost_flag_false_alarm_max"});
   GateThresholds g;
   const auto opt = [&](const char* key, std::optional<double>& out) {
     if (const json* v = jr::optional(j, key)) {
@@ -372,14 +373,18 @@ GateThresholds parse_gates(const jr::Context& ctx, const json& j, const std::str
   opt("soft_hard_max_deg", g.soft_hard_max_deg);
   opt("off_soft_ratio_min", g.off_soft_ratio_min);
   opt("ground_plane_mean_mm", g.ground_plane_mean_mm);
+  opt("tracked_joint_angle_rms_deg", g.tracked_joint_angle_rms_deg);
   opt("lost_flag_recall_min", g.lost_flag_recall_min);
   opt("lost_flag_false_alarm_max", g.lost_flag_false_alarm_max);
   for (const auto& [key, value] : {std::pair{"lost_flag_recall_min", g.lost_flag_recall_min},
                                    std::pair{"lost_flag_false_alarm_max", g.lost_flag_false_alarm_max}})
     if (value && *value > 1.0) jr::fail(ctx, jr::join(path, key), "expected a fraction in [0, 1]");
-  if (const json* v = jr::optional(j, "max_lost_frames")) {
-    g.max_lost_frames = jr::integer(ctx, *v, jr::join(path, "max_lost_frames"));
-    if (*g.max_lost_frames < 0) jr::fail(ctx, jr::join(path, "max_lost_frames"), "expected a count >= 0");
+  for (const auto& [key, out] : {std::pair<const char*, std::optional<int>*>{"max_lost_frames", &g.max_lost_frames},
+                                  std::pair<const char*, std::optional<int>*>{"min_recovered", &g.min_recovered}}) {
+    if (const json* v = jr::optional(j, key)) {
+      *out = jr::integer(ctx, *v, jr::join(path, key));
+      if (**out < 0) jr::fail(ctx, jr::join(path, key), "expected a count >= 0");
+    }
   }
   return g;
 }
@@ -654,9 +659,11 @@ std::string scenario_text(const Scenario& sc, const std::filesystem::path& path)
   put("soft_hard_max_deg", sc.gates.soft_hard_max_deg);
   put("off_soft_ratio_min", sc.gates.off_soft_ratio_min);
   put("ground_plane_mean_mm", sc.gates.ground_plane_mean_mm);
+  put("tracked_joint_angle_rms_deg", sc.gates.tracked_joint_angle_rms_deg);
   put("lost_flag_recall_min", sc.gates.lost_flag_recall_min);
   put("lost_flag_false_alarm_max", sc.gates.lost_flag_false_alarm_max);
   if (sc.gates.max_lost_frames) gates["max_lost_frames"] = *sc.gates.max_lost_frames;
+  if (sc.gates.min_recovered) gates["min_recovered"] = *sc.gates.min_recovered;
   j["gates"] = gates;
   return jr::dump_pretty(j);
 }

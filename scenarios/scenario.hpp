@@ -147,6 +147,11 @@ struct GateThresholds {
   std::optional<double> off_soft_ratio_min;
   std::optional<double> ground_plane_mean_mm;
   std::optional<int> max_lost_frames;
+  /// Leave and return (the loss issue): the least number of frames that
+  /// were recovered (not lost right after a lost one), and the joint angle
+  /// rms over the frames not flagged lost.
+  std::optional<int> min_recovered;
+  std::optional<double> tracked_joint_angle_rms_deg;
   /// The lost flag's honesty (eval's "lost_flag"): the least fraction of the
   /// frames off by > 5 deg that must be flagged lost, and the largest
   /// fraction of the frames within 2 deg that may be.

@@ -322,6 +322,56 @@ TEST_CASE("gates on the lost flag's honesty: fractions of the off frames flagged
   CHECK_THAT(none[0].missing_why, Catch::Contains("no frame is off"));
 }
 
+TEST_CASE("leave-and-return gates: the angles of the frames not lost, and how many frames were recovered",
+          "[report][gate]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 8);
+  StateFile track = gt;
+  // Frames 2-4 are 40 deg off and flagged lost, frame 5 is the first after
+  // them (recovered) and 1 deg off, the others exact.
+  for (int i = 2; i <= 4; ++i) {
+    track.frames[i] = frame_at(m, i, deg(10.0 * i + 40.0), 0.002 * i);
+    track.frames[i].extras.set("lost", true);
+  }
+  track.frames[5] = frame_at(m, 5, deg(10.0 * 5 + 1.0), 0.002 * 5);
+  Report r;
+  r.track = evaluate_track(m, track, &gt, std::nullopt);
+  REQUIRE(r.track.tracked_joint_angle_error_deg);
+  // 4 frames not lost (1, 5, 6, 7) x the revolute joints: one error of 1 deg.
+  int revolute = 0;
+  for (const Joint& j : m.joints) revolute += j.type == JointType::kRevolute ? 1 : 0;
+  REQUIRE(revolute > 0);
+  CHECK(r.track.tracked_joint_angle_error_deg->max == Approx(1.0));
+  CHECK(r.track.tracked_joint_angle_error_deg->rms == Approx(std::sqrt(1.0 / (4.0 * revolute))));
+  CHECK(r.track.joint_angle_error_deg->max == Approx(40.0));
+  CHECK(r.track.recovered == 1);
+  GateThresholds g;
+  g.tracked_joint_angle_rms_deg = 0.6;
+  g.min_recovered = 1;
+  std::vector<GateCheck> checks = check_gates(r, g);
+  REQUIRE(checks.size() == 2);
+  CHECK(checks[0].figure == "tracked_joint_angle_error_deg.rms");
+  CHECK(checks[0].pass);
+  CHECK(checks[1].figure == "recovered");
+  CHECK(checks[1].pass);
+  g.min_recovered = 2;
+  g.tracked_joint_angle_rms_deg = 0.1;
+  checks = check_gates(r, g);
+  CHECK_FALSE(checks[0].pass);
+  CHECK_FALSE(checks[1].pass);
+  const auto j = report_to_json(r);
+  CHECK(j["tracked_joint_angle_error_deg"]["max"].get<double>() == Approx(1.0));
+  // Every evaluated frame lost: nothing to measure, a miss that says why.
+  StateFile all_lost = gt;
+  for (int i = 1; i < 8; ++i) all_lost.frames[i].extras.set("lost", true);
+  Report none;
+  none.track = evaluate_track(m, all_lost, &gt, std::nullopt);
+  CHECK_FALSE(none.track.tracked_joint_angle_error_deg);
+  checks = check_gates(none, g);
+  CHECK_FALSE(checks[0].pass);
+  CHECK_THAT(checks[0].missing_why, Catch::Contains("every evaluated frame is lost"));
+}
+
 TEST_CASE("off / soft ratio of the mean constraint deviations", "[report]") {
   TrackFigures soft, off;
   soft.evaluated_frames = off.evaluated_frames = 3;

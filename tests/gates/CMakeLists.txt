@@ -39,6 +39,11 @@ lctrack_gate(gate.pantograph_free_depth ${scen}/pantograph/scenario.json pantogr
 # from rest, and swinging +-165 deg every 15 frames (two periods).
 lctrack_gate(gate.piston_fast ${scen}/piston/scenario.json piston-fast 20 640x480 gate ${dressing})
 lctrack_gate(gate.piston_swing_fast ${scen}/piston/scenario.json piston-swing-fast 30 640x480 gate ${dressing})
+# Leave and return (the loss issue's re-detection): out of view for frames
+# 10-29, back with the crank 120 deg further; the lost flag's honesty, the
+# recovery within 3 frames and the angles of the frames not lost. At
+# 640x480: at 320x240 the mesh-defects model's return frame ends 5 deg off.
+lctrack_gate(gate.piston_leave_return ${scen}/piston/scenario.json piston-leave-return 40 640x480 gate ${dressing})
 
 # pantograph-plane: the last 185 of its 585 frames (400..584: stretched and
 # squeezed along the plane, then still behind the moving hand from 485 on),

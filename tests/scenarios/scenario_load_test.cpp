@@ -68,6 +68,23 @@ TEST_CASE("presets override the file as a merge patch", "[scenarios]") {
   CHECK(plane.gates.ground_plane_mean_mm.value() == Approx(6.0));
   CHECK(plane.gates.base_translation_rms_mm.value() == Approx(11.6));  // the preset's base gates
   CHECK(plane.gates.base_rotation_rms_deg.value() == Approx(10.7));
+  // Leave and return: out of view 2 m aside on frames 10-29, back with the
+  // crank 120 deg past its motion; recovery on, the leave-and-return gates.
+  const Scenario lr = load_scenario(test::scenario_path("piston"), "piston-leave-return");
+  CHECK(lr.motion.base_pose(9).translation().x() == Approx(0.0).margin(1e-12));
+  for (int f : {10, 20, 29}) CHECK(lr.motion.base_pose(f).translation().x() == Approx(2.0));
+  CHECK(lr.motion.base_pose(30).isApprox(lr.motion.base_pose(9), 1e-12));
+  CHECK(lr.motion.driving_values(30)[0] - lr.motion.driving_values(29)[0] == Approx(122.5 * M_PI / 180.0));
+  CHECK(lr.tracker.recovery);
+  CHECK(lr.gates.min_recovered.value() == 1);
+  CHECK(lr.gates.max_lost_frames.value() == 22);
+  CHECK(lr.gates.tracked_joint_angle_rms_deg.value() == Approx(0.58));
+  CHECK_FALSE(lr.gates.joint_angle_rms_deg.has_value());
+  const auto lr_dir = test::scratch("save_leave_return");
+  save_scenario(lr, lr_dir / "scenario.json");
+  const Scenario lr2 = load_scenario(lr_dir / "scenario.json");
+  CHECK(lr2.gates.min_recovered == lr.gates.min_recovered);
+  CHECK(lr2.gates.tracked_joint_angle_rms_deg == lr.gates.tracked_joint_angle_rms_deg);
   // Still for the last 100 frames: driving value and base pose frozen.
   CHECK(plane.motion.driving_values(485)[0] == plane.motion.driving_values(584)[0]);
   CHECK(plane.motion.base_pose(485).isApprox(plane.motion.base_pose(584), 0.0));
