@@ -251,10 +251,10 @@ struct TrackerOptions {
   /// Re-detection after a lost frame (Tracker::set_assembly): sample the
   /// driving joints into about recovery_hypotheses assembled states (a grid,
   /// the same count per driving joint), score them by colour, and track the
-  /// frame again from the best recovery_candidates. None is tracked when
-  /// even the best one's colour contrast, summed over the cameras, is below
-  /// lost_contrast_ratio times the confident frames' (the object is out of
-  /// view or covered): such a frame costs the scoring alone.
+  /// frame again from the best recovery_candidates. With a fixed base, none
+  /// is tracked when even the best one scores below lost_contrast_ratio
+  /// times what the last confident state scores the same way (the object is
+  /// out of view or covered): such a frame costs the scoring alone.
   /// Off by default: behind the unmodelled hand of the 640×480
   /// pantograph-plane the gap flags good frames lost, and re-detection then
   /// replaced right states by wrong confident ones (BENCHMARKS.md).

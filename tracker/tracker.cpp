@@ -122,7 +122,8 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
           const double z = cam.to_camera(chain_.T_world_link[k] * p).z();
           if (z > 1e-6) z_min = std::min(z_min, z);
         }
-    const double f_coarse = std::min(cameras_[0].K(0, 0), cameras_[0].K(1, 1)) / kCoarseFactor;
+    double f_coarse = 0.0;  // the longest focal length: the smallest pixel
+    for (const PinholeCamera& cam : cameras_) f_coarse = std::max(f_coarse, std::min(cam.K(0, 0), cam.K(1, 1)) / kCoarseFactor);
     const float cell = std::isfinite(z_min) && f_coarse > 0.0 ? static_cast<float>(z_min / f_coarse) : 0.0f;
     std::vector<TriMesh> coarse(link_meshes.size());
     for (std::size_t k = 0; k < link_meshes.size(); ++k) coarse[k] = render::cluster_vertices(link_meshes[k], cell);
@@ -373,6 +374,14 @@ void Tracker::learn_colours(const std::vector<cv::Mat>& images, const State& sta
     render_camera(cameras_[c], c, state, roi, ids_only);
     colours_[c].update(images[c], roi, tracked_mask(renders_[c].ids), kColourRate);
   }
+  if (recovery_) {
+    // What a hypothesis on the object scores, at the hypotheses' scale
+    // (their 4x smaller views and clustered meshes score lower than the
+    // full-size contrast: the return frame of piston-leave-return 1.80
+    // against 1.99).
+    make_coarse_views(images);
+    confident_score_ = hypothesis_score(state);
+  }
 }
 
 double Tracker::hypothesis_score(const State& state) {
@@ -458,20 +467,19 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
   std::sort(hypotheses.begin(), hypotheses.end(),
             [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
   int candidates = std::min<int>(options_.recovery_candidates, static_cast<int>(hypotheses.size()));
-  // After a lost frame, with the colours learned: when even the best
-  // hypothesis fails the lost flag's colour rule (its contrast, summed over
-  // the cameras, below lost_contrast_ratio times the confident frames'),
-  // the object is not where any hypothesis puts it (out of view, covered):
-  // no candidate is tracked. Its track would be flagged lost by that rule.
-  if (frame_ > 0 && !hypotheses.empty() && options_.lost_contrast_ratio > 0.0) {
-    double baseline = 0.0;
+  // After a lost frame, with the colours learned and the base fixed: when
+  // even the best hypothesis scores below lost_contrast_ratio times what
+  // the last confident state scored the same way (the lost flag's colour
+  // rule, at the hypotheses' scale), the object is not where any
+  // hypothesis puts it (out of view, covered): no candidate is tracked.
+  // A free base's hypotheses keep the last confident base, so there a low
+  // score may only say the base moved, which the candidates' coarse-to-fine
+  // tracks can follow: they are tracked as before.
+  if (frame_ > 0 && options_.solver.fix_base && !hypotheses.empty() && options_.lost_contrast_ratio > 0.0 &&
+      confident_score_ > 0.0) {
     bool ready = true;
-    for (int c = 0; c < static_cast<int>(cameras_.size()); ++c) {
-      const double b = contrast_baseline(c);
-      ready = ready && colours_[c].ready() && b > 0.0;
-      baseline += b;
-    }
-    if (ready && hypotheses.front().score < options_.lost_contrast_ratio * baseline) candidates = 0;
+    for (const ColourModel& m : colours_) ready = ready && m.ready();
+    if (ready && hypotheses.front().score < options_.lost_contrast_ratio * confident_score_) candidates = 0;
   }
   // Each candidate is up to half a grid step off in its driving joints, like
   // a rough init: the rounds of frame 0 (they stop once converged),

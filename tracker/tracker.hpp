@@ -291,10 +291,13 @@ class Tracker {
   std::vector<cv::Mat> coarse_images_;
   render::RenderOutput coarse_render_;
   /// hypothesis_score's renderer, made on its first use, and its meshes:
-  /// the links' clustered to half a pixel of the coarse views at the start
+  /// the links' clustered to a pixel of the coarse views at the start
   /// state's distance (render/mesh_simplify.hpp).
   std::unique_ptr<render::Renderer> coarse_renderer_;
   std::vector<render::LinkModel> coarse_links_;
+  /// hypothesis_score of the state the colours were last learned on (0:
+  /// none yet); re-detection's colour gate is relative to it.
+  double confident_score_ = 0.0;
   int frame_ = 0;
   /// The depth given to the running track() (null: none); level 0's.
   const std::vector<cv::Mat>* depth_ = nullptr;

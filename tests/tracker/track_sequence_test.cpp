@@ -272,7 +272,13 @@ TEST_CASE("leave and return: the frames without the object are lost, tracking re
       continue;
     }
     const double err = std::abs(test::wrap_deg(to_state(back.frames[f]).theta[crank] - truth[f].theta[crank]));
-    if (f >= 30 && first_resumed < 0 && !lost && err < 2.0) first_resumed = f;
+    if (f >= 30 && first_resumed < 0 && !lost && err < 2.0) {
+      first_resumed = f;
+      // The crank is 120 deg from the held state: re-detection found it,
+      // tracking a candidate (the colour gate let it through).
+      CHECK(back.frames[f].extras.flag("redetected").value_or(false));
+      CHECK(back.frames[f].extras.number("candidates").value_or(0) >= 1);
+    }
     if (!lost) {
       sum2 += err * err;
       ++tracked;
@@ -282,9 +288,6 @@ TEST_CASE("leave and return: the frames without the object are lost, tracking re
   }
   REQUIRE(first_resumed >= 30);
   CHECK(first_resumed <= 32);  // within 3 frames of the return
-  // By the coarse-to-fine retry of the lost track from the prediction, or
-  // by re-detection after it (the crank-jump test checks re-detection
-  // itself, without the pyramid).
   REQUIRE(tracked > 0);
   CHECK(std::sqrt(sum2 / tracked) < 1.0);  // rms over the tracked frames
   CHECK(summary.recovered == 1);
