@@ -13,15 +13,17 @@
 # Cases (all with --background clutter --distractors 2 --noise 3):
 #   piston640        scenarios/piston, 640x480, 200 frames (the issue's reference sequence)
 #   piston1280       the same at 1280x960, 60 frames
-#   piston640-1cam   piston640 seen by cam0 only (a derived scenario, below)
+#   piston640-1cam   piston640 seen by cam0 only (preset piston-1cam)
 #   pantograph-free  scenarios/pantograph, preset pantograph-free, 640x480, 60 frames
+#   pantograph-free-4stage  the same with 4 crossing stages instead of 2
+#                    (preset pantograph-free-4stage: 12 bars instead of 8)
 # The table goes to stdout, progress and errors to stderr.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=build
 if [[ $# -gt 0 && $1 != --* ]]; then build=$1; shift; fi
 scale=1
-cases=piston640,piston1280,piston640-1cam,pantograph-free
+cases=piston640,piston1280,piston640-1cam,pantograph-free,pantograph-free-4stage
 track_args=()
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -36,8 +38,8 @@ L="$build/apps/lctrack"
 [[ -x $L ]] || { echo "speed_table.sh: no lctrack at $L" >&2; exit 2; }
 IFS=, read -r -a case_list <<< "$cases"
 for c in "${case_list[@]}"; do
-  case $c in piston640|piston1280|piston640-1cam|pantograph-free) ;;
-    *) echo "speed_table.sh: unknown case '$c' (piston640, piston1280, piston640-1cam, pantograph-free)" >&2; exit 2 ;;
+  case $c in piston640|piston1280|piston640-1cam|pantograph-free|pantograph-free-4stage) ;;
+    *) echo "speed_table.sh: unknown case '$c' (piston640, piston1280, piston640-1cam, pantograph-free, pantograph-free-4stage)" >&2; exit 2 ;;
   esac
 done
 work=$(mktemp -d /tmp/lctrack-speed.XXXXXX)
@@ -47,20 +49,6 @@ piston=scenarios/piston/scenario.json
 args_label=${track_args[*]:-defaults}
 
 frames() { awk -v n="$1" -v s="$scale" 'BEGIN { f = int(n * s + 0.5); print (f < 3) ? 3 : f }'; }
-
-one_camera_scenario() {  # OUT: the piston's scenario with cam0 only
-  # synth writes a sequence's scenario.json as plain JSON (no comments) with
-  # the mechanism embedded and its meshes copied beside it; the derived file
-  # goes into that sequence's folder so the relative mesh paths resolve.
-  "$L" synth --scenario $piston --out "$work/proto" --frames 1 --size 640x480 > /dev/null
-  python3 - "$work/proto/scenario.json" "$1" <<'EOF'
-import json, sys
-s = json.load(open(sys.argv[1]))
-s["cameras"] = [c for c in s["cameras"] if c["name"] == "cam0"]
-assert len(s["cameras"]) == 1, "no camera named cam0"
-json.dump(s, open(sys.argv[2], "w"), indent=1)
-EOF
-}
 
 row() {  # NAME FRAMES TRACK_JSON REPORT_JSON: one markdown row; the cpu_ms mean to $work/cpu.NAME
   python3 - "$@" "$args_label" "$work" <<'EOF'
@@ -105,10 +93,9 @@ for c in "${case_list[@]}"; do
   case $c in
     piston640) run_case $c "$(frames 200)" --scenario $piston --size 640x480 ;;
     piston1280) run_case $c "$(frames 60)" --scenario $piston --size 1280x960 ;;
-    piston640-1cam) one_camera_scenario "$work/proto/one_camera.json"
-                    run_case $c "$(frames 200)" --scenario "$work/proto/one_camera.json" --size 640x480 ;;
-    pantograph-free) run_case $c "$(frames 60)" --scenario scenarios/pantograph/scenario.json \
-                       --preset pantograph-free --size 640x480 ;;
+    piston640-1cam) run_case $c "$(frames 200)" --scenario $piston --preset piston-1cam --size 640x480 ;;
+    pantograph-free|pantograph-free-4stage)
+      run_case $c "$(frames 60)" --scenario scenarios/pantograph/scenario.json --preset $c --size 640x480 ;;
   esac
 done
 echo
@@ -118,4 +105,5 @@ ratio() {  # A B TEXT: cpu_ms mean of A over B's, when both ran
   return 0
 }
 ratio piston1280 piston640 "cpu_ms mean, piston 1280x960 / 640x480"
+ratio pantograph-free-4stage pantograph-free "cpu_ms mean, pantograph-free 4 stages / 2 stages"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"

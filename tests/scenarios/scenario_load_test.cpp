@@ -99,6 +99,43 @@ TEST_CASE("presets override the file as a merge patch", "[scenarios]") {
   CHECK(load_scenario(test::scenario_path("crank3"), "crank3").motion.frames == 360);
 }
 
+TEST_CASE("every preset of the seed scenarios loads without warnings", "[scenarios]") {
+  for (const char* name : {"piston", "crank3", "pantograph", "fourbar"}) {
+    const Scenario s = load_scenario(test::scenario_path(name));
+    for (const std::string& preset : s.preset_names) {
+      INFO(name << " preset " << preset);
+      const Scenario p = load_scenario(test::scenario_path(name), preset);
+      CHECK(p.warnings.empty());
+      CHECK(p.link_meshes.size() == p.mechanism.links.size());
+    }
+  }
+}
+
+TEST_CASE("the growth presets: the pantograph with 4 stages, the piston with one camera", "[scenarios]") {
+  const Scenario two = load_scenario(test::scenario_path("pantograph"), "pantograph-free");
+  const Scenario four = load_scenario(test::scenario_path("pantograph"), "pantograph-free-4stage");
+  // 2 stages: the bracket and 8 bars, 8 joints; 4 stages: 12 bars, 12 joints.
+  CHECK(two.mechanism.num_links() == 9);
+  CHECK(two.mechanism.num_joints() == 8);
+  CHECK(four.mechanism.num_links() == 13);
+  CHECK(four.mechanism.num_joints() == 12);
+  CHECK(four.mechanism.constraints.size() > two.mechanism.constraints.size());
+  // The same motion, scene and cameras as pantograph-free.
+  CHECK(four.motion.frames == two.motion.frames);
+  CHECK(four.motion.base_pose(77).isApprox(two.motion.base_pose(77), 0.0));
+  CHECK(four.motion.driving_values(77)[0] == two.motion.driving_values(77)[0]);
+  REQUIRE(four.cameras.size() == two.cameras.size());
+  CHECK(four.cameras[1].camera.T_cam_world.isApprox(two.cameras[1].camera.T_cam_world, 0.0));
+  CHECK_FALSE(four.tracker.solver.fix_base);
+
+  const Scenario stereo = load_scenario(test::scenario_path("piston"));
+  const Scenario one = load_scenario(test::scenario_path("piston"), "piston-1cam");
+  REQUIRE(one.cameras.size() == 1);
+  CHECK(one.cameras[0].name == "cam0");
+  CHECK(one.cameras[0].camera.T_cam_world.isApprox(stereo.cameras[0].camera.T_cam_world, 0.0));
+  CHECK(one.cameras[0].camera.K.isApprox(stereo.cameras[0].camera.K, 0.0));
+}
+
 TEST_CASE("an unknown preset names the ones on offer", "[scenarios]") {
   try {
     load_scenario(test::scenario_path("piston"), "nope");
