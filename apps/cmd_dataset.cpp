@@ -291,7 +291,7 @@ bool is_plan_file(const std::string& name) {
   for (const char* f : {kPlanFile, kJobsFile, kRunJob, kRunParallel, kRunSlurm, kLogsDir}) {
     if (name == f) return true;
   }
-  return name.find(".tmp.") != std::string::npos;
+  return parse_temporary_name(name).has_value();
 }
 
 int run_plan(const PlanArgs& a) {

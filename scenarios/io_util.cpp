@@ -6,6 +6,7 @@
 #include <cerrno>
 
 #include <atomic>
+#include <charconv>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -15,11 +16,31 @@
 
 namespace lct {
 
+namespace {
+constexpr const char* kTemporaryMarker = ".tmp.";
+}  // namespace
+
 std::filesystem::path temporary_path_for(const std::filesystem::path& path) {
   static std::atomic<unsigned> counter{0};
   std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  tmp += kTemporaryMarker + std::to_string(::getpid()) + "." + std::to_string(counter++);
   return tmp;
+}
+
+std::optional<TemporaryName> parse_temporary_name(const std::string& filename) {
+  const std::string marker = kTemporaryMarker;
+  const std::size_t at = filename.rfind(marker);
+  if (at == std::string::npos || at == 0) return std::nullopt;
+  const char* first = filename.data() + at + marker.size();
+  const char* last = filename.data() + filename.size();
+  TemporaryName out;
+  const auto [dot, ec] = std::from_chars(first, last, out.pid);
+  if (ec != std::errc() || dot == first || out.pid <= 0 || dot == last || *dot != '.') return std::nullopt;
+  unsigned long n = 0;
+  const auto [end, ec2] = std::from_chars(dot + 1, last, n);
+  if (ec2 != std::errc() || end == dot + 1 || end != last) return std::nullopt;
+  out.final_name = filename.substr(0, at);
+  return out;
 }
 
 void commit_temporary(const std::filesystem::path& tmp, const std::filesystem::path& path) {

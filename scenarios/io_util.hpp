@@ -6,12 +6,22 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace lct {
 
-/// A temporary name beside `path` (same folder, so the rename is atomic).
+/// A temporary name beside `path` (same folder, so the rename is atomic):
+/// PATH.tmp.PID.N, N counting this process's temporaries.
 std::filesystem::path temporary_path_for(const std::filesystem::path& path);
+
+/// What temporary_path_for's name `filename` (a file name, no folder) is of.
+struct TemporaryName {
+  std::string final_name;  ///< the file it becomes
+  long pid = 0;            ///< the process writing it
+};
+/// The parts of FINAL.tmp.PID.N, or nothing when `filename` is not of that form.
+std::optional<TemporaryName> parse_temporary_name(const std::string& filename);
 
 /// Renames `tmp` over `path`; removes `tmp` and throws std::runtime_error
 /// naming both on failure.

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -154,14 +153,9 @@ int frame_of(const std::string& file) {
 /// True when the temporary NAME.tmp.PID.N was made by a process that is
 /// still running on this machine (another shard writing the common files).
 bool written_by_live_process(const std::string& name) {
-  const std::size_t at = name.find(".tmp.");
-  if (at == std::string::npos) return false;
-  const char* first = name.data() + at + 5;
-  const char* last = name.data() + name.size();
-  long pid = 0;
-  const auto [end, ec] = std::from_chars(first, last, pid);
-  if (ec != std::errc() || end == first || pid <= 0 || pid == static_cast<long>(::getpid())) return false;
-  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+  const std::optional<TemporaryName> tmp = parse_temporary_name(name);
+  if (!tmp || tmp->pid == static_cast<long>(::getpid())) return false;
+  return ::kill(static_cast<pid_t>(tmp->pid), 0) == 0 || errno == EPERM;
 }
 
 /// --resume: removes the temporaries (NAME.tmp.PID.N) a killed run of this
@@ -171,8 +165,8 @@ bool written_by_live_process(const std::string& name) {
 /// (another shard of the sequence, started at the same time).
 int remove_stray_temporaries(const fs::path& out, int shard_index, int shard_count) {
   const auto final_name = [](const std::string& name) {
-    const std::size_t at = name.find(".tmp.");
-    return at == std::string::npos ? std::string() : name.substr(0, at);
+    const std::optional<TemporaryName> tmp = parse_temporary_name(name);
+    return tmp ? tmp->final_name : std::string();
   };
   const std::string manifest_name = manifest_path(out, shard_index, shard_count).filename().string();
   std::vector<fs::path> stray;
