@@ -1,4 +1,4 @@
-/// `lctrack track --sequence DIR --out DIR [--model FILE] [--calib-unit m|mm] [--constraints
+/// `lctrack track --sequence DIR --out DIR [--model FILE] [--init FILE] [--calib-unit m|mm] [--constraints
 /// soft|hard|off] [--modalities LIST] [--weight W] [--compare-hard] [--debug-dir DIR]
 /// [--threads N] [--decode-threads N] [--outer-iterations N]
 /// [--seg-iterations N] [--set KEY=VALUE ...]`: tracks a sequence
@@ -23,7 +23,7 @@ namespace lct::app {
 namespace {
 
 struct TrackCliOptions {
-  std::string sequence, out, model, constraints, debug_dir, modalities, calib_unit;
+  std::string sequence, out, model, init, constraints, debug_dir, modalities, calib_unit;
   double weight = 0.0;
   bool weight_given = false;
   bool compare_hard = false;
@@ -105,6 +105,7 @@ int run_track(const TrackCliOptions& opt) {
   TrackRunOptions run;
   run.sequence.dir = opt.sequence;
   run.sequence.model = opt.model;
+  run.sequence.init = opt.init;
   if (!opt.calib_unit.empty()) run.sequence.calib_unit = parse_calib_unit(opt.calib_unit, "--calib-unit");
   run.sequence.prefetch_threads = opt.decode_threads;
   run.sequence.prefetch_depth = std::max(4, 2 * opt.decode_threads);
@@ -147,6 +148,8 @@ std::function<int()> setup_track(CLI::App& app) {
   sub->add_option("--model", opt->model,
                   "tracking model: a mechanism file, a recording model (lctrack-model/1: mechanism + tracker options) "
                   "or a scenario file (default DIR/scenario.json)");
+  sub->add_option("--init", opt->init,
+                  "frame 0's start instead of DIR/init.json (lctrack-init/1: the base and any of the joints, or a state file)");
   sub->add_option("--calib-unit", opt->calib_unit,
                   "unit of a stereo_calib recording's extrinsics.yml T: m (default) or mm (a target's square size in mm)");
   sub->add_option("--constraints", opt->constraints, "tracker.constraints: soft (the paper), hard or off");

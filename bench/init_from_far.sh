@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Start from far (the loss issue, part 3): synth short sequences, replace
-# init.json by a minimal init (lctrack-init/1: the base and some or none of
+# Start from far (the loss issue, part 3): synth short sequences, give
+# track a minimal init (--init) (lctrack-init/1: the base and some or none of
 # the joints, hand-written as a user would), track with the defaults, and
 # print frame 0's largest joint error (wrapped, deg), its base translation
 # error, whether frame 0's search chose the state, and eval's figures over
@@ -34,9 +34,9 @@ frame0() {  # SEQ TRACK_DIR: "frame 0: max joint error, base error, searched"
   searched=$(awk '/"redetected"/ { print ($2 ~ /true/) ? "searched" : "init kept"; exit }' "$2/track.json")
   echo "frame 0: joints off by ${e} deg, base ${b} mm, ${searched}"
 }
-run() {  # NAME SEQ INIT_JSON
-  echo "$3" > "$2/init.json"
-  "$L" track --sequence "$2" --out "$work/t" > /dev/null
+run() {  # NAME SEQ INIT_JSON: track SEQ from INIT_JSON (track --init; the sequence's own init.json stays as synth wrote it)
+  echo "$3" > "$work/init.json"
+  "$L" track --sequence "$2" --init "$work/init.json" --out "$work/t" > /dev/null
   "$L" eval --sequence "$2" --track "$work/t/track.json" --out "$work/r.json" > "$work/e.txt"
   printf '%-34s %s | frames 1..: %s, %s\n' "$1" "$(frame0 "$2" "$work/t")" \
     "$(grep -E "^ *joint angle error" "$work/e.txt" | sed 's/^ *joint angle error *//; s/  */ /g')" \

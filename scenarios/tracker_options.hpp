@@ -241,10 +241,12 @@ struct TrackerOptions {
   /// how well each hypothesis' silhouette separates the colours inside it
   /// from those around it (nothing is learned yet on frame 0).
   /// auto: when init.json lacks a driving joint's value (candidates until
-  /// one is confident), or when frame 0's track from init.json is lost
+  /// one is confident), or when frame 0's track from init.json is lost or
+  /// moved a driving joint by more than half the search grid's step
   /// (every candidate, a confident one within a quarter turn of init.json's
   /// driving joints first: a symmetric mechanism's mirrored state fits as
-  /// well); always: also after a confident track from init.json; off:
+  /// well; crank3 from 30 deg off ended 16 deg off and confident before the
+  /// moved track was searched too); always: also after a confident track from init.json; off:
   /// never (an init.json without every driving joint's value is then an
   /// error). scenarios/README.md, "Start from far".
   InitSearch init_search = InitSearch::kAuto;

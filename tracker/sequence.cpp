@@ -295,7 +295,9 @@ void Sequence::load_model() {
 }
 
 void Sequence::load_init() {
-  const fs::path init = options_.dir / "init.json";
+  const fs::path init = init_file();
+  if (!options_.init.empty() && !fs::is_regular_file(init))
+    throw InputError("--init: " + init.string() + ": expected a frame-0 state file (lctrack-init/1 or a state file)");
   if (!fs::exists(init)) throw InputError(init.string() + ": missing (the frame-0 state is required)");
   init_state_ = read_initial_state(init, scenario_.mechanism);
 }

@@ -37,6 +37,10 @@ struct SequenceOptions {
   /// tracking model ("lctrack-model/1": mechanism + tracker options) or a
   /// scenario file; empty = DIR/scenario.json.
   std::filesystem::path model;
+  /// Optional frame-0 start (either init.json format) read instead of
+  /// DIR/init.json, e.g. a rough start of a synthesised sequence (whose own
+  /// init.json its manifest keeps as synth wrote it); empty = DIR/init.json.
+  std::filesystem::path init;
   int prefetch_threads = 1;     ///< decoding threads, ≥ 1
   int prefetch_depth = 4;       ///< frames decoded ahead of the consumer, ≥ 1
   /// The unit of a stereo_calib extrinsics.yml's T; unset: metres. Given
@@ -82,7 +86,7 @@ class Sequence {
   const std::vector<PinholeCamera>& cameras() const { return cameras_; }
   /// The frame-0 start from init.json (either format: read_initial_state).
   const InitialState& init_state() const { return init_state_; }
-  std::filesystem::path init_file() const { return options_.dir / "init.json"; }
+  std::filesystem::path init_file() const { return options_.init.empty() ? options_.dir / "init.json" : options_.init; }
   /// Image files of camera c, by frame.
   const std::vector<std::filesystem::path>& image_files(int camera) const { return image_files_[camera]; }
   /// True when some camera has non-zero distortion coefficients.

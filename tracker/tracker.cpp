@@ -424,14 +424,27 @@ void Tracker::make_coarse_views(const std::vector<cv::Mat>& images) {
   }
 }
 
+int Tracker::search_values_per_joint() const {
+  // The grid of driving values: n per driving joint, n^k ≈ recovery_hypotheses.
+  const int k = std::max<int>(1, static_cast<int>(assembly_.driving_joints.size()));
+  return std::max(2, static_cast<int>(std::floor(std::pow(options_.recovery_hypotheses, 1.0 / k) + 1e-9)));
+}
+
+double Tracker::search_step(int joint) const {
+  const Joint& j = mechanism_.joints[joint];
+  const int n = search_values_per_joint();
+  if (std::isfinite(j.lower) && std::isfinite(j.upper)) return (j.upper - j.lower) / n;
+  if (j.type == JointType::kRevolute) return 2.0 * M_PI / n;
+  return std::numeric_limits<double>::infinity();  // not searched: recover() keeps its value
+}
+
 Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt from_prediction, bool try_all,
                                   bool* holds_best) {
   // Frame 0 searches around init.json; later frames around the last
   // confident one (the current state while none was).
   const State& anchor = frame_ == 0 || !has_confident_ ? current_ : last_confident_;
-  // The grid of driving values: n per driving joint, n^k ≈ recovery_hypotheses.
   const int k = static_cast<int>(assembly_.driving_joints.size());
-  const int n = std::max(2, static_cast<int>(std::floor(std::pow(options_.recovery_hypotheses, 1.0 / k) + 1e-9)));
+  const int n = search_values_per_joint();
   std::vector<std::vector<double>> values(k);
   for (int d = 0; d < k; ++d) {
     const Joint& joint = mechanism_.joints[assembly_.driving_joints[d]];
@@ -887,14 +900,28 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     if (holds_best) best = std::move(again);
     best.result.timing = both;
   }
+  // A confident track from init.json that moved a driving joint by more
+  // than half the search's grid step was a start from far, not a
+  // refinement: init.json was off by more than the search's own resolution,
+  // and the track may have stopped short (crank3 from 30 deg off ended 16
+  // deg off with a confidence of 0.86: on frame 0 the gap has no baseline
+  // yet). From an exact init.json the joints move by a tenth of a degree.
+  bool init_moved = false;
+  if (frame_ == 0 && !search_at_start_ && !init_lost)
+    for (int j : assembly_.driving_joints) {
+      const double moved = mechanism_.joints[j].type == JointType::kRevolute
+                               ? std::remainder(best.result.state.theta[j] - start.theta[j], 2.0 * M_PI)
+                               : best.result.state.theta[j] - start.theta[j];
+      init_moved = init_moved || std::abs(moved) > 0.5 * search_step(j);
+    }
   bool search = false;
   if (frame_ == 0) {
     // A lost track from init.json says init.json is far off: the search
     // runs even when the coarse-to-fine track was confident (on frame 0 the
     // gap has no baseline yet, and a state 30 deg off can pass), and every
-    // candidate competes with it.
+    // candidate competes with it. So does one that moved far.
     search = search_at_start_ || options_.init_search == InitSearch::kAlways ||
-             (options_.init_search == InitSearch::kAuto && init_lost);
+             (options_.init_search == InitSearch::kAuto && (init_lost || init_moved));
     search = search && !assembly_.driving_joints.empty();
   } else {
     search = recovery_ && best.result.lost;
@@ -902,7 +929,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   if (search) {
     const auto t = Clock::now();
     const double cpu0 = thread_cpu_ms(), worker0 = best.result.timing.worker_cpu_ms;
-    const bool try_all = frame_ == 0 && (options_.init_search == InitSearch::kAlways || init_lost);
+    const bool try_all = frame_ == 0 && (options_.init_search == InitSearch::kAlways || init_lost || init_moved);
     best = recover(images, std::move(best), try_all, &holds_best);
     best.result.timing.recover_ms = ms_since(t);
     best.result.timing.recover_cpu_ms = thread_cpu_ms() - cpu0 + best.result.timing.worker_cpu_ms - worker0;

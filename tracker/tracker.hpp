@@ -200,6 +200,11 @@ class Tracker {
   /// This frame's depth at the level: level 0's, none at the coarse levels
   /// (null, as when the frame has none).
   const std::vector<cv::Mat>* level_depth(const Level& level) const;
+  /// The search's grid (recover): values per driving joint, and the step
+  /// between two values of driving joint `joint` (infinite when it is not
+  /// searched).
+  int search_values_per_joint() const;
+  double search_step(int joint) const;
   /// The search over the driving joints (set_assembly) after
   /// `from_prediction` was lost (or on frame 0): candidates until one is
   /// confident, or every one when try_all. *holds_best: in, whether the

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/constraints.hpp"
+#include "synth/synthesizer.hpp"
 #include "tests/tracker/test_sequences.hpp"
 #include "tracker/tracker.hpp"
 
@@ -310,10 +311,13 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
   base << "]}";
   const double crank_deg = truth[0].theta[crank] * 180.0 / M_PI;
   // Where frame 0's track must come from: the search (no value of the
-  // crank to track from), the track from init.json, or either (90 deg off,
-  // the track from init.json is lost, and its coarse-to-fine retry may
-  // already be right and confident before the search runs).
-  enum class From { kSearch, kInit, kEither };
+  // crank to track from), the track from init.json with no search (it moved
+  // the crank by less than half the search grid's 10 deg step), the track
+  // from init.json though the search ran (it moved the crank farther, and
+  // the candidates ended where it did), or either (90 deg off, the track
+  // from init.json is lost, and its coarse-to-fine retry may already be
+  // right and confident before the search runs).
+  enum class From { kSearch, kInit, kInitSearched, kEither };
   struct Case {
     const char* name;
     std::string joints;  // the init's joints_deg
@@ -322,7 +326,9 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
   const std::vector<Case> cases = {
       {"base alone", "{}", From::kSearch},
       {"crank 90 deg off", "{\"crank\": " + std::to_string(crank_deg + 90.0) + "}", From::kEither},
-      {"crank 8 deg off, the other joints assembled", "{\"crank\": " + std::to_string(crank_deg + 8.0) + "}", From::kInit},
+      {"crank 8 deg off, the other joints assembled", "{\"crank\": " + std::to_string(crank_deg + 8.0) + "}",
+       From::kInitSearched},
+      {"crank 3 deg off", "{\"crank\": " + std::to_string(crank_deg + 3.0) + "}", From::kInit},
   };
   for (const Case& c : cases) {
     SECTION(c.name) {
@@ -343,6 +349,10 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
       } else if (c.from == From::kInit) {  // the other joints assembled from the given crank, and tracked from there
         CHECK_FALSE(*back.frames[0].extras.flag("redetected"));
         CHECK(*back.frames[0].extras.number("hypotheses") == 0);
+      } else if (c.from == From::kInitSearched) {
+        CHECK_FALSE(*back.frames[0].extras.flag("redetected"));
+        CHECK(*back.frames[0].extras.number("hypotheses") == 36);
+        CHECK(*back.frames[0].extras.number("candidates") == 2);  // every candidate competes
       }
       for (std::size_t f = 0; f < truth.size(); ++f) {
         INFO("frame " << f);
@@ -362,6 +372,50 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
     CHECK_THROWS_WITH(track_sequence(opt),
                       Catch::Contains("init.json: joints_deg.crank: missing value of a driving joint, and tracker.init_search is \"off\""));
     CHECK_FALSE(std::filesystem::exists(dir / "out-off" / "track.json"));
+  }
+}
+
+TEST_CASE("start from far: crank3 from 30 deg off in clutter is searched, though its track from init.json is confident",
+          "[tracker][tracking][init]") {
+  // The synth frames of bench/init_from_far.sh. Tracked from init.json
+  // alone, frame 0 ended 16.4 deg off with a confidence of 0.86 (the gap
+  // has no baseline on frame 0): that track moved the crank 14 deg, more
+  // than half the search grid's step, so the search runs and finds it.
+  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/crank3/scenario.json");
+  synth::SynthOverrides o;
+  o.frames = 3;
+  o.width = 320;
+  o.height = 240;
+  o.seed = 5;
+  o.background = Background::kClutter;
+  o.distractors = 2;
+  o.noise_sigma = 3.0;
+  synth::apply_overrides(sc, o);
+  synth::SynthOptions so;
+  so.out = test::scratch("crank3_init_30_off");
+  synth::synthesize(sc, so);
+  const StateFile truth = read_state_file(so.out / "gt.json");
+  const int crank = sc.mechanism_model().joint_index("crank");
+  REQUIRE(crank >= 0);
+  // A user's rough start, beside the sequence (whose init.json is synth's).
+  const std::filesystem::path init = so.out.parent_path() / "crank3_init_30_off.json";
+  write_text(init, std::string(R"({"format": "lctrack-init/1", "base": {"position_m": [0, 0, 0.04], "rpy_deg": [0, 0, 0]},
+                        "joints_deg": {"crank": )") +
+                       std::to_string(to_state(truth.frames[0]).theta[crank] * 180.0 / M_PI + 30.0) + "}}");
+  TrackRunOptions opt;
+  opt.sequence.dir = so.out;
+  opt.sequence.init = init;
+  opt.out_dir = so.out.parent_path() / "crank3_init_30_off_track";
+  const TrackRunSummary summary = track_sequence(opt);
+  CHECK(summary.lost_frames == 0);
+  const StateFile back = read_state_file(opt.out_dir / "track.json");
+  REQUIRE(back.frames.size() == 3);
+  CHECK(*back.frames[0].extras.number("hypotheses") == 36);
+  CHECK(*back.frames[0].extras.flag("redetected"));
+  for (std::size_t f = 0; f < 3; ++f) {
+    INFO("frame " << f);
+    const State s = to_state(back.frames[f]), t = to_state(truth.frames[f]);
+    for (int j = 0; j < sc.mechanism.num_joints(); ++j) CHECK(std::abs(test::wrap_deg(s.theta[j] - t.theta[j])) < 2.0);
   }
 }
 
