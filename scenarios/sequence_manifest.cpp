@@ -11,6 +11,7 @@
 #include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/json_read.hpp"
+#include "scenarios/sequence_layout.hpp"
 
 namespace lct {
 namespace {
@@ -55,32 +56,15 @@ std::string shard_text(int index, int count) { return std::to_string(index) + "/
 
 /// The image folder and frame of "cam0/000012.png" (and maskN/, depthN/);
 /// false for any other path.
-/// An image folder of a sequence: cam, mask or depth and a camera number.
-bool image_folder(const std::string& dir) {
-  for (const char* prefix : {"cam", "mask", "depth"}) {
-    const std::size_t n = std::char_traits<char>::length(prefix);
-    if (dir.size() > n && dir.compare(0, n, prefix) == 0) {
-      return std::all_of(dir.begin() + static_cast<long>(n), dir.end(), [](char c) { return c >= '0' && c <= '9'; });
-    }
-  }
-  return false;
-}
-
 bool frame_file(const std::string& path, std::string* folder, int* frame) {
   const std::size_t slash = path.find('/');
   if (slash == std::string::npos || path.find('/', slash + 1) != std::string::npos) return false;
   const std::string dir = path.substr(0, slash), file = path.substr(slash + 1);
-  if (!image_folder(dir)) return false;
+  if (!is_image_folder_name(dir)) return false;
   if (file.size() <= 4 || file.compare(file.size() - 4, 4, ".png") != 0) return false;
   if (!whole_int(file.data(), file.data() + file.size() - 4, frame) || *frame < 0) return false;
   *folder = dir;
   return true;
-}
-
-std::string frame_name(int frame) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%06d.png", frame);
-  return buf;
 }
 
 /// A path that stays inside the directory: relative, '/'-separated, no
@@ -252,7 +236,9 @@ SequenceCompleteness check_sequence_complete(const fs::path& dir) {
     if (f.manifest.status == ManifestStatus::kComplete) continue;
     // The frames present: the shard's cam0/ files (each written whole, under a temporary name first).
     int present = 0;
-    for (int frame = index; frame < frames_total; frame += count) present += fs::exists(dir / "cam0" / frame_name(frame), ec) ? 1 : 0;
+    const fs::path colour0 = dir / image_folder_name(ImageKind::kColour, 0);
+    for (int frame = index; frame < frames_total; frame += count)
+      present += fs::exists(colour0 / frame_file_name(frame), ec) ? 1 : 0;
     const std::string of_what = count > 1 ? " of shard " + shard_text(index, count) + "'s " : " of ";
     throw InputError(f.path.string() + ": " + mk::kStatus + ": in progress: synth did not finish (" + std::to_string(present) + of_what +
                      std::to_string(f.manifest.frames_in_shard) + " frames in cam0/; expected \"" + mk::kComplete +
@@ -291,7 +277,7 @@ SequenceCompleteness check_sequence_complete(const fs::path& dir) {
       frames[static_cast<std::size_t>(frame)] = true;
     }
   }
-  if (!listed.count("cam0")) {
+  if (!listed.count(image_folder_name(ImageKind::kColour, 0))) {
     throw InputError(first->path.string() + ": " + mk::kFiles + ": lists no frame of cam0/ (expected frames 0.." +
                      std::to_string(frames_total - 1) + " of every camera)");
   }
@@ -300,7 +286,7 @@ SequenceCompleteness check_sequence_complete(const fs::path& dir) {
     if (gap == frames.end()) continue;
     const int frame = static_cast<int>(gap - frames.begin());
     const fs::path& named = found.at(frame % count).path;
-    throw InputError(named.string() + ": " + mk::kFiles + ": lists no " + folder + "/" + frame_name(frame) + " (expected frames 0.." +
+    throw InputError(named.string() + ": " + mk::kFiles + ": lists no " + folder + "/" + frame_file_name(frame) + " (expected frames 0.." +
                      std::to_string(frames_total - 1) + " of " + folder + "/)");
   }
   // No image the manifests do not list: the tracker reads every .png of an
@@ -312,12 +298,12 @@ SequenceCompleteness check_sequence_complete(const fs::path& dir) {
     for (const ManifestFile& file : f.manifest.files) listed_paths.insert(file.path);
   for (const fs::directory_entry& sub : fs::directory_iterator(dir, ec)) {
     const std::string folder = sub.path().filename().string();
-    if (!sub.is_directory(ec) || !image_folder(folder)) continue;
+    if (!sub.is_directory(ec) || !is_image_folder_name(folder)) continue;
     for (const fs::directory_entry& e : fs::directory_iterator(sub.path(), ec)) {
       if (e.path().extension() != ".png" || !(e.is_regular_file(ec) || e.is_symlink(ec))) continue;
       if (listed_paths.count(folder + "/" + e.path().filename().string())) continue;
       throw InputError(e.path().string() + ": an image no manifest lists (" + first->path.filename().string() + " says " +
-                       std::to_string(frames_total) + " frames, " + frame_name(0) + ".." + frame_name(frames_total - 1) +
+                       std::to_string(frames_total) + " frames, " + frame_file_name(0) + ".." + frame_file_name(frames_total - 1) +
                        (listed.count(folder) ? "" : ", and no " + folder + "/ folder") + "; remove it, or synth the sequence again)");
     }
   }

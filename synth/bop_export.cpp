@@ -25,6 +25,7 @@
 #include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
 #include "scenarios/scan_formats.hpp"
+#include "scenarios/sequence_layout.hpp"
 #include "scenarios/scenario.hpp"
 #include "scenarios/sequence_manifest.hpp"
 #include "scenarios/state_io.hpp"
@@ -412,11 +413,11 @@ BopExportSummary export_bop(const BopExportOptions& options,
   // one) is checked here, before anything is written.
   for (int c = 0; c < num_cams; ++c) {
     const std::string cam = std::to_string(c);
-    std::vector<std::string> folders = {"cam" + cam, "mask" + cam};
-    if (sc.cameras[static_cast<std::size_t>(c)].depth.enabled) folders.push_back("depth" + cam);
+    std::vector<std::string> folders = {image_folder_name(ImageKind::kColour, c), image_folder_name(ImageKind::kMask, c)};
+    if (sc.cameras[static_cast<std::size_t>(c)].depth.enabled) folders.push_back(image_folder_name(ImageKind::kDepth, c));
     for (const StateFrame& st : gt.frames) {
       for (const std::string& folder : folders) {
-        const fs::path file = seq / folder / (bop::six_digits(st.index) + ".png");
+        const fs::path file = seq / folder / frame_file_name(st.index);
         if (!fs::is_regular_file(file)) {
           throw InputError(file.string() + ": missing (gt.json has frame " + std::to_string(st.index) +
                            ": expected its image in every folder of camera " + cam + ")");
@@ -496,19 +497,20 @@ BopExportSummary export_bop(const BopExportOptions& options,
       PngWriterPool pool(threads, 4 * threads);
       for (int f = 0; f < frames; ++f) {
         const StateFrame& st = gt.frames[static_cast<std::size_t>(f)];
-        const std::string name = bop::six_digits(st.index) + ".png";
-        const std::string cam = std::to_string(c);
-        fs::copy_file(seq / ("cam" + cam) / name, tmp_dir / bop::keys::kRgbDir / name);
+        const std::string in_name = frame_file_name(st.index);         // the sequence's frame
+        const std::string name = bop::six_digits(st.index) + ".png";  // BOP's image id
+        fs::copy_file(seq / image_folder_name(ImageKind::kColour, c) / in_name, tmp_dir / bop::keys::kRgbDir / name);
         cv::Mat depth;
         if (cs.depth.enabled) {
-          const fs::path src = seq / ("depth" + cam) / name;
+          const fs::path src = seq / image_folder_name(ImageKind::kDepth, c) / in_name;
           depth = read_depth_frame(src, size, "scenario.json's camera size");
           fs::copy_file(src, tmp_dir / bop::keys::kDepthDir / name);
         } else {
           depth = scene_renderer->render(st.index, st.T_world_link)[static_cast<std::size_t>(c)].depth;
           pool.submit(tmp_dir / bop::keys::kDepthDir / name, depth);
         }
-        const cv::Mat labels = read_label_frame(seq / ("mask" + cam) / name, size);
+        const fs::path mask_file = seq / image_folder_name(ImageKind::kMask, c) / in_name;
+        const cv::Mat labels = read_label_frame(mask_file, size);
 
         bop::SceneImage im;
         im.image_id = st.index;
@@ -532,7 +534,7 @@ BopExportSummary export_bop(const BopExportOptions& options,
           if (outside != 0) {
             throw std::logic_error("export-bop: " + std::to_string(outside) + " pixels of link '" +
                                    mech.links[static_cast<std::size_t>(k)].name + "' in " +
-                                   (seq / ("mask" + cam) / name).string() +
+                                   mask_file.string() +
                                    " lie outside its silhouette rendered alone");
           }
           in.px_count_all = s.px_count_all;

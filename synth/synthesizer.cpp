@@ -21,6 +21,7 @@
 #include "render/osmesa_context.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
+#include "scenarios/sequence_layout.hpp"
 #include "scenarios/mesh_io.hpp"
 #include "scenarios/sequence_manifest.hpp"
 #include "scenarios/state_io.hpp"
@@ -42,11 +43,6 @@ std::string limit_text(double v) {
   return os.str();
 }
 
-std::string frame_name(int frame) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%06d.png", frame);
-  return buf;
-}
 
 bool is_directory_empty(const fs::path& dir) { return fs::is_directory(dir) && fs::directory_iterator(dir) == fs::directory_iterator(); }
 
@@ -85,15 +81,11 @@ void copy_mesh_files(const Scenario& scenario, const Scenario& seq, const fs::pa
 /// The files every shard writes, outside the frame folders.
 constexpr const char* kCommonFiles[] = {"scenario.json", "calib.yaml", "init.json", "gt.json"};
 
-bool is_frame_folder(const std::string& name) {
-  return name.rfind("cam", 0) == 0 || name.rfind("mask", 0) == 0 || name.rfind("depth", 0) == 0;
-}
-
 void remove_previous_outputs(const fs::path& out) {
   for (const char* f : kCommonFiles) fs::remove(out / f);
   for (const auto& entry : fs::directory_iterator(out)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_directory() && (is_frame_folder(name) || name == "meshes")) {
+    if (entry.is_directory() && (is_image_folder_name(name) || name == "meshes")) {
       fs::remove_all(entry.path());
     } else if (!entry.is_directory() && is_manifest_name(name)) {
       fs::remove(entry.path());
@@ -173,7 +165,7 @@ int remove_stray_temporaries(const fs::path& out, int shard_index, int shard_cou
   for (const auto& entry : fs::directory_iterator(out)) {
     const std::string name = entry.path().filename().string();
     if (entry.is_directory()) {
-      const bool frames = is_frame_folder(name);
+      const bool frames = is_image_folder_name(name);
       if (!frames && name != "meshes") continue;
       for (const auto& inner : fs::directory_iterator(entry.path())) {
         const std::string base = final_name(inner.path().filename().string());
@@ -208,12 +200,13 @@ struct FrameFile {
 /// that rendering, resuming and the manifest share.
 std::vector<FrameFile> frame_files(const Scenario& scenario, int f) {
   std::vector<FrameFile> files;
-  const std::string name = frame_name(f);
+  const std::string name = frame_file_name(f);
   for (std::size_t c = 0; c < scenario.cameras.size(); ++c) {
-    const std::string i = std::to_string(c);
-    files.push_back({"cam" + i + "/" + name, c, FrameFile::kColor});
-    files.push_back({"mask" + i + "/" + name, c, FrameFile::kMask});
-    if (scenario.cameras[c].depth.enabled) files.push_back({"depth" + i + "/" + name, c, FrameFile::kDepth});
+    const int i = static_cast<int>(c);
+    files.push_back({image_folder_name(ImageKind::kColour, i) + "/" + name, c, FrameFile::kColor});
+    files.push_back({image_folder_name(ImageKind::kMask, i) + "/" + name, c, FrameFile::kMask});
+    if (scenario.cameras[c].depth.enabled)
+      files.push_back({image_folder_name(ImageKind::kDepth, i) + "/" + name, c, FrameFile::kDepth});
   }
   return files;
 }
@@ -467,9 +460,10 @@ SynthSummary synthesize(const Scenario& scenario, const SynthOptions& options,
 
   const int num_cameras = static_cast<int>(scenario.cameras.size());
   for (int c = 0; c < num_cameras; ++c) {
-    fs::create_directories(out / ("cam" + std::to_string(c)));
-    fs::create_directories(out / ("mask" + std::to_string(c)));
-    if (scenario.cameras[static_cast<std::size_t>(c)].depth.enabled) fs::create_directories(out / ("depth" + std::to_string(c)));
+    fs::create_directories(out / image_folder_name(ImageKind::kColour, c));
+    fs::create_directories(out / image_folder_name(ImageKind::kMask, c));
+    if (scenario.cameras[static_cast<std::size_t>(c)].depth.enabled)
+      fs::create_directories(out / image_folder_name(ImageKind::kDepth, c));
   }
 
   int done = 0;

@@ -16,6 +16,7 @@
 #include "scenarios/input_limits.hpp"
 #include "scenarios/json_read.hpp"
 #include "scenarios/mechanism_io.hpp"
+#include "scenarios/sequence_layout.hpp"
 #include "scenarios/sequence_manifest.hpp"
 #include "scenarios/state_io.hpp"
 #include "scenarios/frame_io.hpp"
@@ -99,7 +100,7 @@ Sequence::~Sequence() {
 void Sequence::find_images() {
   std::vector<fs::path> folders;
   for (int c = 0;; ++c) {
-    const fs::path f = options_.dir / ("cam" + std::to_string(c));
+    const fs::path f = options_.dir / image_folder_name(ImageKind::kColour, c);
     if (!fs::is_directory(f)) break;
     folders.push_back(f);
   }
@@ -170,7 +171,7 @@ void Sequence::find_depth() {
   depth_files_.resize(num_cameras());
   depth_rays_.resize(num_cameras());
   for (int c = 0; c < num_cameras(); ++c) {
-    const fs::path folder = options_.dir / ("depth" + std::to_string(c));
+    const fs::path folder = options_.dir / image_folder_name(ImageKind::kDepth, c);
     const std::optional<DepthCalibration>& d = calib_.cameras[c].depth;
     if (!d) {
       if (fs::is_directory(folder))
