@@ -31,3 +31,12 @@ if(TARGET lctrack)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/mesh_defects_cli.cmake)
   set_tests_properties(scenarios.cli.mesh_defects PROPERTIES LABELS scenarios)
 endif()
+
+# The seed mechanisms' generated files are what lctrack-meshgen writes now.
+foreach(dir piston crank3 fourbar pantograph pantograph/stages4)
+  string(REPLACE "/" "_" name ${dir})
+  add_test(NAME scenarios.meshgen_reproduces_${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/meshgen_reproduces.sh $<TARGET_FILE:lctrack-meshgen>
+                   ${CMAKE_SOURCE_DIR}/scenarios/${dir} ${LCTRACK_TEST_TMP}/meshgen_${name})
+  set_tests_properties(scenarios.meshgen_reproduces_${name} PROPERTIES LABELS scenarios)
+endforeach()
