@@ -291,7 +291,9 @@ bool is_plan_file(const std::string& name) {
   for (const char* f : {kPlanFile, kJobsFile, kRunJob, kRunParallel, kRunSlurm, kLogsDir}) {
     if (name == f) return true;
   }
-  return parse_temporary_name(name).has_value();
+  // A temporary of one of them (a plan write that was killed).
+  const std::optional<TemporaryName> tmp = parse_temporary_name(name);
+  return tmp && is_plan_file(tmp->final_name);
 }
 
 int run_plan(const PlanArgs& a) {

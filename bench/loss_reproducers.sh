@@ -27,8 +27,10 @@ trap 'rm -rf "$work"' EXIT
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 dress=(--background clutter --distractors 2 --noise 3)
 
-report() {  # SET NAME: track $work/NAME with the defaults, eval, print and total the figures
-  "$L" track --sequence "$work/$2" --out "$work/$2-track" > "$work/$2-track.txt"
+report() {  # SET NAME: track $work/NAME with the defaults (from $work/NAME-init.json when there is one), eval, print and total the figures
+  local init=()
+  [[ -f $work/$2-init.json ]] && init=(--init "$work/$2-init.json")
+  "$L" track --sequence "$work/$2" "${init[@]}" --out "$work/$2-track" > "$work/$2-track.txt"
   "$L" eval --sequence "$work/$2" --track "$work/$2-track/track.json" --out "$work/$2-report.json" > "$work/$2-eval.txt"
   local line
   line=$(grep "lost flag" "$work/$2-eval.txt")
@@ -37,12 +39,12 @@ report() {  # SET NAME: track $work/NAME with the defaults, eval, print and tota
   echo "$1 $line" >> "$work/totals.txt"
 }
 
-offset_crank() {  # SEQ DEG: the first joint of init.json's frame 0 (the crank, radians) + DEG
+offset_crank() {  # SEQ DEG: SEQ-init.json, SEQ's init.json with the first joint of frame 0 (the crank, radians) + DEG
+  # (beside the sequence, for track --init: the manifest keeps SEQ/init.json as synth wrote it)
   awk -v deg="$2" '!done && /"joints": \[[-0-9.eE]/ {
          match($0, /\[[^,]*/); v = substr($0, RSTART + 1, RLENGTH - 1) + deg * 3.141592653589793 / 180
          sub(/\[[^,]*/, "[" sprintf("%.17g", v)); done = 1 }
-       { print }' "$1/init.json" > "$1/init.json.tmp"
-  mv "$1/init.json.tmp" "$1/init.json"
+       { print }' "$1/init.json" > "$1-init.json"
 }
 
 synth() { "$L" synth "$@" > /dev/null; }
@@ -74,6 +76,9 @@ if [[ $which == heldout || $which == all ]]; then
        skip { if ($0 ~ /\]/) skip = 0; next }
        { print }' "$work/distortion/calib.yaml" > "$work/calib.yaml"
   mv "$work/calib.yaml" "$work/distortion/calib.yaml"
+  # Changed after synth, the sequence is no longer synth's: without its
+  # manifest (which records calib.yaml's size) track reads it as a recording.
+  rm "$work/distortion/manifest.json"
   report heldout distortion
   synth --scenario $piston --out "$work/piston" --frames 60 --seed 13 "${dress[@]}"
   report heldout piston

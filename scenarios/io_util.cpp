@@ -8,6 +8,7 @@
 #include <atomic>
 #include <charconv>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -35,7 +36,11 @@ std::optional<TemporaryName> parse_temporary_name(const std::string& filename) {
   const char* last = filename.data() + filename.size();
   TemporaryName out;
   const auto [dot, ec] = std::from_chars(first, last, out.pid);
-  if (ec != std::errc() || dot == first || out.pid <= 0 || dot == last || *dot != '.') return std::nullopt;
+  // A pid is positive and fits pid_t: kill() of -1 or 0 (what a wider
+  // value would wrap to) would find some process alive.
+  if (ec != std::errc() || dot == first || out.pid <= 0 || out.pid > std::numeric_limits<pid_t>::max() || dot == last ||
+      *dot != '.')
+    return std::nullopt;
   unsigned long n = 0;
   const auto [end, ec2] = std::from_chars(dot + 1, last, n);
   if (ec2 != std::errc() || end == dot + 1 || end != last) return std::nullopt;

@@ -20,7 +20,8 @@ struct TemporaryName {
   std::string final_name;  ///< the file it becomes
   long pid = 0;            ///< the process writing it
 };
-/// The parts of FINAL.tmp.PID.N, or nothing when `filename` is not of that form.
+/// The parts of FINAL.tmp.PID.N, or nothing when `filename` is not of that
+/// form (PID a positive pid_t, N a decimal counter).
 std::optional<TemporaryName> parse_temporary_name(const std::string& filename);
 
 /// Renames `tmp` over `path`; removes `tmp` and throws std::runtime_error

@@ -1,6 +1,7 @@
 #include "scenarios/sequence_layout.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 
 namespace lct {
@@ -27,6 +28,18 @@ std::string frame_file_name(int frame) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%06d.png", frame);
   return buf;
+}
+
+std::optional<int> parse_frame_file_name(const std::string& name) {
+  const std::string ext = ".png";
+  if (name.size() <= ext.size() || name.compare(name.size() - ext.size(), ext.size(), ext) != 0) return std::nullopt;
+  const char* first = name.data();
+  const char* last = name.data() + name.size() - ext.size();
+  if (*first < '0' || *first > '9') return std::nullopt;  // from_chars would take a sign
+  int frame = 0;
+  const auto [end, ec] = std::from_chars(first, last, frame);
+  if (ec != std::errc() || end != last) return std::nullopt;
+  return frame;
 }
 
 }  // namespace lct

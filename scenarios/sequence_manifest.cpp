@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cstdio>
 #include <map>
 #include <set>
 #include <system_error>
@@ -61,8 +60,9 @@ bool frame_file(const std::string& path, std::string* folder, int* frame) {
   if (slash == std::string::npos || path.find('/', slash + 1) != std::string::npos) return false;
   const std::string dir = path.substr(0, slash), file = path.substr(slash + 1);
   if (!is_image_folder_name(dir)) return false;
-  if (file.size() <= 4 || file.compare(file.size() - 4, 4, ".png") != 0) return false;
-  if (!whole_int(file.data(), file.data() + file.size() - 4, frame) || *frame < 0) return false;
+  const std::optional<int> f = parse_frame_file_name(file);
+  if (!f) return false;
+  *frame = *f;
   *folder = dir;
   return true;
 }

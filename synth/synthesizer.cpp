@@ -21,8 +21,8 @@
 #include "render/osmesa_context.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/io_util.hpp"
-#include "scenarios/sequence_layout.hpp"
 #include "scenarios/mesh_io.hpp"
+#include "scenarios/sequence_layout.hpp"
 #include "scenarios/sequence_manifest.hpp"
 #include "scenarios/state_io.hpp"
 #include "synth/png_writer.hpp"
@@ -42,7 +42,6 @@ std::string limit_text(double v) {
   os << v;
   return os.str();
 }
-
 
 bool is_directory_empty(const fs::path& dir) { return fs::is_directory(dir) && fs::directory_iterator(dir) == fs::directory_iterator(); }
 
@@ -131,17 +130,6 @@ void remove_other_shard_counts(const fs::path& out, int shard_count) {
   for (const fs::path& p : stale) fs::remove(p);
 }
 
-/// The frame of a frame folder's file name (NNNNNN.png), or -1.
-int frame_of(const std::string& file) {
-  if (file.size() != 10 || file.compare(6, 4, ".png") != 0) return -1;
-  int f = 0;
-  for (int i = 0; i < 6; ++i) {
-    if (file[i] < '0' || file[i] > '9') return -1;
-    f = 10 * f + (file[i] - '0');
-  }
-  return f;
-}
-
 /// True when the temporary NAME.tmp.PID.N was made by a process that is
 /// still running on this machine (another shard writing the common files).
 bool written_by_live_process(const std::string& name) {
@@ -170,8 +158,8 @@ int remove_stray_temporaries(const fs::path& out, int shard_index, int shard_cou
       for (const auto& inner : fs::directory_iterator(entry.path())) {
         const std::string base = final_name(inner.path().filename().string());
         if (base.empty() || inner.is_directory()) continue;
-        const int f = frame_of(base);
-        if (frames ? (f >= 0 && f % shard_count == shard_index) : !written_by_live_process(inner.path().filename().string())) {
+        const std::optional<int> f = parse_frame_file_name(base);
+        if (frames ? (f && *f % shard_count == shard_index) : !written_by_live_process(inner.path().filename().string())) {
           stray.push_back(inner.path());
         }
       }

@@ -84,7 +84,7 @@ class Sequence {
   const Calibration& calibration() const { return calib_; }
   /// Ideal pinhole cameras (the images are undistorted to them).
   const std::vector<PinholeCamera>& cameras() const { return cameras_; }
-  /// The frame-0 start from init.json (either format: read_initial_state).
+  /// The frame-0 start from init_file() (either format: read_initial_state).
   const InitialState& init_state() const { return init_state_; }
   std::filesystem::path init_file() const { return options_.init.empty() ? options_.dir / "init.json" : options_.init; }
   /// Image files of camera c, by frame.

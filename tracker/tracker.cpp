@@ -906,8 +906,11 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   // and the track may have stopped short (crank3 from 30 deg off ended 16
   // deg off with a confidence of 0.86: on frame 0 the gap has no baseline
   // yet). From an exact init.json the joints move by a tenth of a degree.
+  // Not with the constraints off: the chains are then open, and their
+  // joints drift apart whatever init.json was (the pantograph's a0 moved
+  // more than 5 deg on frame 0 from an exact init).
   bool init_moved = false;
-  if (frame_ == 0 && !search_at_start_ && !init_lost)
+  if (frame_ == 0 && !search_at_start_ && !init_lost && options_.solver.constraint_mode != ConstraintMode::kOff)
     for (int j : assembly_.driving_joints) {
       const double moved = mechanism_.joints[j].type == JointType::kRevolute
                                ? std::remainder(best.result.state.theta[j] - start.theta[j], 2.0 * M_PI)

@@ -23,7 +23,8 @@ TEST_CASE("parse_temporary_name takes the last marker and refuses other names", 
   CHECK(nested->final_name == "gt.json.tmp.12.3");
   CHECK(nested->pid == 45);
   for (const char* name : {"gt.json", "gt.json.tmp.", "gt.json.tmp.12", "gt.json.tmp.12.", "gt.json.tmp.x.3",
-                           "gt.json.tmp.12.3x", "gt.json.tmp.0.3", "gt.json.tmp.-4.3", ".tmp.12.3", "plan.tmp.json"}) {
+                           "gt.json.tmp.12.3x", "gt.json.tmp.0.3", "gt.json.tmp.-4.3",
+                           "gt.json.tmp.4294967295.0", "gt.json.tmp.4294967296.0", "gt.json.tmp.99999999999999999999.0", ".tmp.12.3", "plan.tmp.json"}) {
     INFO(name);
     CHECK_FALSE(parse_temporary_name(name).has_value());
   }

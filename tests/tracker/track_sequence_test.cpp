@@ -398,14 +398,15 @@ TEST_CASE("start from far: crank3 from 30 deg off in clutter is searched, though
   const int crank = sc.mechanism_model().joint_index("crank");
   REQUIRE(crank >= 0);
   // A user's rough start, beside the sequence (whose init.json is synth's).
-  const std::filesystem::path init = so.out.parent_path() / "crank3_init_30_off.json";
+  const std::filesystem::path work = test::scratch("crank3_init_30_off_work");
+  const std::filesystem::path init = work / "init.json";
   write_text(init, std::string(R"({"format": "lctrack-init/1", "base": {"position_m": [0, 0, 0.04], "rpy_deg": [0, 0, 0]},
                         "joints_deg": {"crank": )") +
                        std::to_string(to_state(truth.frames[0]).theta[crank] * 180.0 / M_PI + 30.0) + "}}");
   TrackRunOptions opt;
   opt.sequence.dir = so.out;
   opt.sequence.init = init;
-  opt.out_dir = so.out.parent_path() / "crank3_init_30_off_track";
+  opt.out_dir = work / "track";
   const TrackRunSummary summary = track_sequence(opt);
   CHECK(summary.lost_frames == 0);
   const StateFile back = read_state_file(opt.out_dir / "track.json");
