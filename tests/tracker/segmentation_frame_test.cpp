@@ -21,6 +21,7 @@
 #include "synth/synthesizer.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/segmentation.hpp"
+#include "tests/tracker/test_sequences.hpp"
 
 namespace lct {
 namespace {
@@ -41,15 +42,7 @@ cv::Mat tracked_mask(const cv::Mat& labels, const Mechanism& mechanism) {
 
 TEST_CASE("segmentation of a synth frame from a prior 5 deg off in the crank reaches IoU >= 0.9 and beats the prior",
           "[tracker][segmentation]") {
-  Scenario scenario = load_scenario(fs::path(LCTRACK_SOURCE_DIR) / "scenarios/piston/scenario.json");
-  synth::SynthOverrides o;
-  o.frames = 40;
-  o.width = 320;
-  o.height = 240;
-  o.background = Background::kClutter;
-  o.distractors = 2;
-  o.noise_sigma = 3.0;
-  synth::apply_overrides(scenario, o);
+  const Scenario scenario = test::clutter_scenario("piston", 40, 320, 240);
   synth::SynthOptions so;
   so.out = fs::path(LCTRACK_TRACKER_TMP) / "segmentation_frame";
   fs::remove_all(so.out);

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,7 @@
 #include "scenarios/ground_truth.hpp"
 #include "scenarios/scenario.hpp"
 #include "scenarios/state_io.hpp"
+#include "synth/synthesizer.hpp"
 #include "tracker/sequence.hpp"
 
 namespace lct::test {
@@ -54,6 +57,24 @@ inline Scenario piston_scenario(int width, int height) {
     c.camera.width = width;
     c.camera.height = height;
   }
+  return sc;
+}
+
+/// A seed scenario dressed as the benches dress it (clutter, 2 distractors,
+/// noise 3: bench/init_from_far.sh) for synth, with `frames` frames of
+/// width x height and, when given, the seed.
+inline Scenario clutter_scenario(const std::string& name, int frames, int width, int height,
+                                 std::optional<std::uint64_t> seed = std::nullopt) {
+  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios" / name / "scenario.json");
+  synth::SynthOverrides o;
+  o.frames = frames;
+  o.width = width;
+  o.height = height;
+  o.seed = seed;
+  o.background = Background::kClutter;
+  o.distractors = 2;
+  o.noise_sigma = 3.0;
+  synth::apply_overrides(sc, o);
   return sc;
 }
 

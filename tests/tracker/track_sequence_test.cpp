@@ -381,16 +381,7 @@ TEST_CASE("start from far: crank3 from 30 deg off in clutter is searched, though
   // alone, frame 0 ended 16.4 deg off with a confidence of 0.86 (the gap
   // has no baseline on frame 0): that track moved the crank 14 deg, more
   // than half the search grid's step, so the search runs and finds it.
-  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/crank3/scenario.json");
-  synth::SynthOverrides o;
-  o.frames = 3;
-  o.width = 320;
-  o.height = 240;
-  o.seed = 5;
-  o.background = Background::kClutter;
-  o.distractors = 2;
-  o.noise_sigma = 3.0;
-  synth::apply_overrides(sc, o);
+  const Scenario sc = test::clutter_scenario("crank3", 3, 320, 240, 5);
   synth::SynthOptions so;
   so.out = test::scratch("crank3_init_30_off");
   synth::synthesize(sc, so);
