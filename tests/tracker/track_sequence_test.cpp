@@ -363,6 +363,20 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
     }
   }
 
+  SECTION("the moved-far search needs the constraints: with them off, 8 deg off is tracked from init.json alone") {
+    write_text(dir / "init.json", std::string(R"({"format": "lctrack-init/1", "mechanism": "piston", )") + base.str() +
+                                      ", \"joints_deg\": {\"crank\": " + std::to_string(crank_deg + 8.0) + "}}");
+    TrackRunOptions opt;
+    opt.sequence.dir = dir;
+    opt.out_dir = dir / "out-constraints-off";
+    opt.overrides["constraints"] = "off";
+    track_sequence(opt);
+    const StateFile back = read_state_file(opt.out_dir / "track.json");
+    REQUIRE_FALSE(back.frames.empty());
+    CHECK_FALSE(*back.frames[0].extras.flag("lost"));
+    CHECK(*back.frames[0].extras.number("hypotheses") == 0);
+  }
+
   SECTION("with init_search off, an init without the crank is an error naming init.json") {
     write_text(dir / "init.json", std::string(R"({"format": "lctrack-init/1", )") + base.str() + "}");
     TrackRunOptions opt;
