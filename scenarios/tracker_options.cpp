@@ -100,7 +100,8 @@ void visit_tracker(O& o, V&& v) {
   v("lost_iou", o.lost_iou);
   v("lost_gap_px", o.lost_gap_px);
   v("lost_gap_ratio", o.lost_gap_ratio);
-  v("lost_gap_floor_px", o.lost_gap_floor_px);
+  v("lost_gap_floor_mrad", o.lost_gap_floor_mrad);
+  v("retry_gap_floor_px", o.retry_gap_floor_px);
   v("lost_contrast_ratio", o.lost_contrast_ratio);
   v("lost_baseline_frames", o.lost_baseline_frames);
   v("lost_baseline_min_frames", o.lost_baseline_min_frames);
@@ -323,8 +324,10 @@ std::optional<OptionError> TrackerOptions::check() const {
   if (!(lost_gap_px > 0.0) || !std::isfinite(lost_gap_px)) return bad("lost_gap_px", lost_gap_px, "a finite value > 0 px");
   if (!(lost_gap_ratio == 0.0 || lost_gap_ratio >= 1.0) || !std::isfinite(lost_gap_ratio))
     return bad("lost_gap_ratio", lost_gap_ratio, "0 (no relative limit) or a finite ratio >= 1");
-  if (!(lost_gap_floor_px > 0.0 && lost_gap_floor_px <= lost_gap_px))
-    return bad("lost_gap_floor_px", lost_gap_floor_px, "a value > 0 px and <= lost_gap_px");
+  if (!(lost_gap_floor_mrad > 0.0) || !std::isfinite(lost_gap_floor_mrad))
+    return bad("lost_gap_floor_mrad", lost_gap_floor_mrad, "a finite value > 0 mrad");
+  if (!(retry_gap_floor_px > 0.0) || !std::isfinite(retry_gap_floor_px))
+    return bad("retry_gap_floor_px", retry_gap_floor_px, "a finite value > 0 px");
   if (!(lost_contrast_ratio >= 0.0 && lost_contrast_ratio < 1.0))
     return bad("lost_contrast_ratio", lost_contrast_ratio, "a ratio in [0, 1)");
   if (lost_baseline_frames < 1) return bad("lost_baseline_frames", lost_baseline_frames, "an integer >= 1");

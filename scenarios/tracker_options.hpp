@@ -185,12 +185,21 @@ struct TrackerOptions {
   /// lost_baseline_quantile of the gaps of the last lost_baseline_frames
   /// frames not lost: a low quantile, so that a run of poor frames that
   /// stayed under the limits does not raise it), though never below
-  /// lost_gap_floor_px. Calibrated on the CI gates and the piston-swing
-  /// preset (BENCHMARKS.md, "Lost flag").
+  /// lost_gap_floor_mrad (as an angle: the gap of a track some degrees
+  /// off grows with the focal length, in pixels). Calibrated on the CI
+  /// gates and the piston-swing preset (BENCHMARKS.md, "Lost flag").
   double lost_iou = 0.5;          ///< in [0, 1]
   double lost_gap_px = 0.8;       ///< absolute gap limit, px, > 0
   double lost_gap_ratio = 4.0;    ///< relative limit over the baseline, ≥ 1; 0: none
-  double lost_gap_floor_px = 0.2; ///< the relative limit is never below this, px, in (0, lost_gap_px]
+  /// The relative limit is never below this, mrad (× the camera's focal
+  /// length, px: 0.2 px at the 320×240 presets' 300 px, 0.4 px at 640×480;
+  /// never above lost_gap_px), > 0.
+  double lost_gap_floor_mrad = 0.67;
+  /// A frame tracked from its prediction is tracked again coarse to fine
+  /// when lost, or when some camera's gap exceeds the relative limit with
+  /// this floor, px (the flag's floor before it was an angle: the retry keeps
+  /// the more confident track, so it may be more eager than the flag), > 0.
+  double retry_gap_floor_px = 0.2;
   /// A frame is also lost when some camera's colour contrast (TrackResult)
   /// falls below this times its median over the baseline frames: the
   /// segmentation of a featureless region stays at its prior, so an object

@@ -284,14 +284,26 @@ std::optional<double> Tracker::baseline_value(const std::vector<double>& history
   return gap_scratch_[k];
 }
 
-double Tracker::gap_limit(int camera) {
+double Tracker::lost_gap_floor_px(int camera) const {
+  // The flag's floor is an angle: a track some degrees off sticks out by a
+  // gap that grows with the focal length (the piston swing's frames 5-9 deg
+  // off: 0.18-0.3 px at 320x240, 0.43-0.62 px at 640x480), while a good
+  // 640x480 track's gap reached 0.35 px (the pantograph-free on a plain
+  // background, whose frame 0 from an exact init has a gap of 0: with a
+  // floor of 0.2 px there frames 4-7 were flagged, every joint within 0.5
+  // deg).
+  const PinholeCamera& cam = cameras_[camera];
+  return options_.lost_gap_floor_mrad * 1e-3 * 0.5 * (cam.K(0, 0) + cam.K(1, 1));
+}
+
+double Tracker::gap_limit(int camera, double floor_px) {
   double limit = options_.lost_gap_px;
   if (options_.lost_gap_ratio > 0.0 && gap_count_[camera] >= options_.lost_baseline_min_frames) {
     const double q = options_.lost_baseline_quantile;
     const std::optional<double> baseline = baseline_value(gap_history_[camera], gap_count_[camera], [q](std::size_t n) {
       return static_cast<std::size_t>(q * static_cast<double>(n - 1));
     });
-    if (baseline) limit = std::min(limit, std::max(options_.lost_gap_floor_px, options_.lost_gap_ratio * *baseline));
+    if (baseline) limit = std::min(limit, std::max(floor_px, options_.lost_gap_ratio * *baseline));
   }
   return limit;
 }
@@ -795,7 +807,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   double confidence = failed ? 0.0 : 1.0;
   bool gross = failed;  // lost beyond the gap rule: no velocity from this frame
   for (int c = 0; c < num_cams; ++c) {
-    result.gap_limit_px[c] = gap_limit(c);
+    result.gap_limit_px[c] = gap_limit(c, lost_gap_floor_px(c));
     if (!fine.observed[c]) {
       confidence = 0.0;
       gross = true;
@@ -812,6 +824,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     if (!worst) continue;
     result.silhouette_iou[c] = worst->iou;
     result.silhouette_gap_px[c] = worst->gap_px;
+    out.doubtful = out.doubtful || worst->gap_px > gap_limit(c, options_.retry_gap_floor_px);
     const double ratio = worst->gap_px / std::max(result.gap_limit_px[c], 1e-9);
     double camera_confidence = 1.0 / (1.0 + ratio * ratio);
     // The colours: after agreement() renders_[c] shows the solved state
@@ -835,6 +848,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   result.residual_px = solved ? residual_px(state) : 0.0;
   result.confidence = confidence;
   result.lost = !(confidence >= 0.5);
+  out.doubtful = out.doubtful || result.lost;
   result.state = state;
   out.gross = gross;
   return out;
@@ -845,6 +859,7 @@ Tracker::Attempt Tracker::unsolved_attempt() const {
   Attempt out;
   out.start = current_;
   out.gross = true;
+  out.doubtful = true;
   TrackResult& r = out.result;
   r.state = current_;
   r.correspondences.assign(num_cams, 0);
@@ -891,7 +906,12 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   Attempt best = frame_ == 0 && search_at_start_ ? unsolved_attempt() : attempt(images, start, rounds, fast, predicted);
   bool holds_best = true;  // the modalities hold the observations of best's track
   const bool init_lost = frame_ == 0 && !search_at_start_ && best.result.lost;
-  const bool retry = pyramid && (init_lost || (frame_ > 0 && best.result.lost && !best.coarse));
+  // A frame is tracked again when its track is doubtful, a gap above the
+  // retry floor: a retry keeps the more confident track, so a needless one
+  // costs only time (the 640x480 piston swing retried on gaps of 0.2-0.4 px
+  // that the flag's floor of 0.4 px there does not call lost: without
+  // those retries its rms went 0.93 -> 1.70 deg, 2 frames 5 deg off).
+  const bool retry = pyramid && (init_lost || (frame_ > 0 && best.doubtful && !best.coarse));
   if (retry) {
     Attempt again = attempt(images, start, rounds, true, predicted);
     TrackTiming both = best.result.timing;

@@ -163,6 +163,7 @@ class Tracker {
   struct Attempt {
     TrackResult result;
     bool gross = false;
+    bool doubtful = false;  ///< lost, or some camera's gap above its limit with retry_gap_floor_px as the floor
     State start;     ///< where it started
     int rounds = 0;  ///< with how many rounds at most
     bool coarse = false;  ///< the pyramid's coarse levels first
@@ -241,8 +242,12 @@ class Tracker {
   double max_motion_px(const std::vector<PinholeCamera>& cameras, const State& a, const State& b);
   State predict() const;
   /// Camera c's gap limit: lost_gap_px, or the relative limit over the
-  /// baseline once it has lost_baseline_min_frames frames.
-  double gap_limit(int camera);
+  /// baseline once it has lost_baseline_min_frames frames, never below
+  /// floor_px (lost_gap_floor_px(c) for the flag, retry_gap_floor_px for
+  /// the retry).
+  double gap_limit(int camera, double floor_px);
+  /// The lost flag's floor of camera c's relative limit, px: lost_gap_floor_mrad × its focal length.
+  double lost_gap_floor_px(int camera) const;
   /// The index_of(n)-th smallest of the finite values among the first
   /// `count` of a baseline ring (n of them; none when n = 0), via gap_scratch_.
   template <class IndexOf>

@@ -39,7 +39,8 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   o.lost_iou = 0.4;
   o.lost_gap_px = 1.1;
   o.lost_gap_ratio = 2.5;
-  o.lost_gap_floor_px = 0.15;
+  o.lost_gap_floor_mrad = 0.5;
+  o.retry_gap_floor_px = 0.3;
   o.lost_baseline_frames = 40;
   o.lost_baseline_quantile = 0.5;
   o.lost_baseline_min_frames = 3;
@@ -69,6 +70,8 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   CHECK(back.modalities == o.modalities);
   CHECK(back.segmentation.refine_iterations == 3);
   CHECK(back.lost_gap_px == 1.1);
+  CHECK(back.lost_gap_floor_mrad == 0.5);
+  CHECK(back.retry_gap_floor_px == 0.3);
   CHECK(back.lost_baseline_frames == 40);
   CHECK(back.lost_baseline_min_frames == 3);
   CHECK(back.correspondences.robust == RobustLoss::kTukey);
@@ -116,8 +119,9 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"segmentation", {{"band_px", 2}}}}), Contains("tracker.segmentation.band_px"));
   CHECK_THAT(parse_error(json{{"lost_gap_px", 0}}), Contains("tracker.lost_gap_px: expected a finite value > 0 px"));
   CHECK_THAT(parse_error(json{{"lost_gap_ratio", 0.5}}), Contains("tracker.lost_gap_ratio: expected 0 (no relative limit)"));
-  CHECK_THAT(parse_error(json{{"lost_gap_floor_px", 0}}), Contains("tracker.lost_gap_floor_px: expected a value > 0 px"));
-  CHECK_THAT(parse_error(json{{"lost_gap_floor_px", 0.9}}), Contains("<= lost_gap_px"));
+  CHECK_THAT(parse_error(json{{"lost_gap_floor_mrad", 0}}), Contains("tracker.lost_gap_floor_mrad: expected a finite value > 0 mrad"));
+  CHECK_THAT(parse_error(json{{"lost_gap_floor_mrad", -1}}), Contains("tracker.lost_gap_floor_mrad: expected a finite value > 0 mrad"));
+  CHECK_THAT(parse_error(json{{"retry_gap_floor_px", 0}}), Contains("tracker.retry_gap_floor_px: expected a finite value > 0 px"));
   CHECK_THAT(parse_error(json{{"lost_baseline_frames", 0}}), Contains("tracker.lost_baseline_frames"));
   CHECK_THAT(parse_error(json{{"lost_baseline_quantile", 1.5}}), Contains("tracker.lost_baseline_quantile"));
   CHECK_THAT(parse_error(json{{"lost_baseline_frames", 10}, {"lost_baseline_min_frames", 11}}),

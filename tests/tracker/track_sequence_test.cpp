@@ -425,6 +425,47 @@ TEST_CASE("start from far: crank3 from 30 deg off in clutter is searched, though
   }
 }
 
+TEST_CASE("lost flag: the 640x480 pantograph-free on a plain background is never flagged, its gap floor scaled to the focal length",
+          "[tracker][tracking][lost]") {
+  // From an exact init.json on a plain background frame 0's gap is 0, so
+  // the relative limit sat at its floor while frames 1-3 were kept. With the
+  // floor 0.2 px whatever the camera, frames 4-7 (gap 0.25-0.33 px, every
+  // joint within 0.5 deg) were flagged lost at 640x480. As an angle (0.67
+  // mrad: 0.2 px at 320x240, 0.4 px here) they are not.
+  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/pantograph/scenario.json",
+                              "pantograph-free");
+  synth::SynthOverrides o;
+  o.frames = 9;
+  o.width = 640;
+  o.height = 480;
+  o.background = Background::kPlain;
+  o.distractors = 0;
+  synth::apply_overrides(sc, o);
+  synth::SynthOptions so;
+  so.out = test::scratch("pantograph_free_plain");
+  synth::synthesize(sc, so);
+  const StateFile truth = read_state_file(so.out / "gt.json");
+  TrackRunOptions opt;
+  opt.sequence.dir = so.out;
+  opt.out_dir = test::scratch("pantograph_free_plain_track");
+  const TrackRunSummary summary = track_sequence(opt);
+  CHECK(summary.lost_frames == 0);
+  const StateFile back = read_state_file(opt.out_dir / "track.json");
+  REQUIRE(back.frames.size() == 9);
+  const double floor_px = TrackerOptions{}.lost_gap_floor_mrad * 1e-3 * sc.cameras[0].camera.K(0, 0);
+  CHECK(floor_px == Approx(0.402));
+  for (std::size_t f = 0; f < back.frames.size(); ++f) {
+    INFO("frame " << f);
+    const FrameExtras& x = back.frames[f].extras;
+    CHECK_FALSE(*x.flag("lost"));
+    const std::vector<double> limits = x.array("gap_limit_px").value_or(std::vector<double>{});
+    CHECK(limits.size() == 2);
+    for (double limit : limits) CHECK(limit >= floor_px - 1e-9);
+    const State s = to_state(back.frames[f]), t = to_state(truth.frames[f]);
+    for (int j = 0; j < sc.mechanism.num_joints(); ++j) CHECK(std::abs(test::wrap_deg(s.theta[j] - t.theta[j])) < 2.0);
+  }
+}
+
 TEST_CASE("a model projected entirely out of view: every frame lost, the start state kept, no NaN",
           "[tracker][tracking]") {
   const Scenario sc = test::piston_scenario(320, 240);
