@@ -70,4 +70,14 @@ void validate(const Mechanism& model) {
   }
 }
 
+double wrap_angle(double radians) {
+  double a = std::remainder(radians, 2.0 * M_PI);  // [−π, π]
+  if (a <= -M_PI) a += 2.0 * M_PI;
+  return a;
+}
+
+double joint_difference(const Joint& joint, double from, double to) {
+  return joint.type == JointType::kRevolute ? wrap_angle(to - from) : to - from;
+}
+
 }  // namespace lct

@@ -83,6 +83,13 @@ struct Mechanism {
 /// non-finite axes, constraints on unknown links.
 void validate(const Mechanism& model);
 
+/// An angle wrapped to (−π, π].
+double wrap_angle(double radians);
+
+/// to − from for two values of `joint`: wrapped to (−π, π] for a revolute
+/// joint (rad), as it is for a prismatic one (m).
+double joint_difference(const Joint& joint, double from, double to);
+
 /// The state of a mechanism: base pose and joint values (rad or m).
 struct State {
   SE3 T_world_base = SE3::Identity();

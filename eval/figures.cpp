@@ -4,6 +4,8 @@
 #include <limits>
 #include <numbers>
 
+#include "core/mechanism.hpp"
+
 namespace lct::eval {
 namespace {
 

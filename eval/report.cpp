@@ -288,8 +288,8 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
       std::vector<double> qg(n_joints), e(n_joints);
       for (int j = 0; j < n_joints; ++j) {
         qg[j] = joint_display(j, g.joints[j]);
-        const double d = fr.joints[j] - g.joints[j];
-        e[j] = mechanism.joints[j].type == JointType::kRevolute ? wrap_angle(d) * kRadToDeg : d * kMToMm;
+        const double d = joint_difference(mechanism.joints[j], g.joints[j], fr.joints[j]);
+        e[j] = d * (mechanism.joints[j].type == JointType::kRevolute ? kRadToDeg : kMToMm);
       }
       s.gt_joints.push_back(qg);
       s.joint_error.push_back(e);

@@ -9,12 +9,6 @@
 
 namespace lct::eval {
 
-double wrap_angle(double radians) {
-  double a = std::remainder(radians, 2.0 * std::numbers::pi);  // [-π, π]
-  if (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
-  return a;
-}
-
 Stats compute_stats(const std::vector<double>& values) {
   Stats s;
   if (values.empty()) return s;

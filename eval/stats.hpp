@@ -6,9 +6,6 @@
 
 namespace lct::eval {
 
-/// Wraps an angle difference to (-π, π].
-double wrap_angle(double radians);
-
 struct Stats {
   int count = 0;
   double mean = 0.0;

@@ -535,7 +535,7 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
     if (!trust_init) return 1;
     for (int j : assembly_.driving_joints) {
       if (mechanism_.joints[j].type != JointType::kRevolute) continue;
-      const double d = std::remainder(r.state.theta[j] - anchor.theta[j], 2.0 * M_PI);
+      const double d = wrap_angle(r.state.theta[j] - anchor.theta[j]);
       if (std::abs(d) > kInitTrustRad) return 1;
     }
     return 2;
@@ -932,9 +932,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   bool init_moved = false;
   if (frame_ == 0 && !search_at_start_ && !init_lost && options_.solver.constraint_mode != ConstraintMode::kOff)
     for (int j : assembly_.driving_joints) {
-      const double moved = mechanism_.joints[j].type == JointType::kRevolute
-                               ? std::remainder(best.result.state.theta[j] - start.theta[j], 2.0 * M_PI)
-                               : best.result.state.theta[j] - start.theta[j];
+      const double moved = joint_difference(mechanism_.joints[j], start.theta[j], best.result.state.theta[j]);
       init_moved = init_moved || std::abs(moved) > 0.5 * search_step(j);
     }
   bool search = false;

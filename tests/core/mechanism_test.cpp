@@ -1,5 +1,7 @@
 #include "core/mechanism.hpp"
 
+#include <cmath>
+
 #include <catch2/catch.hpp>
 
 #include "core/error.hpp"
@@ -7,6 +9,27 @@
 
 using namespace lct;
 using Catch::Matchers::Contains;
+
+TEST_CASE("wrap_angle maps angles into the interval from -pi (open) to pi (closed)", "[mechanism]") {
+  const double pi = M_PI;
+  CHECK(wrap_angle(0.0) == 0.0);
+  CHECK(wrap_angle(pi) == Approx(pi));
+  CHECK(wrap_angle(-pi) == Approx(pi));
+  CHECK(wrap_angle(3 * pi + 0.1) == Approx(-pi + 0.1));
+  CHECK(wrap_angle(6 * pi + 0.25) == Approx(0.25));
+  CHECK(wrap_angle(-0.3 - 4 * pi) == Approx(-0.3));
+}
+
+TEST_CASE("joint_difference wraps a revolute joint's difference, not a prismatic one's", "[mechanism]") {
+  Joint revolute, prismatic;
+  revolute.type = JointType::kRevolute;
+  prismatic.type = JointType::kPrismatic;
+  CHECK(joint_difference(revolute, 0.1, 0.3) == Approx(0.2));
+  CHECK(joint_difference(revolute, 3.0, -3.0) == Approx(2.0 * M_PI - 6.0));  // across ±π the short way
+  CHECK(joint_difference(revolute, 0.0, 4.0 * M_PI + 0.5) == Approx(0.5));
+  CHECK(joint_difference(prismatic, 3.0, -3.0) == Approx(-6.0));
+  CHECK(joint_difference(prismatic, 0.0, 4.0 * M_PI + 0.5) == Approx(4.0 * M_PI + 0.5));
+}
 
 TEST_CASE("validate accepts the test mechanisms", "[mechanism]") {
   CHECK_NOTHROW(validate(test::slider_crank()));

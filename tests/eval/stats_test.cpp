@@ -8,16 +8,6 @@
 using namespace lct;
 using namespace lct::eval;
 
-TEST_CASE("wrap_angle maps angles into the interval from -pi (open) to pi (closed)", "[stats]") {
-  const double pi = std::numbers::pi;
-  CHECK(wrap_angle(0.0) == 0.0);
-  CHECK(wrap_angle(pi) == Approx(pi));
-  CHECK(wrap_angle(-pi) == Approx(pi));
-  CHECK(wrap_angle(3 * pi + 0.1) == Approx(-pi + 0.1));
-  CHECK(wrap_angle(6 * pi + 0.25) == Approx(0.25));
-  CHECK(wrap_angle(-0.3 - 4 * pi) == Approx(-0.3));
-}
-
 TEST_CASE("compute_stats against hand-computed values", "[stats]") {
   const Stats s = compute_stats({1.0, 2.0, 3.0, 4.0});
   CHECK(s.count == 4);
