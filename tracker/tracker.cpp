@@ -459,14 +459,18 @@ Tracker::Attempt Tracker::recover(const std::vector<cv::Mat>& images, Attempt fr
   const int n = search_values_per_joint();
   std::vector<std::vector<double>> values(k);
   for (int d = 0; d < k; ++d) {
-    const Joint& joint = mechanism_.joints[assembly_.driving_joints[d]];
-    const double last = anchor.theta[assembly_.driving_joints[d]];
-    if (frame_ == 0 && search_at_start_ && start_known_[assembly_.driving_joints[d]]) {
+    // The grid's step is search_step's, which frame 0's moved-far rule
+    // compares with: one place decides how finely a joint is searched.
+    const int jd = assembly_.driving_joints[d];
+    const Joint& joint = mechanism_.joints[jd];
+    const double last = anchor.theta[jd];
+    const double step = search_step(jd);
+    if (frame_ == 0 && search_at_start_ && start_known_[jd]) {
       values[d].push_back(last);  // given by init.json: only the missing driving joints are searched
     } else if (std::isfinite(joint.lower) && std::isfinite(joint.upper)) {
-      for (int i = 0; i < n; ++i) values[d].push_back(joint.lower + (joint.upper - joint.lower) * (i + 0.5) / n);
+      for (int i = 0; i < n; ++i) values[d].push_back(joint.lower + step * (i + 0.5));
     } else if (joint.type == JointType::kRevolute) {
-      for (int i = 0; i < n; ++i) values[d].push_back(last + 2.0 * M_PI * i / n);
+      for (int i = 0; i < n; ++i) values[d].push_back(last + step * i);
     } else {
       values[d].push_back(last);
     }
