@@ -71,4 +71,12 @@ run "pantograph-free: base 2 cm/10 deg off" "$work/pf" \
 run "pantograph-free: base off, a0 30 off" "$work/pf" \
   "{\"format\": \"lctrack-init/1\", $pf_off, \"joints_deg\": {\"a0\": $(deg "$a0" 30)}}"
 run "pantograph-free: base off only" "$work/pf" "{\"format\": \"lctrack-init/1\", $pf_off}"
+# The same sequence with depth images (synth --depth, the default noise):
+# the depth modality sees the tilt the silhouettes hardly do.
+"$L" synth --scenario scenarios/pantograph/scenario.json --preset pantograph-free --out "$work/pfd" --frames 12 \
+  --size 320x240 --seed 5 --background clutter --noise 3 --depth > /dev/null
+run "pantograph-free + depth: base 2 cm/10 deg off" "$work/pfd" \
+  "{\"format\": \"lctrack-init/1\", $pf_off, \"joints_deg\": {\"a0\": $(deg "$a0" 0)}}"
+run "pantograph-free + depth: base off, a0 30 off" "$work/pfd" \
+  "{\"format\": \"lctrack-init/1\", $pf_off, \"joints_deg\": {\"a0\": $(deg "$a0" 30)}}"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
