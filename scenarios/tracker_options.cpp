@@ -356,8 +356,17 @@ TrackerOptions parse_tracker_options(const json& j, const std::string& file, con
                                      UnknownKeys unknown) {
   const jr::Context ctx{file, warnings};
   TrackerOptions o = base;
+  // The flag's floor was a pixel count until it became an angle: sequences
+  // synthesized before carry the old key (synth writes every option).
+  const char* const replaced_floor = "lost_gap_floor_px";
+  if (j.is_object() && j.contains(replaced_floor)) {
+    const std::string what = std::string("replaced by lost_gap_floor_mrad (the floor as an angle, × the camera's focal "
+                                         "length; 0.2 px at a focal length of 300 px is 0.67 mrad)");
+    if (unknown == UnknownKeys::kReject) jr::fail(ctx, jr::join(path, replaced_floor), what);
+    if (warnings) warnings->push_back(file + ": " + jr::join(path, replaced_floor) + ": " + what + ": ignored");
+  }
   read_object(ctx, j, path, o, [](auto& t, auto&& v) { visit_tracker(t, v); }, unknown,
-              {"solver", "segmentation", "correspondences", "depth"});
+              {"solver", "segmentation", "correspondences", "depth", replaced_floor});
   if (const json* s = jr::optional(j, "solver"))
     read_object(ctx, *s, jr::join(path, "solver"), o.solver, [](auto& t, auto&& v) { visit_solver(t, v); }, unknown);
   if (const json* s = jr::optional(j, "segmentation"))

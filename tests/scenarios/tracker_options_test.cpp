@@ -162,6 +162,20 @@ TEST_CASE("tracker options: unknown keys are warned about with their path", "[sc
   CHECK_THAT(warnings[0] + warnings[1], Contains("f.json: tracker.segmentaton") && Contains("tracker.segmentation.windows_px"));
 }
 
+TEST_CASE("tracker options: the replaced lost_gap_floor_px names its successor, ignored in a file, refused on the command line",
+          "[scenarios][tracker_options]") {
+  std::vector<std::string> warnings;
+  const TrackerOptions o =
+      parse_tracker_options(json{{"lost_gap_floor_px", 0.3}}, "seq/scenario.json", "tracker", {}, &warnings);
+  REQUIRE(warnings.size() == 1);
+  CHECK_THAT(warnings[0], Contains("seq/scenario.json: tracker.lost_gap_floor_px: replaced by lost_gap_floor_mrad") &&
+                              Contains(": ignored"));
+  CHECK(o.lost_gap_floor_mrad == TrackerOptions{}.lost_gap_floor_mrad);
+  CHECK_THROWS_WITH(parse_tracker_options(json{{"lost_gap_floor_px", 0.3}}, "the command line", "tracker", {}, nullptr,
+                                          UnknownKeys::kReject),
+                    Contains("the command line: tracker.lost_gap_floor_px: replaced by lost_gap_floor_mrad"));
+}
+
 TEST_CASE("a scenario file's tracker object is the tree, checked with the scenario's file name",
           "[scenarios][tracker_options][bad_input]") {
   const Scenario piston = load_scenario(test::scenario_path("piston"));
