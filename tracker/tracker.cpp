@@ -296,16 +296,16 @@ double Tracker::lost_gap_floor_px(int camera) const {
   return options_.lost_gap_floor_mrad * 1e-3 * 0.5 * (cam.K(0, 0) + cam.K(1, 1));
 }
 
-double Tracker::gap_limit(int camera, double floor_px) {
-  double limit = options_.lost_gap_px;
-  if (options_.lost_gap_ratio > 0.0 && gap_count_[camera] >= options_.lost_baseline_min_frames) {
-    const double q = options_.lost_baseline_quantile;
-    const std::optional<double> baseline = baseline_value(gap_history_[camera], gap_count_[camera], [q](std::size_t n) {
-      return static_cast<std::size_t>(q * static_cast<double>(n - 1));
-    });
-    if (baseline) limit = std::min(limit, std::max(floor_px, options_.lost_gap_ratio * *baseline));
-  }
-  return limit;
+std::optional<double> Tracker::gap_baseline(int camera) {
+  if (!(options_.lost_gap_ratio > 0.0) || gap_count_[camera] < options_.lost_baseline_min_frames) return std::nullopt;
+  const double q = options_.lost_baseline_quantile;
+  return baseline_value(gap_history_[camera], gap_count_[camera],
+                        [q](std::size_t n) { return static_cast<std::size_t>(q * static_cast<double>(n - 1)); });
+}
+
+double Tracker::gap_limit(const std::optional<double>& baseline, double floor_px) const {
+  if (!baseline) return options_.lost_gap_px;
+  return std::min(options_.lost_gap_px, std::max(floor_px, options_.lost_gap_ratio * *baseline));
 }
 
 void Tracker::set_assembly(const AssemblySpec& assembly) {
@@ -811,7 +811,8 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   double confidence = failed ? 0.0 : 1.0;
   bool gross = failed;  // lost beyond the gap rule: no velocity from this frame
   for (int c = 0; c < num_cams; ++c) {
-    result.gap_limit_px[c] = gap_limit(c, lost_gap_floor_px(c));
+    const std::optional<double> baseline = gap_baseline(c);
+    result.gap_limit_px[c] = gap_limit(baseline, lost_gap_floor_px(c));
     if (!fine.observed[c]) {
       confidence = 0.0;
       gross = true;
@@ -828,7 +829,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     if (!worst) continue;
     result.silhouette_iou[c] = worst->iou;
     result.silhouette_gap_px[c] = worst->gap_px;
-    out.doubtful = out.doubtful || worst->gap_px > gap_limit(c, options_.retry_gap_floor_px);
+    out.doubtful = out.doubtful || worst->gap_px > gap_limit(baseline, options_.retry_gap_floor_px);
     const double ratio = worst->gap_px / std::max(result.gap_limit_px[c], 1e-9);
     double camera_confidence = 1.0 / (1.0 + ratio * ratio);
     // The colours: after agreement() renders_[c] shows the solved state

@@ -241,11 +241,14 @@ class Tracker {
   /// b over the cameras (points behind a camera skipped).
   double max_motion_px(const std::vector<PinholeCamera>& cameras, const State& a, const State& b);
   State predict() const;
-  /// Camera c's gap limit: lost_gap_px, or the relative limit over the
-  /// baseline once it has lost_baseline_min_frames frames, never below
-  /// floor_px (lost_gap_floor_px(c) for the flag, retry_gap_floor_px for
-  /// the retry).
-  double gap_limit(int camera, double floor_px);
+  /// Camera c's baseline gap: the lost_baseline_quantile of its ring, once
+  /// it holds lost_baseline_min_frames frames (none before, or with no
+  /// relative limit).
+  std::optional<double> gap_baseline(int camera);
+  /// A camera's gap limit: lost_gap_px, or with a baseline the relative
+  /// limit over it, never below floor_px (lost_gap_floor_px(c) for the
+  /// flag, retry_gap_floor_px for the retry) nor above lost_gap_px.
+  double gap_limit(const std::optional<double>& baseline, double floor_px) const;
   /// The lost flag's floor of camera c's relative limit, px: lost_gap_floor_mrad × its focal length.
   double lost_gap_floor_px(int camera) const;
   /// The index_of(n)-th smallest of the finite values among the first
