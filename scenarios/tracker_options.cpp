@@ -95,6 +95,7 @@ void visit_tracker(O& o, V&& v) {
   v("outer_iterations", o.outer_iterations);
   v("convergence_px", o.convergence_px);
   v("threads", o.threads);
+  v("extrapolation_max_ratio", o.extrapolation_max_ratio);
   v("first_frame_extra_iterations", o.first_frame_extra_iterations);
   v("constant_velocity", o.constant_velocity);
   v("lost_iou", o.lost_iou);
@@ -318,6 +319,8 @@ std::optional<OptionError> TrackerOptions::check() const {
   if (!(convergence_px >= 0.0) || !std::isfinite(convergence_px))
     return bad("convergence_px", convergence_px, "a finite value >= 0 px");
   if (threads < 1 || threads > limits::kMaxThreads) return bad("threads", threads, range(1, limits::kMaxThreads));
+  if (!(extrapolation_max_ratio >= 0.0 && extrapolation_max_ratio < 1.0))
+    return bad("extrapolation_max_ratio", extrapolation_max_ratio, "a ratio in [0, 1) (0: no extrapolation)");
   if (first_frame_extra_iterations < 0 || first_frame_extra_iterations > max_it)
     return bad("first_frame_extra_iterations", first_frame_extra_iterations, range(0, max_it));
   if (!(lost_iou >= 0.0 && lost_iou <= 1.0)) return bad("lost_iou", lost_iou, "an IoU in [0, 1]");

@@ -173,6 +173,19 @@ struct TrackerOptions {
   /// thread (which also renders) takes jobs too. 2: the two cameras of a
   /// stereo rig in parallel.
   int threads = 2;
+  /// Extrapolation over the outer rounds of a frame tracked from its
+  /// prediction (not in its coarse-to-fine retry): when a solve's step is ρ
+  /// times the round before's (their largest image motion of a model point)
+  /// in nearly the same direction, with 0.2 < ρ < this ratio, the state
+  /// moves on by ρ / (1 − ρ) of it, the sum of the steps still to come if
+  /// each keeps shrinking by ρ (tracker/round_extrapolation.hpp). In
+  /// [0, 1); 0: none. Off by default: it helps where the rounds creep and
+  /// 5 of them do not converge (the pantograph scenario turns it on with 4
+  /// rounds: on its 640×480 pantograph-free, a0 rms 0.084 -> 0.061 deg, max
+  /// 0.420 -> 0.155 deg, at 0.83× the CPU), but on the crank3 gate, whose
+  /// rounds converge in 3, it took the rms from 0.374 to 0.410 deg
+  /// (BENCHMARKS.md "Real time").
+  double extrapolation_max_ratio = 0.0;
   int first_frame_extra_iterations = 10;  ///< outer rounds added on frame 0 (init.json only roughly right), ≥ 0
   bool constant_velocity = true;  ///< predict θ (and a free base) with the last frame-to-frame motion; false: start from the last state
   /// The lost flag and confidence (tracker/tracker.hpp TrackResult). A
@@ -241,8 +254,9 @@ struct TrackerOptions {
   /// a reversal, which the next frame likely shares. Beyond about
   /// max_distance_px the full-size rounds cannot reach the answer. Any
   /// frame lost when tracked from its prediction at full size alone is
-  /// tracked again coarse to fine, and the more confident track is kept:
-  /// that catches a fast start (frame 1 has no velocity to predict with).
+  /// tracked again coarse to fine, and the more confident track is kept
+  /// (a lost retry never replaces a track lost by its gap alone): that
+  /// catches a fast start (frame 1 has no velocity to predict with).
   /// px, ≥ 0; 0: only that retry. Measured: BENCHMARKS.md "Fast motion".
   double coarse_motion_px = 8.0;
   /// Frame 0's search for the driving joints (Tracker::set_assembly): the

@@ -23,6 +23,7 @@
 #include "scenarios/track_extras.hpp"
 #include "tracker/debug.hpp"
 #include "tracker/depth_modality.hpp"
+#include "tracker/round_extrapolation.hpp"
 #include "tracker/silhouette_modality.hpp"
 
 namespace lct {
@@ -591,7 +592,7 @@ State Tracker::predict() const {
 }
 
 Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& images, const State& start, int rounds,
-                                    TrackTiming* timing, bool near) {
+                                    TrackTiming* timing, bool near, bool extrapolate) {
   const int num_cams = static_cast<int>(level.cameras.size());
   auto& modalities = level.modalities;
   Rounds out;
@@ -638,6 +639,11 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
   const WaitOnExit wait_on_exit{*pool_};
   const std::vector<cv::Mat>* depth = level_depth(level);
   bool usable = true;
+  // Extrapolation over the rounds (TrackerOptions::extrapolation_max_ratio):
+  // the last solve's step and image motion (0: no step yet).
+  double last_motion = 0.0;
+  VecX& last_step = round_step_[0];
+  VecX& step = round_step_[1];
   for (int it = 0; it < rounds && usable && !out.converged; ++it) {
     rows_.clear();
     blocks_.clear();
@@ -689,10 +695,17 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
     const SolverSummary summary = solver_.solve(solve_opts, blocks_, state);
     out.termination = summary.termination_type;
     usable = summary.usable;
+    double motion = 0.0;
     if (usable) {
       out.solver_iterations += summary.iterations;
-      if (level.options.convergence_px > 0.0)
-        out.converged = max_motion_px(level.cameras, out.last_start, state) <= level.options.convergence_px;
+      if (level.options.convergence_px > 0.0 || extrapolate)
+        motion = max_motion_px(level.cameras, out.last_start, state);
+      if (level.options.convergence_px > 0.0) out.converged = motion <= level.options.convergence_px;
+    }
+    if (usable && !out.converged && extrapolate && it + 1 < rounds) {
+      extrapolate_rounds(out.last_start, motion, last_motion, last_step, options_.extrapolation_max_ratio, &step, &state);
+      std::swap(last_step, step);
+      last_motion = motion;
     }
     timing->solve_ms += ms_since(t);
     if (!usable) {
@@ -747,15 +760,17 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     const int level_rounds = predicted ? options_.coarse_rounds : options_.pyramid_rounds;
     for (std::size_t l = levels_.size() - 1; l >= 1; --l) {
       const Rounds r = run_rounds(levels_[l], level_images(levels_[l], images), from, level_rounds, &result.timing,
-                                  false);
+                                  false, false);
       if (r.solved) from = r.state;
       result.iterations += r.iterations;
       result.solver_iterations += r.solver_iterations;
     }
   }
   // Frame 0 starts from init.json and a search from a hypothesis, only
-  // roughly right: no round of theirs is a refinement.
-  const Rounds fine = run_rounds(levels_[0], images, from, rounds, &result.timing, predicted);
+  // roughly right: no round of theirs is a refinement. The rounds after
+  // the coarse levels are not extrapolated either: a retry's start is far.
+  const Rounds fine = run_rounds(levels_[0], images, from, rounds, &result.timing, predicted,
+                                 predicted && !coarse && options_.extrapolation_max_ratio > 0.0);
   State state = fine.state;
   const State& last_start = fine.last_start;
   const bool solved = fine.solved;
@@ -921,7 +936,14 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     Attempt again = attempt(images, start, rounds, true, predicted);
     TrackTiming both = best.result.timing;
     both += again.result.timing;
-    holds_best = again.result.confidence > best.result.confidence;
+    // A retry that is lost itself does not replace a track lost by its gap
+    // alone (near the object, the colours where the model is): neither is
+    // confident, and the prediction's follows the motion. On the 250-frame
+    // 640x480 pantograph-free with depth and extrapolated rounds, a lost
+    // coarse-to-fine retry of frame 102 (confidence 0.47, more than the
+    // prediction's) ended 7.8 deg off, and 149 of the 250 frames were lost
+    // (BENCHMARKS.md "Extrapolation over the rounds").
+    holds_best = again.result.confidence > best.result.confidence && !(again.result.lost && !best.gross && frame_ > 0);
     if (holds_best) best = std::move(again);
     best.result.timing = both;
   }

@@ -194,8 +194,10 @@ class Tracker {
     std::vector<char> observed;  ///< per camera: some modality observed it in the last round
   };
   /// `near`: the start is the frame's prediction (CameraView::near).
+  /// `extrapolate`: the rounds are extrapolated (extrapolate_rounds,
+  /// TrackerOptions::extrapolation_max_ratio).
   Rounds run_rounds(Level& level, const std::vector<cv::Mat>& images, const State& start, int rounds,
-                    TrackTiming* timing, bool near);
+                    TrackTiming* timing, bool near, bool extrapolate);
   /// The frame's images at a coarse level (resized once per frame).
   const std::vector<cv::Mat>& level_images(Level& level, const std::vector<cv::Mat>& images);
   /// This frame's depth at the level: level 0's, none at the coarse levels
@@ -272,6 +274,7 @@ class Tracker {
   std::vector<std::vector<Vec3>> roi_points_;  ///< per link: mesh vertices (subsampled) for the ROI, link frame
   std::vector<render::RenderOutput> renders_, tracked_renders_, tracked_cache_;
   std::vector<int> tracked_cache_frame_;  ///< frame of each camera's tracked_cache_ (-1: none)
+  VecX round_step_[2];                    ///< run_rounds' last two solve steps (extrapolate_rounds)
   std::vector<Correspondence> rows_;      ///< point-on-ray rows of the round, every modality and camera
   std::vector<ResidualBlock*> blocks_;    ///< the round's blocks: rows_ first, then the modalities'
   PointOnRayBlock ray_block_;

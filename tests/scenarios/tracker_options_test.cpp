@@ -96,6 +96,7 @@ TEST_CASE("tracker options: one default each, the value that runs today", "[scen
   CHECK(d.solver.constraint_weight == kDefaultConstraintWeight);
   CHECK(d.solver.max_iterations == 10);
   CHECK(d.outer_iterations == 5);
+  CHECK(d.extrapolation_max_ratio == 0.0);
   CHECK(d.modalities == std::vector<std::string>{"silhouette", "depth"});
   CHECK_FALSE(d.check().has_value());
   // An empty object changes nothing; a partial one only its keys.
@@ -115,6 +116,7 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"constraints", "medium"}}), Contains("tracker.constraints: expected \"soft\", \"hard\" or \"off\""));
   CHECK_THAT(parse_error(json{{"correspondences", {{"robust", "cauchy"}}}}), Contains("tracker.correspondences.robust"));
   CHECK_THAT(parse_error(json{{"outer_iterations", 0}}), Contains("tracker.outer_iterations"));
+  CHECK_THAT(parse_error(json{{"extrapolation_max_ratio", 1.0}}), Contains("tracker.extrapolation_max_ratio"));
   CHECK_THAT(parse_error(json{{"lost_iou", 1.5}}), Contains("tracker.lost_iou: expected an IoU in [0, 1]"));
   CHECK_THAT(parse_error(json{{"segmentation", {{"band_px", 2}}}}), Contains("tracker.segmentation.band_px"));
   CHECK_THAT(parse_error(json{{"lost_gap_px", 0}}), Contains("tracker.lost_gap_px: expected a finite value > 0 px"));
