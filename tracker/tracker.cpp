@@ -644,6 +644,9 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
   double last_motion = 0.0;
   VecX& last_step = round_step_[0];
   VecX& step = round_step_[1];
+  // The solved state an extrapolation started from: what the rounds
+  // return when the next round cannot check it (no rows, no usable solve).
+  bool extrapolated = false;
   for (int it = 0; it < rounds && usable && !out.converged; ++it) {
     rows_.clear();
     blocks_.clear();
@@ -689,7 +692,10 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
     int rows = 0;
     for (const ResidualBlock* b : blocks_) rows += b->num_rows();
     out.any_rows = rows > 0;
-    if (!out.any_rows) break;
+    if (!out.any_rows) {
+      if (extrapolated) state = round_solved_;
+      break;
+    }
     out.last_start = state;
     const auto t = Clock::now();
     const SolverSummary summary = solver_.solve(solve_opts, blocks_, state);
@@ -702,14 +708,17 @@ Tracker::Rounds Tracker::run_rounds(Level& level, const std::vector<cv::Mat>& im
         motion = max_motion_px(level.cameras, out.last_start, state);
       if (level.options.convergence_px > 0.0) out.converged = motion <= level.options.convergence_px;
     }
+    if (usable) extrapolated = false;
     if (usable && !out.converged && extrapolate && it + 1 < rounds) {
-      extrapolate_rounds(out.last_start, motion, last_motion, last_step, options_.extrapolation_max_ratio, &step, &state);
+      round_solved_ = state;
+      extrapolated = extrapolate_rounds(out.last_start, motion, last_motion, last_step,
+                                        options_.extrapolation_max_ratio, &step, &state);
       std::swap(last_step, step);
       last_motion = motion;
     }
     timing->solve_ms += ms_since(t);
     if (!usable) {
-      state = out.last_start;
+      state = extrapolated ? round_solved_ : out.last_start;
       out.converged = false;
       break;
     }

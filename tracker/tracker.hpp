@@ -275,6 +275,7 @@ class Tracker {
   std::vector<render::RenderOutput> renders_, tracked_renders_, tracked_cache_;
   std::vector<int> tracked_cache_frame_;  ///< frame of each camera's tracked_cache_ (-1: none)
   VecX round_step_[2];                    ///< run_rounds' last two solve steps (extrapolate_rounds)
+  State round_solved_;                    ///< run_rounds' solved state before an extrapolation
   std::vector<Correspondence> rows_;      ///< point-on-ray rows of the round, every modality and camera
   std::vector<ResidualBlock*> blocks_;    ///< the round's blocks: rows_ first, then the modalities'
   PointOnRayBlock ray_block_;

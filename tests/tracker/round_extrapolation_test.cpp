@@ -74,7 +74,7 @@ TEST_CASE("round extrapolation: no move on a drift, a turn or a near convergence
     const State before = x2;
     CHECK_FALSE(extrapolate_rounds(x1, 0.4 * 0.85, 0.4, last_step, 0.8, &step, &x2));
     CHECK(pose_distance(x2, before) < 1e-12);
-    // The same with a growing step (the 4-stage pantograph's scissor mode).
+    // The same with a growing step (as on the 4-stage pantograph, rho 1.02-1.03).
     CHECK_FALSE(extrapolate_rounds(x1, 0.4 * 1.02, 0.4, last_step, 0.8, &step, &x2));
     CHECK(pose_distance(x2, before) < 1e-12);
   }
