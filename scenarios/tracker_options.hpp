@@ -42,7 +42,8 @@ struct SegmentationOptions {
   int near_iterations = 12;
   /// Steps in the later outer rounds of a frame tracked from its
   /// prediction, ≥ 0; 0: `iterations`. They start from the solved state of
-  /// the round before, close to the answer. Starts from far take
+  /// the round before (moved on by extrapolation_max_ratio when that is
+  /// on), close to the answer. Starts from far take
   /// `iterations` in every round: with 4, a crank 90° off on frame 0 was
   /// held confident and wrong. Measured (640×480 piston, 200 frames,
   /// BENCHMARKS.md "Real time"): 4 steps keep the crank rms (0.075° vs
@@ -174,7 +175,7 @@ struct TrackerOptions {
   /// stereo rig in parallel.
   int threads = 2;
   /// Extrapolation over the outer rounds of a frame tracked from its
-  /// prediction (not in its coarse-to-fine retry): when a solve's step is ρ
+  /// prediction, not in a coarse-to-fine attempt of it: when a solve's step is ρ
   /// times the round before's (their largest image motion of a model point)
   /// in nearly the same direction, with 0.2 < ρ < this ratio, the state
   /// moves on by ρ / (1 − ρ) of it, the sum of the steps still to come if
@@ -255,7 +256,7 @@ struct TrackerOptions {
   /// max_distance_px the full-size rounds cannot reach the answer. Any
   /// frame lost when tracked from its prediction at full size alone is
   /// tracked again coarse to fine, and the more confident track is kept
-  /// (a lost retry never replaces a track lost by its gap alone): that
+  /// (after frame 0, a lost retry never replaces a track lost by its gap alone): that
   /// catches a fast start (frame 1 has no velocity to predict with).
   /// px, ≥ 0; 0: only that retry. Measured: BENCHMARKS.md "Fast motion".
   double coarse_motion_px = 8.0;

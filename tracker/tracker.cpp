@@ -777,7 +777,8 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   }
   // Frame 0 starts from init.json and a search from a hypothesis, only
   // roughly right: no round of theirs is a refinement. The rounds after
-  // the coarse levels are not extrapolated either: a retry's start is far.
+  // the coarse levels are not extrapolated either (a fast frame's, a
+  // retry's): their start was far.
   const Rounds fine = run_rounds(levels_[0], images, from, rounds, &result.timing, predicted,
                                  predicted && !coarse && options_.extrapolation_max_ratio > 0.0);
   State state = fine.state;

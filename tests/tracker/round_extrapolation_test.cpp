@@ -74,7 +74,8 @@ TEST_CASE("round extrapolation: no move on a drift, a turn or a near convergence
     const State before = x2;
     CHECK_FALSE(extrapolate_rounds(x1, 0.4 * 0.85, 0.4, last_step, 0.8, &step, &x2));
     CHECK(pose_distance(x2, before) < 1e-12);
-    // The same with a growing step (as on the 4-stage pantograph, rho 1.02-1.03).
+    // A motion ratio of 1.02, as the 4-stage pantograph's growing steps (the
+    // ratio is what the function is given; x2's step itself is unchanged).
     CHECK_FALSE(extrapolate_rounds(x1, 0.4 * 1.02, 0.4, last_step, 0.8, &step, &x2));
     CHECK(pose_distance(x2, before) < 1e-12);
   }
@@ -96,7 +97,12 @@ TEST_CASE("round extrapolation: no move on a drift, a turn or a near convergence
   }
   SECTION("the option at 0 turns it off") {
     State x2 = creep(target, e, xi, 0.36);
+    const State before = x2;
     CHECK_FALSE(extrapolate_rounds(x1, 0.4 * 0.6, 0.4, last_step, 0.0, &step, &x2));
+    CHECK(pose_distance(x2, before) < 1e-12);
+    // With the ratio on, the same steps are extrapolated.
+    CHECK(extrapolate_rounds(x1, 0.4 * 0.6, 0.4, last_step, 0.8, &step, &x2));
+    CHECK(pose_distance(x2, target) < 1e-9);
   }
 }
 
