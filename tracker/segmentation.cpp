@@ -110,7 +110,8 @@ SegmentationResult Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& p
 }
 
 void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
-                        SegmentationResult* result, const cv::Mat& ignore, int iterations, bool near) {
+                        SegmentationResult* result, const cv::Mat& ignore, int iterations, bool near,
+                        bool finish) {
   const int stats_every = near ? options_.near_stats_every : options_.stats_every;
   const float band_eps = near ? kNearActiveBandEps : kActiveBandEps;
   const int reinit_every = near ? options_.near_reinit_every : options_.reinit_every;
@@ -137,6 +138,8 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
   result->roi = roi;
   result->steps = 0;
   result->evolved = false;
+  result->distance = true;
+  unfinished_ = nullptr;
   phi0.copyTo(result->phi);
   cv::Mat& phi = result->phi;
 
@@ -148,21 +151,43 @@ void Segmenter::segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv:
     for (int step = 0; step < steps; ++step) {
       if (step % stats_every == 0) update_densities(phi);
       descend(phi, phi0);
-      if ((step + 1) % reinit_every == 0 || step + 1 == steps) reinitialise(phi, false, band_eps);
+      if ((step + 1) % reinit_every == 0 && step + 1 < steps) reinitialise(phi, false, band_eps);
     }
-    // Beyond the band Φ only knows its sign: saturate it at ±ceil(band_px).
-    const float far = static_cast<float>(std::ceil(options_.band_px));
-    const int band_tag = stamp_gen_ * kLayerTags;
-    float* p = phi.ptr<float>();
-    for (int i = 0; i < roi.area(); ++i) {
-      const float a = cells_[i].tag >= band_tag ? std::min(std::abs(p[i]), far) : far;
-      p[i] = p[i] > 0.0f ? a : -a;
+    if (finish) {
+      this->finish(phi, band_eps);
+    } else {
+      result->distance = false;
+      unfinished_ = result;
+      unfinished_band_eps_ = band_eps;
     }
     result->steps = steps;
     result->evolved = true;
   }
   cv::compare(phi, 0.0, result->mask, cv::CMP_GT);
   mask_contour(result->mask, cv::Mat(), roi.tl(), &result->contour);
+}
+
+void Segmenter::finish(cv::Mat& phi, float band_eps) {
+  reinitialise(phi, false, band_eps);
+  // Beyond the band Φ only knows its sign: saturate it at ±ceil(band_px).
+  const float far = static_cast<float>(std::ceil(options_.band_px));
+  const int band_tag = stamp_gen_ * kLayerTags;
+  float* p = phi.ptr<float>();
+  const int n = phi.rows * phi.cols;
+  for (int i = 0; i < n; ++i) {
+    const float a = cells_[i].tag >= band_tag ? std::min(std::abs(p[i]), far) : far;
+    p[i] = p[i] > 0.0f ? a : -a;
+  }
+}
+
+void Segmenter::finish_distance(SegmentationResult* result) {
+  if (result == nullptr) throw std::logic_error("Segmenter::finish_distance: result must not be null");
+  if (result->distance) return;
+  if (result != unfinished_)
+    throw std::logic_error("Segmenter::finish_distance: the result is not this segmenter's last segment()'s");
+  finish(result->phi, unfinished_band_eps_);
+  result->distance = true;
+  unfinished_ = nullptr;
 }
 
 void Segmenter::prepare(const cv::Mat& image_bgr, const cv::Rect& roi, const cv::Mat& ignore) {

@@ -57,6 +57,12 @@ struct SegmentationResult {
   int steps = 0;                     ///< descent steps performed (0 when the prior was degenerate)
   bool evolved = false;              ///< false when Φ0 had no inside or no outside pixel, or iterations = 0:
                                      ///< Φ = Φ0 returned
+  /// false: segment() was asked not to finish Φ (`finish` = false), so phi
+  /// is Φ as the last descent step left it, a signed distance only as of
+  /// the last re-initialisation before it, not saturated. Its sign, and so
+  /// mask and contour, are those of the finished Φ: a re-initialisation
+  /// keeps every pixel's sign. Segmenter::finish_distance finishes it.
+  bool distance = true;
 };
 
 /// Signed distance (px) of a binary mask (CV_8UC1, nonzero = inside):
@@ -108,9 +114,20 @@ class Segmenter {
   /// tracker's rounds from a frame's prediction start near the answer:
   /// fewer steps). `near`: such a round, with near_stats_every and
   /// near_reinit_every instead of stats_every and reinit_every.
+  /// `finish` = false skips the re-initialisation after the last step and
+  /// the saturation beyond the band, which only Φ's values need, not its
+  /// sign: the tracker reads the mask and the contour, and Φ only for the
+  /// debug heat map (finish_distance, on demand). result->distance says
+  /// which was done.
   void segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
                SegmentationResult* result, const cv::Mat& ignore = cv::Mat(), int iterations = -1,
-               bool near = false);
+               bool near = false, bool finish = true);
+
+  /// Finishes the Φ of an unfinished result (result->distance false) as
+  /// segment() with `finish` would have: the same values to the bit. The
+  /// result must be the one of this segmenter's last segment() call
+  /// (std::logic_error otherwise); a finished result is left alone.
+  void finish_distance(SegmentationResult* result);
 
   /// Convenience overload returning a fresh result.
   SegmentationResult segment(const cv::Mat& image_bgr, const cv::Mat& phi0, const cv::Rect& roi,
@@ -123,6 +140,8 @@ class Segmenter {
   /// Re-initialises Φ in the band; the descent's band becomes |Φ| <
   /// min(band_px, band_eps·ε) (kActiveBandEps, kNearActiveBandEps).
   void reinitialise(cv::Mat& phi, bool full_scan, float band_eps);
+  /// The last re-initialisation and the saturation beyond the band (segment's end).
+  void finish(cv::Mat& phi, float band_eps);
   void seed_zero_crossings(cv::Mat& phi, bool full_scan, int band_tag);
   void propagate_band(int w, int h, int band_tag, int layers);
 
@@ -150,6 +169,9 @@ class Segmenter {
   cv::Mat log_ratio_;        ///< CV_32FC1 cached log p1 − log p2, nats
   cv::Mat log_ratio_stamp_;  ///< CV_32SC1 density generation of log_ratio_
   int stats_gen_ = 0;
+  /// The last segment() call's result while it is unfinished (finish_distance), else null.
+  const SegmentationResult* unfinished_ = nullptr;
+  float unfinished_band_eps_ = 0.0f;
   std::vector<int> band_;        ///< ROI pixel indices evolved by the descent (|Φ| < min(band_px, band_eps·ε), reinitialise)
   std::vector<int> visited_;     ///< ROI pixel indices of the whole band (within band_px layers)
   std::vector<int> prev_visited_;

@@ -76,7 +76,9 @@ bool CameraStage::set_projection(const render::RenderOutput& full, const render:
 void CameraStage::segment(const cv::Mat& image_bgr, int iterations, bool near) {
   Impl& s = *impl_;
   signed_distance(s.silhouette, &s.phi0, &s.phi0_storage);
-  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded, iterations, near);
+  // Unfinished: the tracker reads the mask; phi() finishes Φ for the debug output.
+  s.segmenter.segment(image_bgr, s.phi0, s.projection.roi, &s.seg, s.projection.occluded, iterations, near,
+                      /*finish=*/false);
   s.segmented = true;
 }
 
@@ -109,7 +111,12 @@ double CameraStage::unconfirmed_gap(bool projection) const {
 
 const cv::Rect& CameraStage::roi() const { return impl_->projection.roi; }
 bool CameraStage::has_segmentation() const { return impl_->segmented; }
-const cv::Mat& CameraStage::phi() const { return impl_->seg.phi; }
+const cv::Mat& CameraStage::phi() const {
+  // Logically const: finishing Φ changes its values beyond the last
+  // descent step's re-initialisation, never its sign (the mask).
+  impl_->segmenter.finish_distance(&impl_->seg);
+  return impl_->seg.phi;
+}
 const std::vector<cv::Point>& CameraStage::segmented_contour() const { return impl_->seg.contour; }
 
 std::vector<cv::Point> CameraStage::model_contour_px() const {

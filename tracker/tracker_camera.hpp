@@ -70,7 +70,10 @@ class CameraStage {
 
   const cv::Rect& roi() const;
   bool has_segmentation() const;
-  const cv::Mat& phi() const;                         ///< Φ of the last segmentation (ROI), px
+  /// Φ of the last segmentation (ROI), px, a signed distance near the
+  /// zero level (Segmenter::finish_distance: the segmentation leaves it
+  /// unfinished, and the first call finishes it).
+  const cv::Mat& phi() const;
   const std::vector<cv::Point>& segmented_contour() const;  ///< full-image px
   /// Contour of the current projection (full-image px).
   std::vector<cv::Point> model_contour_px() const;

@@ -162,6 +162,37 @@ TEST_CASE("segmentation beats a 5 deg prior over crank angles and clutter seeds"
   }
 }
 
+TEST_CASE("an unfinished segmentation has the finished one's mask and contour, and finishes to the bit", "[tracker][segmentation]") {
+  const Scene s = make_scene(1.2, 5.0 * kDeg, {3.0, -2.0}, 13u);
+  const cv::Mat phi0 = lct::signed_distance(s.prior(s.roi));
+  lct::Segmenter seg;
+  // 20 steps, re-initialised every 2 (far) or every 4 (near): the last
+  // step is a re-initialisation step of both schedules.
+  for (const bool near : {false, true}) {
+    CAPTURE(near);
+    lct::SegmentationResult done, open, other;
+    seg.segment(s.image, phi0, s.roi, &done, cv::Mat(), -1, near);
+    CHECK(done.distance);
+    seg.segment(s.image, phi0, s.roi, &open, cv::Mat(), -1, near, /*finish=*/false);
+    REQUIRE(open.evolved);
+    CHECK_FALSE(open.distance);
+    CHECK(cv::countNonZero(open.mask != done.mask) == 0);
+    CHECK(open.contour == done.contour);
+    CHECK(cv::norm(open.phi, done.phi, cv::NORM_INF) > 0.0);  // not yet a distance beyond the band
+    seg.finish_distance(&open);
+    CHECK(open.distance);
+    CHECK(cv::norm(open.phi, done.phi, cv::NORM_INF) == 0.0);
+    seg.finish_distance(&open);  // finished: left alone
+    CHECK(cv::norm(open.phi, done.phi, cv::NORM_INF) == 0.0);
+    // Only the last call's result can be finished.
+    seg.segment(s.image, phi0, s.roi, &open, cv::Mat(), -1, near, false);
+    seg.segment(s.image, phi0, s.roi, &other, cv::Mat(), -1, near, false);
+    CHECK_THROWS_BUG(seg.finish_distance(&open));
+    seg.finish_distance(&other);
+    CHECK(cv::norm(other.phi, done.phi, cv::NORM_INF) == 0.0);
+  }
+}
+
 TEST_CASE("segmentation is deterministic and reuses its buffers", "[tracker][segmentation]") {
   const Scene s = make_scene(1.2, 5.0 * kDeg, {0.0, 0.0}, 11u);
   const cv::Mat phi0 = lct::signed_distance(s.prior(s.roi));
