@@ -59,6 +59,24 @@ TEST_CASE("round extrapolation: a geometric creep is moved on to its limit", "[t
   CHECK(pose_distance(x1, target) > 1e-3);
 }
 
+TEST_CASE("round extrapolation: a base the solves left alone stays bit for bit", "[tracker][extrapolation]") {
+  const State target = target_state();
+  VecX e(3);
+  e << 0.02, -0.01, 0.004;
+  const double rho = 0.6;
+  // fix_base: every state of the rounds has the start's base.
+  const State x0 = creep(target, e, Twist::Zero(), 1.0), x1 = creep(target, e, Twist::Zero(), rho);
+  State x2 = creep(target, e, Twist::Zero(), rho * rho);
+  VecX last_step, step;
+  State first = x1;
+  extrapolate_rounds(x0, 1.0 - rho, 0.0, VecX(), 0.8, &last_step, &first);
+  CHECK(last_step.tail<6>().isZero(0.0));
+  REQUIRE(extrapolate_rounds(x1, rho * (1.0 - rho), 1.0 - rho, last_step, 0.8, &step, &x2));
+  CHECK(step.tail<6>().isZero(0.0));
+  CHECK(x2.T_world_base.matrix() == target.T_world_base.matrix());
+  CHECK((x2.theta - target.theta).norm() < 1e-12);
+}
+
 TEST_CASE("round extrapolation: no move on a drift, a turn or a near convergence", "[tracker][extrapolation]") {
   const State target = target_state();
   VecX e(3);
