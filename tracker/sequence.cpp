@@ -1,12 +1,10 @@
 #include "tracker/sequence.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <chrono>
 #include <cctype>
-#include <sstream>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -42,27 +40,22 @@ std::vector<fs::path> list_frames(const fs::path& folder) {
   std::sort(files.begin(), files.end());
   if (files.empty()) throw InputError(folder.string() + ": expected PNG frames (000000.png, ...), found none");
   if (!std::all_of(files.begin(), files.end(), is_frame_name)) return files;
-  std::map<long, fs::path> by_index;
+  std::map<int, fs::path> by_index;
   for (const auto& f : files) {
-    const std::string stem = f.stem().string();
-    long index = 0;
-    const auto [end, ec] = std::from_chars(stem.data(), stem.data() + stem.size(), index);
-    if (ec != std::errc() || end != stem.data() + stem.size() || index >= limits::kMaxFrames) {
-      throw InputError(f.string() + ": frame number " + stem + " is out of range (expected 0.." +
+    // Digits that overflow an int parse to nothing: out of range too.
+    const std::optional<int> index = parse_frame_file_name(f.filename().string());
+    if (!index || *index >= limits::kMaxFrames) {
+      throw InputError(f.string() + ": frame number " + f.stem().string() + " is out of range (expected 0.." +
                        std::to_string(limits::kMaxFrames - 1) + ")");
     }
-    by_index[index] = f;
+    by_index[*index] = f;
   }
-  const long last = by_index.rbegin()->first;
+  const int last = by_index.rbegin()->first;
   std::vector<fs::path> out;
-  for (long i = 0; i <= last; ++i) {
+  for (int i = 0; i <= last; ++i) {
     auto it = by_index.find(i);
     if (it == by_index.end()) {
-      std::ostringstream name;
-      name.width(6);
-      name.fill('0');
-      name << i;
-      throw InputError((folder / (name.str() + ".png")).string() + ": missing frame " + std::to_string(i) +
+      throw InputError((folder / frame_file_name(i)).string() + ": missing frame " + std::to_string(i) +
                        " (the folder has frames up to " + std::to_string(last) + ")");
     }
     out.push_back(it->second);
