@@ -52,6 +52,7 @@ struct SegmentationResult {
   cv::Rect roi;                      ///< region of the full image that phi and mask cover
   cv::Mat phi;                       ///< Φ after the descent, CV_32FC1, px, > 0 inside: a signed distance
                                      ///< within band_px of the zero level, ±ceil(band_px) beyond
+                                     ///< (when `distance`; see there)
   cv::Mat mask;                      ///< Φ > 0, CV_8UC1, 255 inside, 0 outside
   std::vector<cv::Point> contour;    ///< inside pixels with a 4-neighbour outside (ROI border excluded)
   int steps = 0;                     ///< descent steps performed (0 when the prior was degenerate)
