@@ -14,7 +14,7 @@ L="$build/apps/lctrack"
 [[ -x $L ]] || { echo "depth.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
 work=$(mktemp -d /tmp/lctrack-depth.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 frame_args=()
 [[ -n $frames ]] && frame_args=(--frames "$frames")
 for preset in pantograph-free pantograph-plane; do

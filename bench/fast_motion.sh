@@ -14,7 +14,7 @@ L="$build/apps/lctrack"
 [[ -x $L ]] || { echo "fast_motion.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
 work=$(mktemp -d /tmp/lctrack-fast.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 for preset in piston-fast piston-swing-fast; do
   "$L" synth --scenario scenarios/piston/scenario.json --preset "$preset" --out "$work/$preset" --size 640x480 \
     > /dev/null

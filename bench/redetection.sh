@@ -22,7 +22,7 @@ L="$build/apps/lctrack"
 [[ -x $L ]] || { echo "redetection.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
 work=$(mktemp -d /tmp/lctrack-redetect.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 report() {  # NAME SEQ OUT: one line
   "$L" eval --sequence "$2" --track "$3/track.json" --out "$3/report.json" > /dev/null

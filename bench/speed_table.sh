@@ -84,7 +84,7 @@ run_case() {  # NAME FRAMES SYNTH_ARGS...: synth, track, eval, print the row
   row "$name" "$n" "$seq-track/track.json" "$seq-report.json"
 }
 
-echo "commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+echo "commit: $(bench/build_commit.sh "$build")"
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
 echo "| case | track args | frames | cpu_ms mean | cpu_ms median | time_ms mean | time_ms median | render | segment | correspond | solve | rounds | lost | joint error rms/max (deg) | base rms |"
