@@ -458,7 +458,11 @@ void Segmenter::reinitialise(cv::Mat& phi, bool full_scan, float band_eps) {
   band_.clear();
   for (const int i : visited_) {
     const float d = std::sqrt(cell[i].d2);
-    p[i] = p[i] > 0.0f ? d : -d;
+    // An inside pixel keeps a positive Φ even where its nearest crossing
+    // rounds onto its own centre (d = 0, from a neighbour's crossing at
+    // t ≈ 1): the re-initialisation moves no pixel across the zero level.
+    // The smallest normal float, not a denormal, which FTZ would flush.
+    p[i] = p[i] > 0.0f ? std::max(d, std::numeric_limits<float>::min()) : -d;
     if (d < active) band_.push_back(i);
   }
   const float far = static_cast<float>(layers);

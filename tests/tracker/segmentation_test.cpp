@@ -162,6 +162,37 @@ TEST_CASE("segmentation beats a 5 deg prior over crank angles and clutter seeds"
   }
 }
 
+TEST_CASE("re-initialisation moves no pixel across the zero level", "[tracker][segmentation]") {
+  // Every pixel ignored (no data term), no length or prior term: each
+  // descent step is the identity, so the mask is what the
+  // re-initialisations leave of Φ0's signs.
+  lct::SegmentationOptions o;
+  o.nu = 0.0;
+  o.lambda = 0.0;
+  o.iterations = 2;
+  o.reinit_every = 1;
+  lct::Segmenter seg(o);
+  const cv::Rect roi(0, 0, 40, 40);
+  cv::Mat phi0(roi.size(), CV_32FC1);
+  for (int y = 0; y < roi.height; ++y)
+    for (int x = 0; x < roi.width; ++x) phi0.at<float>(y, x) = 10.5f - static_cast<float>(x);
+  // An inside pixel barely inside, next to an outside one far out: the
+  // outside pixel's crossing (t = 2 / (2 + 1e-7) = 1 in float) lands on the
+  // inside pixel's centre, which then has a crossing at distance 0.
+  phi0.at<float>(20, 10) = 1e-7f;
+  phi0.at<float>(20, 11) = -2.0f;
+  const cv::Mat image(roi.size(), CV_8UC3, cv::Scalar(90, 120, 150));
+  const cv::Mat ignore(roi.size(), CV_8UC1, cv::Scalar(255));
+  for (const bool finish : {true, false}) {
+    CAPTURE(finish);
+    lct::SegmentationResult r;
+    seg.segment(image, phi0, roi, &r, ignore, -1, false, finish);
+    REQUIRE(r.evolved);
+    CHECK(cv::countNonZero(r.mask != (phi0 > 0.0f)) == 0);
+    CHECK(r.phi.at<float>(20, 10) > 0.0f);
+  }
+}
+
 TEST_CASE("an unfinished segmentation has the finished one's mask and contour, and finishes to the bit", "[tracker][segmentation]") {
   const Scene s = make_scene(1.2, 5.0 * kDeg, {3.0, -2.0}, 13u);
   const cv::Mat phi0 = lct::signed_distance(s.prior(s.roi));
