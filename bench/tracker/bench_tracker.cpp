@@ -65,7 +65,25 @@ void segment(benchmark::State& state, RoiKind kind) {
   state.counters["iou"] = lct::silhouette_iou(r.mask, f.truth(f.roi));
 }
 
+/// A tracker round from the frame's prediction: near_iterations steps on
+/// the near schedule, Φ finished (the debug output's) or not (the tracker's).
+void segment_near(benchmark::State& state, bool finish) {
+  const Frame f = make_frame(RoiKind::kModel);
+  const cv::Mat phi0 = lct::signed_distance(f.prior(f.roi));
+  lct::Segmenter seg;
+  const int steps = seg.options().near_iterations;
+  lct::SegmentationResult r;
+  seg.segment(f.image, phi0, f.roi, &r, cv::Mat(), steps, true, finish);  // warm-up: buffers sized
+  for (auto _ : state) {
+    seg.segment(f.image, phi0, f.roi, &r, cv::Mat(), steps, true, finish);
+    benchmark::DoNotOptimize(r.mask.data);
+  }
+  state.counters["iou"] = lct::silhouette_iou(r.mask, f.truth(f.roi));
+}
+
 void BM_SegmentRoi(benchmark::State& state) { segment(state, RoiKind::kModel); }
+void BM_SegmentRoiNearFinished(benchmark::State& state) { segment_near(state, true); }
+void BM_SegmentRoiNearUnfinished(benchmark::State& state) { segment_near(state, false); }
 void BM_SegmentRoi200(benchmark::State& state) { segment(state, RoiKind::kSquare200); }
 void BM_SegmentFullImage(benchmark::State& state) { segment(state, RoiKind::kFullImage); }
 
@@ -129,6 +147,8 @@ void BM_Imread(benchmark::State& state) {
 BENCHMARK(BM_ReadColourFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Imread)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentRoi)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentRoiNearFinished)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentRoiNearUnfinished)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentRoi200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentFullImage)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SignedDistanceRoi)->Unit(benchmark::kMillisecond);
