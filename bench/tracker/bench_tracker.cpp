@@ -51,14 +51,16 @@ Frame make_frame(RoiKind kind) {
   return f;
 }
 
-void segment(benchmark::State& state, RoiKind kind) {
+/// One segmentation of `kind`'s ROI; `steps`, `near` and `finish` as
+/// Segmenter::segment takes them (the defaults: a start from far, Φ finished).
+void segment(benchmark::State& state, RoiKind kind, int steps = -1, bool near = false, bool finish = true) {
   const Frame f = make_frame(kind);
   const cv::Mat phi0 = lct::signed_distance(f.prior(f.roi));
   lct::Segmenter seg;
   lct::SegmentationResult r;
-  seg.segment(f.image, phi0, f.roi, &r);  // warm-up: buffers sized
+  seg.segment(f.image, phi0, f.roi, &r, cv::Mat(), steps, near, finish);  // warm-up: buffers sized
   for (auto _ : state) {
-    seg.segment(f.image, phi0, f.roi, &r);
+    seg.segment(f.image, phi0, f.roi, &r, cv::Mat(), steps, near, finish);
     benchmark::DoNotOptimize(r.phi.data);
   }
   state.counters["roi_px"] = static_cast<double>(f.roi.area());
@@ -68,17 +70,7 @@ void segment(benchmark::State& state, RoiKind kind) {
 /// A tracker round from the frame's prediction: near_iterations steps on
 /// the near schedule, Φ finished (the debug output's) or not (the tracker's).
 void segment_near(benchmark::State& state, bool finish) {
-  const Frame f = make_frame(RoiKind::kModel);
-  const cv::Mat phi0 = lct::signed_distance(f.prior(f.roi));
-  lct::Segmenter seg;
-  const int steps = seg.options().near_iterations;
-  lct::SegmentationResult r;
-  seg.segment(f.image, phi0, f.roi, &r, cv::Mat(), steps, true, finish);  // warm-up: buffers sized
-  for (auto _ : state) {
-    seg.segment(f.image, phi0, f.roi, &r, cv::Mat(), steps, true, finish);
-    benchmark::DoNotOptimize(r.mask.data);
-  }
-  state.counters["iou"] = lct::silhouette_iou(r.mask, f.truth(f.roi));
+  segment(state, RoiKind::kModel, lct::SegmentationOptions().near_iterations, true, finish);
 }
 
 void BM_SegmentRoi(benchmark::State& state) { segment(state, RoiKind::kModel); }
