@@ -1,4 +1,4 @@
-/// `lctrack track --sequence DIR --out DIR [--model FILE] [--init FILE] [--calib-unit m|mm] [--constraints
+/// `lctrack track --sequence DIR --out DIR [--model FILE] [--init FILE] [--calib-unit m|mm] [--profile paper|fast] [--constraints
 /// soft|hard|off] [--modalities LIST] [--weight W] [--compare-hard] [--debug-dir DIR]
 /// [--threads N] [--decode-threads N] [--outer-iterations N]
 /// [--seg-iterations N] [--set KEY=VALUE ...]`: tracks a sequence
@@ -24,6 +24,7 @@ namespace {
 
 struct TrackCliOptions {
   std::string sequence, out, model, init, constraints, debug_dir, modalities, calib_unit;
+  std::string profile = "paper";
   double weight = 0.0;
   bool weight_given = false;
   bool compare_hard = false;
@@ -110,6 +111,9 @@ int run_track(const TrackCliOptions& opt) {
   run.sequence.prefetch_threads = opt.decode_threads;
   run.sequence.prefetch_depth = std::max(4, 2 * opt.decode_threads);
   run.out_dir = opt.out;
+  const std::optional<TrackProfile> profile = track_profile_from_name(opt.profile);
+  if (!profile) throw InputError("--profile: expected paper or fast, got '" + opt.profile + "'");
+  run.profile = *profile;
   run.overrides = overrides_of(opt);
   run.overrides_source = "command line";
   run.debug_dir = opt.debug_dir;
@@ -152,6 +156,10 @@ std::function<int()> setup_track(CLI::App& app) {
                   "frame 0's start instead of DIR/init.json (lctrack-init/1: the base and any of the joints, or a state file)");
   sub->add_option("--calib-unit", opt->calib_unit,
                   "unit of a stereo_calib recording's extrinsics.yml T: m (default) or mm (a target's square size in mm)");
+  sub->add_option("--profile", opt->profile,
+                  "paper (default: the scenario's options, level-set silhouettes) or fast (correspondence lines on colour "
+                  "histograms instead of the level set; README \"Profiles\")")
+      ->capture_default_str();
   sub->add_option("--constraints", opt->constraints, "tracker.constraints: soft (the paper), hard or off");
   sub->add_option("--modalities", opt->modalities,
                   "tracker.modalities: comma-separated, e.g. silhouette,depth (default: silhouette, plus depth when the sequence has depthN/)");

@@ -96,6 +96,7 @@ StateFile read_state_file(const std::filesystem::path& path) {
   f.joints = names(ctx, root, "joints");
   f.links = names(ctx, root, "links");
   if (f.links.empty()) jr::fail(ctx, "links", "expected at least the base link");
+  if (const json* p = jr::optional(root, "profile")) f.profile = jr::string(ctx, *p, "profile");
   const json& frames = jr::require(ctx, root, "", "frames", "an array of frames");
   if (!frames.is_array()) jr::fail(ctx, "frames", "expected an array of frames");
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -223,6 +224,7 @@ void write_state_file(const StateFile& f, const std::filesystem::path& path) {
   root["mechanism"] = f.mechanism;
   root["joints"] = f.joints;
   root["links"] = f.links;
+  if (!f.profile.empty()) root["profile"] = f.profile;
   ojson frames = ojson::array();
   for (const StateFrame& fr : f.frames) {
     if (fr.joints.size() != static_cast<Eigen::Index>(f.joints.size()) || fr.T_world_link.size() != f.links.size()) {

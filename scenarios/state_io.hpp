@@ -60,6 +60,9 @@ struct StateFile {
   std::string mechanism;            ///< the mechanism's name
   std::vector<std::string> joints;  ///< joint names
   std::vector<std::string> links;   ///< link names
+  /// The tracker's profile that wrote it (track.json: `lctrack track
+  /// --profile`); empty in other state files, and then not written.
+  std::string profile;
   std::vector<StateFrame> frames;
 };
 

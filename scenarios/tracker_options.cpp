@@ -73,6 +73,16 @@ void visit_depth(O& o, V&& v) {
   v("contours", o.contours);
 }
 
+template <class O, class V>
+void visit_region(O& o, V&& v) {
+  v("stride_px", o.stride_px);
+  v("line_px", o.line_px);
+  v("learning_rate", o.learning_rate);
+  v("agree_px", o.agree_px);
+  v("robust", o.robust);
+  v("robust_scale_px", o.robust_scale_px);
+}
+
 /// SolverOptions below "solver" (constraints, constraint_weight and
 /// fix_base are visited at the top level, see visit_tracker).
 template <class O, class V>
@@ -241,6 +251,42 @@ const char* init_search_name(InitSearch search) {
   return "auto";
 }
 
+std::optional<TrackProfile> track_profile_from_name(const std::string& name) {
+  if (name == "paper") return TrackProfile::kPaper;
+  if (name == "fast") return TrackProfile::kFast;
+  return std::nullopt;
+}
+
+const char* track_profile_name(TrackProfile profile) {
+  switch (profile) {
+    case TrackProfile::kPaper: return "paper";
+    case TrackProfile::kFast: return "fast";
+  }
+  return "paper";
+}
+
+TrackerOptions with_profile(TrackerOptions options, TrackProfile profile) {
+  if (profile == TrackProfile::kFast) {
+    std::vector<std::string>& m = options.modalities;
+    const bool has_region = std::find(m.begin(), m.end(), "region") != m.end();
+    const auto silhouette = std::find(m.begin(), m.end(), "silhouette");
+    if (silhouette != m.end()) {
+      if (has_region) {
+        m.erase(silhouette);
+      } else {
+        *silhouette = "region";
+      }
+    } else if (!has_region) {
+      m.insert(m.begin(), "region");
+    }
+    // Extrapolation over the rounds makes up for the level set's creep; the
+    // lines' sub-pixel steps do not creep, and on the 4-stage pantograph it
+    // ran them off from frame 2 (BENCHMARKS.md "The fast profile").
+    options.extrapolation_max_ratio = 0.0;
+  }
+  return options;
+}
+
 std::optional<OptionError> SegmentationOptions::check() const {
   if (!(lambda >= 0.0) || !std::isfinite(lambda)) return bad("lambda", lambda, "a finite value >= 0");
   if (!(nu >= 0.0) || !std::isfinite(nu)) return bad("nu", nu, "a finite value >= 0");
@@ -297,6 +343,18 @@ std::optional<OptionError> DepthOptions::check() const {
 
 bool DepthOptions::is_valid(std::string* why) const { return valid_or_explain(check(), "DepthOptions", why); }
 
+std::optional<OptionError> RegionOptions::check() const {
+  if (stride_px < 1 || stride_px > limits::kMaxImageSide) return bad("stride_px", stride_px, "an integer in [1, 4096] px");
+  if (line_px < 2 || line_px > 256) return bad("line_px", line_px, "an integer in [2, 256] px");
+  if (!(learning_rate > 0.0 && learning_rate <= 1.0)) return bad("learning_rate", learning_rate, "a value in (0, 1]");
+  if (!(agree_px > 0.0) || !std::isfinite(agree_px)) return bad("agree_px", agree_px, "a finite value > 0 px");
+  if (robust != RobustLoss::kNone && (!(robust_scale_px > 0.0) || !std::isfinite(robust_scale_px)))
+    return bad("robust_scale_px", robust_scale_px, "a finite value > 0 px");
+  return std::nullopt;
+}
+
+bool RegionOptions::is_valid(std::string* why) const { return valid_or_explain(check(), "RegionOptions", why); }
+
 SolverOptions default_tracker_solver_options() {
   SolverOptions o;
   o.max_iterations = 10;
@@ -351,6 +409,7 @@ std::optional<OptionError> TrackerOptions::check() const {
   if (std::optional<OptionError> e = prefixed("segmentation", segmentation.check())) return e;
   if (std::optional<OptionError> e = prefixed("correspondences", correspondences.check())) return e;
   if (std::optional<OptionError> e = prefixed("depth", depth.check())) return e;
+  if (std::optional<OptionError> e = prefixed("region", region.check())) return e;
   return std::nullopt;
 }
 
@@ -369,7 +428,7 @@ TrackerOptions parse_tracker_options(const json& j, const std::string& file, con
     if (warnings) warnings->push_back(file + ": " + jr::join(path, replaced_floor) + ": " + what + ": ignored");
   }
   read_object(ctx, j, path, o, [](auto& t, auto&& v) { visit_tracker(t, v); }, unknown,
-              {"solver", "segmentation", "correspondences", "depth", replaced_floor});
+              {"solver", "segmentation", "correspondences", "depth", "region", replaced_floor});
   if (const json* s = jr::optional(j, "solver"))
     read_object(ctx, *s, jr::join(path, "solver"), o.solver, [](auto& t, auto&& v) { visit_solver(t, v); }, unknown);
   if (const json* s = jr::optional(j, "segmentation"))
@@ -380,6 +439,8 @@ TrackerOptions parse_tracker_options(const json& j, const std::string& file, con
                 [](auto& t, auto&& v) { visit_correspondences(t, v); }, unknown);
   if (const json* s = jr::optional(j, "depth"))
     read_object(ctx, *s, jr::join(path, "depth"), o.depth, [](auto& t, auto&& v) { visit_depth(t, v); }, unknown);
+  if (const json* s = jr::optional(j, "region"))
+    read_object(ctx, *s, jr::join(path, "region"), o.region, [](auto& t, auto&& v) { visit_region(t, v); }, unknown);
   if (const std::optional<OptionError> e = o.check()) jr::fail(ctx, jr::join(path, e->key), e->expected);
   return o;
 }
@@ -399,6 +460,9 @@ ojson tracker_options_json(const TrackerOptions& o) {
   ojson depth = ojson::object();
   visit_depth(o.depth, Writer{depth});
   out["depth"] = depth;
+  ojson region = ojson::object();
+  visit_region(o.region, Writer{region});
+  out["region"] = region;
   return out;
 }
 

@@ -142,6 +142,35 @@ struct DepthOptions {
   bool is_valid(std::string* why) const;
 };
 
+/// The region modality (tracker/region_modality.hpp): the colour
+/// histograms' posterior searched along short lines normal to the projected
+/// model's contour (the correspondence lines of RBOT and M3T), each line's
+/// most likely object-to-background step paired with its model contour
+/// point as a point-on-ray row. No level set: the fast profile's image side.
+struct RegionOptions {
+  int stride_px = 4;               ///< the model's contour is sampled once per stride×stride cell, px, ≥ 1
+  int line_px = 12;                ///< each line reaches this far inside and outside the model's contour, px, ≥ 2
+  /// Weight of a kept frame's colours in the histograms (the blend of
+  /// ColourModel::update), in (0, 1]: frame 0 learns from its start state,
+  /// the first frame the tracker keeps and does not flag lost replaces
+  /// that, then every 5th such frame is blended in (the tracker's own colour
+  /// model's schedule).
+  double learning_rate = 0.2;
+  /// A line agrees with the model when its step lies within this of the
+  /// model's contour, px, > 0: the fraction of lines that agree is the
+  /// modality's verdict for the lost flag (CameraAgreement::iou), and its
+  /// gap counts a step only beyond this.
+  double agree_px = 2.0;
+  /// Weighting of each line's offset (core's RobustLoss), as in
+  /// CorrespondenceOptions.
+  RobustLoss robust = RobustLoss::kHuber;
+  double robust_scale_px = 2.0;    ///< s of the robust weight, px
+
+  std::optional<OptionError> check() const;
+  /// As SegmentationOptions::is_valid, "RegionOptions.<key> ...".
+  bool is_valid(std::string* why) const;
+};
+
 /// The tracker's pose solve: core's SolverOptions with the tracker's own
 /// defaults (10 LM iterations per solve instead of 50).
 SolverOptions default_tracker_solver_options();
@@ -292,10 +321,23 @@ struct TrackerOptions {
   SegmentationOptions segmentation;        ///< the silhouette modality's level set (eq. 8-9)
   CorrespondenceOptions correspondences;   ///< the silhouette modality's contour pairs (sect. 2.4)
   DepthOptions depth;                      ///< the depth modality
+  RegionOptions region;                    ///< the region modality (the fast profile)
 
   /// The first option out of range, keyed by its JSON path below "tracker".
   std::optional<OptionError> check() const;
 };
+
+/// The named settings of `lctrack track --profile` (README, "Profiles").
+enum class TrackProfile {
+  kPaper,  ///< the reference paper's image side: level-set silhouettes (the options as given)
+  kFast    ///< correspondence lines on colour histograms (the region modality), no level set
+};
+std::optional<TrackProfile> track_profile_from_name(const std::string& name);
+const char* track_profile_name(TrackProfile profile);
+/// `options` under `profile`: kPaper leaves them as they are; kFast puts the
+/// region modality where the silhouette one is listed, keeping the others
+/// (depth), and turns off extrapolation_max_ratio; every other option stays.
+TrackerOptions with_profile(TrackerOptions options, TrackProfile profile);
 
 /// What an unknown key is: a warning (a file, which may come from a newer
 /// lctrack) or an error (a command line, where it is a typo).

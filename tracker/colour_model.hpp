@@ -38,6 +38,10 @@ class ColourModel {
   /// around it; one that is partly off mixes them on both sides.
   static double separation(const cv::Mat& image_bgr, const cv::Rect& roi, const cv::Mat& inside);
 
+  /// P(object | colour) of one BGR pixel; 0.5 before anything is learned
+  /// and for a colour seen on neither side.
+  float posterior(const uchar* bgr) const { return posterior_[bin(bgr)]; }
+
  private:
   static int bin(const uchar* bgr);
   std::vector<float> object_, background_, posterior_;

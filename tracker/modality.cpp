@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "tracker/depth_modality.hpp"
+#include "tracker/region_modality.hpp"
 #include "tracker/silhouette_modality.hpp"
 
 namespace lct {
@@ -16,6 +17,7 @@ struct Registry {
   std::map<std::string, ModalityFactory> factories;
   Registry() {
     factories["silhouette"] = [](const ModalityContext& c) { return std::make_unique<SilhouetteModality>(c); };
+    factories["region"] = [](const ModalityContext& c) { return std::make_unique<RegionModality>(c); };
     factories["depth"] = [](const ModalityContext& c) { return std::make_unique<DepthModality>(c); };
   }
 };

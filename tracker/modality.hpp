@@ -145,6 +145,14 @@ class Modality {
   /// solved state. The tracker turns the worst agreement over modalities
   /// into the frame's confidence and lost flag (TrackerOptions lost_*).
   virtual std::optional<CameraAgreement> agreement(int camera, bool converged, const FinalRender& render_final) = 0;
+  /// The tracker kept a frame that is not lost and learns its appearance
+  /// (every few such frames, TrackerOptions' colour schedule): `tracked`,
+  /// CV_8UC1 of `roi`, is the tracked links' visible silhouette at the
+  /// frame's state in camera `camera`'s undistorted full-size `image`. A
+  /// modality that learns the object's look learns here, never in
+  /// agreement(), which also judges attempts the tracker discards (a
+  /// retry, a search's candidate). Nothing by default.
+  virtual void learn(int /*camera*/, const cv::Mat& /*image*/, const cv::Rect& /*roi*/, const cv::Mat& /*tracked*/) {}
 };
 
 /// What a modality factory is given.
@@ -152,6 +160,11 @@ struct ModalityContext {
   const Mechanism* mechanism = nullptr;
   const std::vector<PinholeCamera>* cameras = nullptr;
   const TrackerOptions* options = nullptr;
+  /// On a coarse pyramid level: the same modality of the full-size level
+  /// (built first, alive while this one is used; neither reads the other
+  /// when destroyed), whose learned state (the region modality's colours) a
+  /// coarse level may read. Null on the full-size level.
+  const Modality* finest = nullptr;
 };
 
 using ModalityFactory = std::function<std::unique_ptr<Modality>(const ModalityContext&)>;

@@ -154,8 +154,10 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
     level.options.roi_margin_px =
         std::max(options_.roi_margin_px / f, static_cast<int>(std::ceil(options_.correspondences.max_distance_px +
                                                                          options_.segmentation.band_px)));
-    const ModalityContext context{&mechanism_, &level.cameras, &level.options};
-    for (const std::string& name : options_.modalities) {
+    for (std::size_t m = 0; m < options_.modalities.size(); ++m) {
+      const ModalityContext context{&mechanism_, &level.cameras, &level.options,
+                                    l == 0 ? nullptr : levels_[0].modalities[m].get()};
+      const std::string& name = options_.modalities[m];
       level.modalities.push_back(make_modality(name, context));
       if (l == 0) needs_ |= level.modalities.back()->render_needs();
     }
@@ -385,7 +387,9 @@ void Tracker::learn_colours(const std::vector<cv::Mat>& images, const State& sta
     const cv::Rect roi = projected_roi(c, state, &visible);
     if (!visible) continue;
     render_camera(cameras_[c], c, state, roi, ids_only);
-    colours_[c].update(images[c], roi, tracked_mask(renders_[c].ids), kColourRate);
+    const cv::Mat& tracked = tracked_mask(renders_[c].ids);
+    colours_[c].update(images[c], roi, tracked, kColourRate);
+    for (const auto& m : levels_[0].modalities) m->learn(c, images[c], roi, tracked);
   }
   if (recovery_) {
     // What a hypothesis on the object scores, at the hypotheses' scale
@@ -1062,7 +1066,15 @@ void check_output_dir(const std::filesystem::path& dir) {
 
 TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptions& run) {
   TrackerOptions options = parse_tracker_options(run.overrides, run.overrides_source, "tracker",
-                                                 sequence.scenario().tracker, nullptr, UnknownKeys::kReject);
+                                                 with_profile(sequence.scenario().tracker, run.profile), nullptr,
+                                                 UnknownKeys::kReject);
+  // The fast profile is the region modality in the silhouette's place:
+  // a --modalities with the level set under it would run the paper's image
+  // side while track.json says "fast".
+  if (run.profile == TrackProfile::kFast &&
+      std::find(options.modalities.begin(), options.modalities.end(), "silhouette") != options.modalities.end())
+    throw InputError(run.overrides_source + ": tracker.modalities: lists \"silhouette\" under --profile fast, which "
+                     "puts \"region\" in its place (drop \"silhouette\", or use --profile paper)");
   // Modality names are known to the tracker's registry, not to the
   // scenario reader: checked here, naming where the list came from.
   const std::vector<std::string> known = registered_modalities();
@@ -1119,6 +1131,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   const auto* depth_modality = dynamic_cast<const DepthModality*>(tracker.modality("depth"));
   TrackRunSummary summary;
   summary.track = make_state_file(scenario.mechanism);
+  summary.track.profile = track_profile_name(run.profile);
   std::vector<double> times, cpu, t_render, t_segment, t_correspond, t_solve, t_undistort;
   double decode_total = 0.0, decode_cpu_total = 0.0;
   SequenceFrame frame;

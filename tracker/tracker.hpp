@@ -332,6 +332,9 @@ struct TrackRunOptions {
   /// `overrides_source` and the JSON path.
   nlohmann::json overrides = nlohmann::json::object();
   std::string overrides_source = "command line";
+  /// Applied to the scenario's options before the overrides (with_profile);
+  /// its name is written in track.json.
+  TrackProfile profile = TrackProfile::kPaper;
   std::filesystem::path debug_dir;               ///< empty: no debug images
   /// Called after every frame with (frames done, frames total, time_ms of the frame).
   std::function<void(int, int, double)> progress;
@@ -374,7 +377,7 @@ struct TrackRunSummary {
 TrackRunSummary track_sequence(const TrackRunOptions& options);
 
 /// The tracker options `track_sequence` uses: the sequence's scenario
-/// options with run.overrides read over them (errors name
+/// options under run.profile, with run.overrides read over them (errors name
 /// run.overrides_source and the JSON path; an unknown key is an error).
 TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptions& run);
 

@@ -60,6 +60,8 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   o.segmentation.near_stats_every = 3;
   o.segmentation.near_reinit_every = 5;
   o.init_search = InitSearch::kOff;
+  o.region.line_px = 9;
+  o.region.robust = RobustLoss::kTukey;
   const nlohmann::ordered_json written = tracker_options_json(o);
   std::vector<std::string> warnings;
   const TrackerOptions back = parse_tracker_options(json::parse(written.dump()), "x.json", "tracker", {}, &warnings);
@@ -69,6 +71,8 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   CHECK(back.solver.max_iterations == 17);
   CHECK(back.modalities == o.modalities);
   CHECK(back.segmentation.refine_iterations == 3);
+  CHECK(back.region.line_px == 9);
+  CHECK(back.region.robust == RobustLoss::kTukey);
   CHECK(back.lost_gap_px == 1.1);
   CHECK(back.lost_gap_floor_mrad == 0.5);
   CHECK(back.retry_gap_floor_px == 0.3);
@@ -135,6 +139,16 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"depth", {{"max_grazing_deg", 95}}}}),
              Contains("tracker.depth.max_grazing_deg: expected an angle in (0, 90] degrees"));
   CHECK_THAT(parse_error(json{{"depth", {{"robust", "cauchy"}}}}), Contains("tracker.depth.robust"));
+  CHECK_THAT(parse_error(json{{"region", {{"line_px", 1}}}}),
+             Contains("seq/scenario.json: tracker.region.line_px: expected an integer in [2, 256] px, got 1"));
+  CHECK_THAT(parse_error(json{{"region", {{"learning_rate", 0}}}}), Contains("tracker.region.learning_rate: expected a value in (0, 1]"));
+  CHECK_THAT(parse_error(json{{"region", {{"agree_px", -1}}}}), Contains("tracker.region.agree_px"));
+  {
+    std::vector<std::string> warnings;  // a file's unknown key is a warning, with its path
+    parse_tracker_options(json{{"region", {{"lines", 200}}}}, "seq/scenario.json", "tracker", {}, &warnings);
+    REQUIRE(warnings.size() == 1);
+    CHECK_THAT(warnings[0], Contains("tracker.region.lines"));
+  }
   CHECK_THAT(parse_error(json{{"modalities", {"silhouette", "silhouette"}}}), Contains("tracker.modalities[1]"));
   CHECK_THAT(parse_error(json{{"threads", "two"}}), Contains("tracker.threads"));
   CHECK_THAT(parse_error(json{{"threads", 100000}}), Contains("tracker.threads: expected an integer in [1, 256], got 100000"));
@@ -199,4 +213,27 @@ TEST_CASE("a scenario file's tracker object is the tree, checked with the scenar
 }
 
 }  // namespace
+TEST_CASE("profiles: paper leaves the options as they are, fast puts the region modality in the silhouette's place",
+          "[scenarios][tracker_options]") {
+  CHECK(track_profile_from_name("paper") == TrackProfile::kPaper);
+  CHECK(track_profile_from_name("fast") == TrackProfile::kFast);
+  CHECK_FALSE(track_profile_from_name("Fast"));
+  CHECK(std::string(track_profile_name(TrackProfile::kFast)) == "fast");
+  TrackerOptions o;
+  o.extrapolation_max_ratio = 0.8;
+  o.outer_iterations = 4;
+  const TrackerOptions paper = with_profile(o, TrackProfile::kPaper);
+  CHECK(tracker_options_json(paper) == tracker_options_json(o));
+  const TrackerOptions fast = with_profile(o, TrackProfile::kFast);
+  CHECK(fast.modalities == std::vector<std::string>{"region", "depth"});  // depth kept, in its place
+  CHECK(fast.extrapolation_max_ratio == 0.0);
+  CHECK(fast.outer_iterations == 4);
+  // Listed already: not twice; no silhouette listed: the region goes first.
+  o.modalities = {"silhouette", "region"};
+  CHECK(with_profile(o, TrackProfile::kFast).modalities == std::vector<std::string>{"region"});
+  o.modalities = {"depth"};
+  CHECK(with_profile(o, TrackProfile::kFast).modalities == std::vector<std::string>{"region", "depth"});
+  CHECK_FALSE(with_profile(o, TrackProfile::kFast).check());
+}
+
 }  // namespace lct

@@ -17,6 +17,7 @@ add_executable(tracker_tests
   depth_modality_test.cpp
   depth_sequence_test.cpp
   round_extrapolation_test.cpp
+  region_modality_test.cpp
 )
 target_link_libraries(tracker_tests PRIVATE lctrack_tracker lctrack_synth lctrack_test_scenes lctrack_catch_main)
 target_compile_definitions(tracker_tests PRIVATE

@@ -87,6 +87,32 @@ struct SequenceSpec {
   std::function<State(const Scenario&)> init_state;
 };
 
+/// `frames` frames of the truth, init.json with the crank `deg` off by hand
+/// (the rest of the chain left where it was: the constraints violated).
+inline SequenceSpec crank_off_spec(int frames, double deg) {
+  SequenceSpec spec;
+  spec.frames = frames;
+  spec.init_state = [deg](const Scenario& s) {
+    State st = ground_truth_state(s, 0);
+    st.theta[s.mechanism_model().joint_index("crank")] += deg * M_PI / 180.0;
+    return st;
+  };
+  return spec;
+}
+
+/// `frames` frames of the truth whose base, from frame 2 on, moves 2 cm
+/// (~12 px at 320×240) per frame to the side: out of view within the run.
+inline SequenceSpec leaving_spec(int frames) {
+  SequenceSpec spec;
+  spec.frames = frames;
+  spec.image_state = [](const Scenario& s, int f) {
+    State st = ground_truth_state(s, f);
+    if (f >= 2) st.T_world_base.translation().x() += 0.02 * (f - 1);
+    return st;
+  };
+  return spec;
+}
+
 /// The colour render of the test sequences: a plain background, one light
 /// from above the rig.
 inline render::RenderRequest colour_request() {

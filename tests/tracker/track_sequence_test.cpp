@@ -65,16 +65,9 @@ TEST_CASE("piston at 320x240: crank within 1 deg, soft constraints hold, off dev
           "[tracker][tracking]") {
   const Scenario sc = test::piston_scenario(320, 240);
   const auto dir = test::scratch("piston_accuracy");
-  test::SequenceSpec spec;
-  spec.frames = 30;
   // A hand-written start: the crank 3 degrees off, the rest of the chain
   // left where it was (constraints violated).
-  spec.init_state = [](const Scenario& s) {
-    State st = ground_truth_state(s, 0);
-    st.theta[s.mechanism_model().joint_index("crank")] += 3.0 * M_PI / 180.0;
-    return st;
-  };
-  const std::vector<State> truth = test::write_sequence(dir, sc, spec);
+  const std::vector<State> truth = test::write_sequence(dir, sc, test::crank_off_spec(30, 3.0));
 
   const Run soft = track(dir, truth, std::nullopt, true);
   const Run off = track(dir, truth, ConstraintMode::kOff, false);
@@ -122,14 +115,7 @@ TEST_CASE("an object leaving the view gives lost frames and valid, finite JSON",
   Scenario sc = test::piston_scenario(320, 240);
   sc.tracker.solver.fix_base = false;  // the tracker follows the base
   const auto dir = test::scratch("piston_leaving");
-  test::SequenceSpec spec;
-  spec.frames = 20;
-  spec.image_state = [](const Scenario& s, int f) {
-    State st = ground_truth_state(s, f);
-    if (f >= 2) st.T_world_base.translation().x() += 0.02 * (f - 1);  // 2 cm (~12 px) per frame to the side
-    return st;
-  };
-  test::write_sequence(dir, sc, spec);
+  test::write_sequence(dir, sc, test::leaving_spec(20));
   TrackRunOptions opt;
   opt.sequence.dir = dir;
   opt.out_dir = dir / "out";

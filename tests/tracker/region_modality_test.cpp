@@ -1,0 +1,204 @@
+// The region modality (the fast profile's image side): its step search on
+// a drawn two-colour image, its model points against the renderer's points
+// buffer, and `track --profile fast` end to end on piston sequences rendered
+// from the ground truth (which the tracker never sees).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/kinematics.hpp"
+#include "tests/tracker/test_sequences.hpp"
+#include "tracker/region_modality.hpp"
+#include "tracker/tracker.hpp"
+
+namespace lct {
+namespace {
+
+/// 64 × 32: columns < 40 blue-ish object, the rest grey background; the
+/// colour model learned from exactly that split.
+struct TwoColours {
+  cv::Mat image{32, 64, CV_8UC3, cv::Scalar(160, 150, 140)};
+  ColourModel colours;
+  TwoColours() {
+    image(cv::Rect(0, 0, 40, 32)).setTo(cv::Scalar(200, 60, 30));
+    cv::Mat inside(32, 64, CV_8UC1, cv::Scalar(0));
+    inside(cv::Rect(0, 0, 40, 32)).setTo(255);
+    colours.update(image, cv::Rect(0, 0, 64, 32), inside, 1.0);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("region lines: the step from object to background, in px from the model's last object pixel",
+          "[tracker][region]") {
+  TwoColours t;
+  std::vector<double> scratch;
+  const cv::Point2d right(1.0, 0.0), left(-1.0, 0.0);
+  // The last object pixel is column 39: a line from there has its step at
+  // 0; from column 35, 4 px further out; from 44, 5 px further in.
+  for (const auto& [x, expected] : {std::pair<double, double>{39, 0}, {35, 4}, {44, -5}, {30, 9}}) {
+    const std::optional<double> s = RegionModality::find_step(t.image, t.colours, {x, 16}, right, 12, &scratch);
+    INFO("start column " << x);
+    REQUIRE(s);
+    CHECK(*s == Approx(expected).margin(1e-12));  // a clean step: the parabola is symmetric
+  }
+  // Pointing the wrong way (background behind, object ahead) the best
+  // split is all background or all object: no step.
+  CHECK_FALSE(RegionModality::find_step(t.image, t.colours, {39, 16}, left, 12, &scratch));
+  // Wholly inside the object, or leaving the image.
+  CHECK_FALSE(RegionModality::find_step(t.image, t.colours, {15, 16}, right, 12, &scratch));
+  CHECK_FALSE(RegionModality::find_step(t.image, t.colours, {39, 2}, cv::Point2d(0.0, -1.0), 12, &scratch));
+  // line_in_image decides the same from the line's two ends.
+  CHECK(RegionModality::line_in_image(t.image.size(), {39, 16}, right, 12));
+  CHECK_FALSE(RegionModality::line_in_image(t.image.size(), {39, 2}, cv::Point2d(0.0, -1.0), 12));
+  CHECK_FALSE(RegionModality::line_in_image(t.image.size(), {52, 16}, right, 12));  // 52 + 12 = 64: one past the edge
+  CHECK(RegionModality::line_in_image(t.image.size(), {51, 16}, right, 12));
+  // A noisy step: each channel ±20 grey levels at random, still split at the edge.
+  cv::RNG rng(3);
+  cv::Mat noisy;
+  t.image.convertTo(noisy, CV_16SC3);
+  cv::Mat n(noisy.size(), CV_16SC3);
+  rng.fill(n, cv::RNG::UNIFORM, -20, 20);
+  noisy += n;
+  noisy.convertTo(noisy, CV_8UC3);
+  ColourModel c;
+  cv::Mat inside(32, 64, CV_8UC1, cv::Scalar(0));
+  inside(cv::Rect(0, 0, 40, 32)).setTo(255);
+  c.update(noisy, cv::Rect(0, 0, 64, 32), inside, 1.0);
+  for (int y = 4; y < 28; y += 4) {
+    const std::optional<double> s = RegionModality::find_step(noisy, c, {36, static_cast<double>(y)}, right, 12, &scratch);
+    REQUIRE(s);
+    CHECK(std::abs(*s - 3.0) <= 0.5);
+  }
+}
+
+TEST_CASE("region lines: the model points back-projected from depth are the renderer's points, the steps at the truth within a pixel",
+          "[tracker][region]") {
+  Scenario sc = test::piston_scenario(320, 240);
+  const State truth = ground_truth_state(sc, 0);
+  render::Renderer renderer(320, 240);
+  renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
+  ChainData data = make_chain_data(sc.mechanism);
+  forward_kinematics(sc.mechanism, truth, data);
+  std::vector<PinholeCamera> cams;
+  for (const CameraSpec& c : sc.cameras) cams.push_back(c.camera);
+  const render::RenderOutput colour = renderer.render(cams[0], data.T_world_link, test::colour_request());
+
+  render::RenderRequest geo;
+  geo.color = false;
+  geo.ids = true;
+  geo.depth = true;
+  geo.points = true;
+  const cv::Rect roi(20, 10, 280, 220);
+  geo.roi = roi;
+  const render::RenderOutput r = renderer.render(cams[0], data.T_world_link, geo);
+
+  TrackerOptions opt = sc.tracker;
+  const ModalityContext ctx{&sc.mechanism, &cams, &opt};
+  RegionModality region(ctx);
+  CameraView view;
+  view.camera = 0;
+  view.pinhole = &cams[0];
+  view.image = &colour.color;
+  view.render = &r;
+  view.T_world_link = &data.T_world_link;
+  region.begin_round();
+  REQUIRE(region.prepare(view));
+  ObserveTiming timing;
+  region.observe(view, &timing);
+  const std::vector<RegionModality::Line>& lines = region.lines(0);
+  REQUIRE(lines.size() > 50);
+  int within = 0;
+  for (const RegionModality::Line& l : lines) {
+    const cv::Point p(static_cast<int>(l.model_px.x()) - roi.x, static_cast<int>(l.model_px.y()) - roi.y);
+    const cv::Vec3f q = r.points.at<cv::Vec3f>(p);
+    CHECK((l.p_link - Vec3(q[0], q[1], q[2])).norm() < 1e-5);  // float depth against float points: microns
+    CHECK(l.link == static_cast<int>(r.ids.at<uint16_t>(p)) - 1);
+    if (std::abs(l.offset_px) <= 1.0) ++within;
+  }
+  // The image is the model at this very state: nearly every step where the model has it.
+  INFO(within << " of " << lines.size() << " lines within 1 px");
+  CHECK(within >= 0.95 * static_cast<double>(lines.size()));
+}
+
+namespace {
+
+struct FastRun {
+  TrackRunSummary summary;
+  StateFile back;
+  double crank_rms_deg = 0.0, crank_max_deg = 0.0;
+};
+
+FastRun track_fast(const std::filesystem::path& dir, const std::vector<State>& truth) {
+  TrackRunOptions opt;
+  opt.sequence.dir = dir;
+  opt.out_dir = dir / "out";
+  opt.profile = TrackProfile::kFast;
+  FastRun r;
+  r.summary = track_sequence(opt);
+  r.back = read_state_file(dir / "out" / "track.json");
+  const Scenario sc = load_scenario(dir / "scenario.json");
+  const int crank = sc.mechanism_model().joint_index("crank");
+  double sum2 = 0.0;
+  for (std::size_t f = 1; f < truth.size() && f < r.back.frames.size(); ++f) {
+    const double e = test::wrap_deg(r.back.frames[f].joints[crank] - truth[f].theta[crank]);
+    sum2 += e * e;
+    r.crank_max_deg = std::max(r.crank_max_deg, std::abs(e));
+  }
+  r.crank_rms_deg = std::sqrt(sum2 / static_cast<double>(truth.size() - 1));
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("track --profile fast: the piston at 320x240 from a crank 3 deg off, with the region modality alone",
+          "[tracker][region]") {
+  const Scenario sc = test::piston_scenario(320, 240);
+  const auto dir = test::scratch("piston_fast_profile");
+  const std::vector<State> truth = test::write_sequence(dir, sc, test::crank_off_spec(30, 3.0));
+  const FastRun r = track_fast(dir, truth);
+  INFO("crank rms " << r.crank_rms_deg << " deg, max " << r.crank_max_deg << ", lost " << r.summary.lost_frames);
+  CHECK(r.summary.modalities == std::vector<std::string>{"region"});
+  CHECK(r.back.profile == "fast");
+  CHECK(r.summary.frames == 30);
+  CHECK(r.summary.lost_frames == 0);
+  CHECK(r.crank_rms_deg < 1.0);
+  for (const StateFrame& f : r.back.frames) {
+    CHECK(*f.extras.number("time_segment_ms") == 0.0);  // no level set ran
+    CHECK((*f.extras.array("correspondences"))[0] > 20.0);
+  }
+}
+
+TEST_CASE("track --profile fast: an object leaving the view is flagged lost", "[tracker][region]") {
+  Scenario sc = test::piston_scenario(320, 240);
+  sc.tracker.solver.fix_base = false;
+  const auto dir = test::scratch("piston_fast_leaving");
+  const std::vector<State> truth = test::write_sequence(dir, sc, test::leaving_spec(20));
+  const FastRun r = track_fast(dir, truth);
+  CHECK(r.summary.lost_frames >= 3);
+  CHECK_FALSE(*r.back.frames[1].extras.flag("lost"));
+  CHECK(*r.back.frames.back().extras.flag("lost"));
+}
+
+TEST_CASE("track --profile fast with the level set listed on the command line is an input error naming both",
+          "[tracker][region]") {
+  const Scenario sc = test::piston_scenario(160, 120);
+  const auto dir = test::scratch("piston_fast_conflict");
+  test::SequenceSpec spec;
+  spec.frames = 2;
+  test::write_sequence(dir, sc, spec);
+  TrackRunOptions opt;
+  opt.sequence.dir = dir;
+  opt.out_dir = dir / "out";
+  opt.profile = TrackProfile::kFast;
+  opt.overrides["modalities"] = {"silhouette"};
+  CHECK_THROWS_WITH(track_sequence(opt), Catch::Matchers::Contains("command line: tracker.modalities") &&
+                                             Catch::Matchers::Contains("--profile fast"));
+  CHECK_FALSE(std::filesystem::exists(dir / "out" / "track.json"));
+  opt.overrides["modalities"] = {"region"};  // the fast profile's own list is fine
+  CHECK(track_sequence(opt).modalities == std::vector<std::string>{"region"});
+}
+
+}  // namespace lct
