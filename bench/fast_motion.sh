@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fast motion (issue 12, part 3): the piston's fast presets at 640x480, 60
-# frames each, tracked with LP_NUM_THREADS=0 at the defaults and with the
-# coarse-to-fine path off (--set pyramid_levels=0); eval gives the truth's
+# frames each, tracked with LP_NUM_THREADS=0 at the defaults, with the
+# coarse-to-fine path off (--set pyramid_levels=0) and with the fast profile
+# (--profile fast); eval gives the truth's
 # image motion (ground_truth_motion_px: the largest frame-to-frame shift of
 # a tracked link's vertex) and the errors. One line per track on stdout.
 #   bench/fast_motion.sh [BUILD_DIR]
@@ -18,9 +19,10 @@ echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' '
 for preset in piston-fast piston-swing-fast; do
   "$L" synth --scenario scenarios/piston/scenario.json --preset "$preset" --out "$work/$preset" --size 640x480 \
     > /dev/null
-  for variant in defaults no-pyramid; do
+  for variant in defaults no-pyramid fast; do
     args=()
     [[ $variant == no-pyramid ]] && args=(--set pyramid_levels=0)
+    [[ $variant == fast ]] && args=(--profile fast)
     out="$work/$preset-$variant"
     LP_NUM_THREADS=0 "$L" track --sequence "$work/$preset" --out "$out" "${args[@]}" > /dev/null
     "$L" eval --sequence "$work/$preset" --track "$out/track.json" --out "$out/report.json" > /dev/null
