@@ -112,7 +112,7 @@ int run_track(const TrackCliOptions& opt) {
   run.sequence.prefetch_depth = std::max(4, 2 * opt.decode_threads);
   run.out_dir = opt.out;
   const std::optional<TrackProfile> profile = track_profile_from_name(opt.profile);
-  if (!profile) throw InputError("--profile: expected paper or fast, got '" + opt.profile + "'");
+  if (!profile) throw InputError("--profile: expected " + track_profile_choices() + ", got '" + opt.profile + "'");
   run.profile = *profile;
   run.overrides = overrides_of(opt);
   run.overrides_source = "command line";

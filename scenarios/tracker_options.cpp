@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "core/error.hpp"
 #include "scenarios/input_limits.hpp"
@@ -16,6 +18,42 @@ using json = nlohmann::json;
 using ojson = nlohmann::ordered_json;
 
 constexpr auto bad = option_error;
+
+/// Each enum's names, one table per enum: read, written and listed in
+/// errors from the same entries (the first entry is the fallback name).
+template <class E>
+using NameEntry = std::pair<E, const char*>;
+constexpr NameEntry<RobustLoss> kRobustLossNames[] = {
+    {RobustLoss::kNone, "none"}, {RobustLoss::kHuber, "huber"}, {RobustLoss::kTukey, "tukey"}};
+constexpr NameEntry<ConstraintMode> kConstraintModeNames[] = {
+    {ConstraintMode::kSoft, "soft"}, {ConstraintMode::kHard, "hard"}, {ConstraintMode::kOff, "off"}};
+constexpr NameEntry<InitSearch> kInitSearchNames[] = {
+    {InitSearch::kAuto, "auto"}, {InitSearch::kAlways, "always"}, {InitSearch::kOff, "off"}};
+constexpr NameEntry<TrackProfile> kTrackProfileNames[] = {{TrackProfile::kPaper, "paper"},
+                                                          {TrackProfile::kFast, "fast"}};
+
+template <class E, std::size_t N>
+std::optional<E> enum_from_name(const NameEntry<E> (&table)[N], const std::string& name) {
+  for (const NameEntry<E>& entry : table)
+    if (name == entry.second) return entry.first;
+  return std::nullopt;
+}
+
+template <class E, std::size_t N>
+const char* enum_name(const NameEntry<E> (&table)[N], E value) {
+  for (const NameEntry<E>& entry : table)
+    if (value == entry.first) return entry.second;
+  return table[0].second;
+}
+
+/// `"a", "b" or "c"`: the names for an error's "expected ...".
+template <class E, std::size_t N>
+std::string enum_choices(const NameEntry<E> (&table)[N]) {
+  std::string out;
+  for (std::size_t i = 0; i < N; ++i)
+    out += (i == 0 ? "" : i + 1 == N ? " or " : ", ") + std::string("\"") + table[i].second + "\"";
+  return out;
+}
 
 std::optional<OptionError> prefixed(const std::string& prefix, std::optional<OptionError> e) {
   if (e) e->key = prefix + "." + e->key;
@@ -139,25 +177,19 @@ struct Reader {
   void operator()(const char* key, double& out) const { out = jr::number_or(ctx, obj, path, key, out); }
   void operator()(const char* key, int& out) const { out = jr::integer_or(ctx, obj, path, key, out); }
   void operator()(const char* key, bool& out) const { out = jr::boolean_or(ctx, obj, path, key, out); }
-  /// A name read into an enum by `from_name` (nullopt: not a name of it).
-  template <class E, class FromName>
-  void name(const char* key, E& out, FromName from_name, const char* expected) const {
+  /// A name read into an enum by its table.
+  template <class E, std::size_t N>
+  void name(const char* key, E& out, const NameEntry<E> (&table)[N]) const {
     const json* v = jr::optional(obj, key);
     if (!v) return;
     const std::string n = jr::string(ctx, *v, jr::join(path, key));
-    const std::optional<E> e = from_name(n);
-    if (!e) jr::fail(ctx, jr::join(path, key), std::string("expected ") + expected + ", got \"" + n + "\"");
+    const std::optional<E> e = enum_from_name(table, n);
+    if (!e) jr::fail(ctx, jr::join(path, key), "expected " + enum_choices(table) + ", got \"" + n + "\"");
     out = *e;
   }
-  void operator()(const char* key, RobustLoss& out) const {
-    name(key, out, robust_loss_from_name, "\"none\", \"huber\" or \"tukey\"");
-  }
-  void operator()(const char* key, ConstraintMode& out) const {
-    name(key, out, constraint_mode_from_name, "\"soft\", \"hard\" or \"off\"");
-  }
-  void operator()(const char* key, InitSearch& out) const {
-    name(key, out, init_search_from_name, "\"auto\", \"always\" or \"off\"");
-  }
+  void operator()(const char* key, RobustLoss& out) const { name(key, out, kRobustLossNames); }
+  void operator()(const char* key, ConstraintMode& out) const { name(key, out, kConstraintModeNames); }
+  void operator()(const char* key, InitSearch& out) const { name(key, out, kInitSearchNames); }
   void operator()(const char* key, std::vector<std::string>& out) const {
     const json* v = jr::optional(obj, key);
     if (!v) return;
@@ -203,67 +235,24 @@ void read_object(const jr::Context& ctx, const json& j, const std::string& path,
 
 }  // namespace
 
-std::optional<RobustLoss> robust_loss_from_name(const std::string& name) {
-  if (name == "none") return RobustLoss::kNone;
-  if (name == "huber") return RobustLoss::kHuber;
-  if (name == "tukey") return RobustLoss::kTukey;
-  return std::nullopt;
-}
-
-const char* robust_loss_name(RobustLoss loss) {
-  switch (loss) {
-    case RobustLoss::kNone: return "none";
-    case RobustLoss::kHuber: return "huber";
-    case RobustLoss::kTukey: return "tukey";
-  }
-  return "none";
-}
+std::optional<RobustLoss> robust_loss_from_name(const std::string& name) { return enum_from_name(kRobustLossNames, name); }
+const char* robust_loss_name(RobustLoss loss) { return enum_name(kRobustLossNames, loss); }
 
 std::optional<ConstraintMode> constraint_mode_from_name(const std::string& name) {
-  if (name == "soft") return ConstraintMode::kSoft;
-  if (name == "hard") return ConstraintMode::kHard;
-  if (name == "off") return ConstraintMode::kOff;
-  return std::nullopt;
+  return enum_from_name(kConstraintModeNames, name);
 }
-
-const char* constraint_mode_name(ConstraintMode mode) {
-  switch (mode) {
-    case ConstraintMode::kSoft: return "soft";
-    case ConstraintMode::kHard: return "hard";
-    case ConstraintMode::kOff: return "off";
-  }
-  return "soft";
-}
+const char* constraint_mode_name(ConstraintMode mode) { return enum_name(kConstraintModeNames, mode); }
 
 std::optional<InitSearch> init_search_from_name(const std::string& name) {
-  if (name == "auto") return InitSearch::kAuto;
-  if (name == "always") return InitSearch::kAlways;
-  if (name == "off") return InitSearch::kOff;
-  return std::nullopt;
+  return enum_from_name(kInitSearchNames, name);
 }
-
-const char* init_search_name(InitSearch search) {
-  switch (search) {
-    case InitSearch::kAuto: return "auto";
-    case InitSearch::kAlways: return "always";
-    case InitSearch::kOff: return "off";
-  }
-  return "auto";
-}
+const char* init_search_name(InitSearch search) { return enum_name(kInitSearchNames, search); }
 
 std::optional<TrackProfile> track_profile_from_name(const std::string& name) {
-  if (name == "paper") return TrackProfile::kPaper;
-  if (name == "fast") return TrackProfile::kFast;
-  return std::nullopt;
+  return enum_from_name(kTrackProfileNames, name);
 }
-
-const char* track_profile_name(TrackProfile profile) {
-  switch (profile) {
-    case TrackProfile::kPaper: return "paper";
-    case TrackProfile::kFast: return "fast";
-  }
-  return "paper";
-}
+const char* track_profile_name(TrackProfile profile) { return enum_name(kTrackProfileNames, profile); }
+std::string track_profile_choices() { return enum_choices(kTrackProfileNames); }
 
 TrackerOptions with_profile(TrackerOptions options, TrackProfile profile) {
   if (profile == TrackProfile::kFast) {

@@ -334,6 +334,8 @@ enum class TrackProfile {
 };
 std::optional<TrackProfile> track_profile_from_name(const std::string& name);
 const char* track_profile_name(TrackProfile profile);
+/// The profiles' names for an error's "expected ...": `"paper" or "fast"`.
+std::string track_profile_choices();
 /// `options` under `profile`: kPaper leaves them as they are; kFast puts the
 /// region modality where the silhouette one is listed, keeping the others
 /// (depth), and turns off extrapolation_max_ratio; every other option stays.
