@@ -91,7 +91,8 @@ nlohmann::ordered_json figures_json(const TrackFigures& t) {
   if (t.loss_detection) {
     const TrackFigures::LossDetection& d = *t.loss_detection;
     j["lost_flag"] = {{"off_5deg_frames", d.off_frames}, {"off_5deg_flagged", d.off_flagged},
-                      {"within_2deg_frames", d.good_frames}, {"within_2deg_flagged", d.good_flagged}};
+                      {"within_2deg_frames", d.good_frames}, {"within_2deg_flagged", d.good_flagged},
+                      {"out_of_view_frames", d.out_of_view_frames}, {"out_of_view_flagged", d.out_of_view_flagged}};
   }
   if (t.joint_angle_error_deg) {
     nlohmann::ordered_json e = rms_max_json(*t.joint_angle_error_deg);
@@ -255,7 +256,7 @@ void check_same_frames(const StateFile& track, const std::filesystem::path& trac
 }
 
 TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, const StateFile* gt,
-                            const std::optional<GroundPlane>& ground_plane) {
+                            const std::optional<GroundPlane>& ground_plane, const std::vector<bool>* in_view) {
   TrackFigures t;
   const int n_frames = static_cast<int>(track.frames.size());
   const int n_joints = mechanism.num_joints();
@@ -310,7 +311,12 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
       double worst = 0.0;
       for (int j = 0; j < n_joints; ++j)
         if (mechanism.joints[j].type == JointType::kRevolute) worst = std::max(worst, std::abs(s.joint_error[f][j]));
-      if (worst > TrackFigures::kLossOffDeg) {
+      const bool out_of_view = in_view && f < static_cast<int>(in_view->size()) && !(*in_view)[f];
+      if (out_of_view) {
+        ++d.out_of_view_frames;
+        d.out_of_view_flagged += s.lost[f] ? 1 : 0;
+      }
+      if (out_of_view || worst > TrackFigures::kLossOffDeg) {
         ++d.off_frames;
         d.off_flagged += s.lost[f] ? 1 : 0;
       } else if (worst <= TrackFigures::kLossGoodDeg) {
@@ -449,7 +455,11 @@ std::string report_summary(const Report& report) {
     if (t.loss_detection) {
       const TrackFigures::LossDetection& d = *t.loss_detection;
       o << "  lost flag             " << d.off_flagged << " of " << d.off_frames << " frames off by > 5 deg flagged, "
-        << d.good_flagged << " of " << d.good_frames << " within 2 deg flagged\n";
+        << d.good_flagged << " of " << d.good_frames << " within 2 deg flagged";
+      if (d.out_of_view_frames > 0)
+        o << " (the first count includes " << d.out_of_view_frames << " frames out of view, " << d.out_of_view_flagged
+          << " flagged)";
+      o << "\n";
     }
     if (t.joint_angle_error_deg) {
       o << "  joint angle error     rms " << fmt("%8.4f", t.joint_angle_error_deg->rms) << " deg   max "
@@ -564,49 +574,89 @@ EvalInputs load_eval_inputs(const EvalOptions& options) {
   return in;
 }
 
-std::vector<double> ground_truth_motion_px(const Scenario& scenario, const StateFile& gt) {
-  // At most kMaxVertices vertices a link (evenly strided): enough for the
-  // largest shift, quick on a long sequence of a dense scan.
+namespace {
+
+/// Calls visit(k, p) for the strided mesh vertices p (in link k's frame) of
+/// every tracked link k that frames `a` and `b` both place. At most
+/// kMaxVertices vertices a link (evenly strided): enough for the largest
+/// shift and for the view, quick on a long sequence of a dense scan.
+template <class Visit>
+void for_each_tracked_vertex(const Scenario& scenario, const StateFrame& a, const StateFrame& b, Visit&& visit) {
   constexpr std::size_t kMaxVertices = 4000;
   const Mechanism& mech = scenario.mechanism;
+  for (int k = 0; k < mech.num_links() && k < static_cast<int>(scenario.link_meshes.size()); ++k) {
+    if (mech.links[k].role != LinkRole::kTracked) continue;
+    const std::vector<Eigen::Vector3f>& v = scenario.link_meshes[k].positions;
+    if (v.empty() || k >= static_cast<int>(a.T_world_link.size()) || k >= static_cast<int>(b.T_world_link.size()))
+      continue;
+    const std::size_t stride = std::max<std::size_t>(1, v.size() / kMaxVertices);
+    for (std::size_t i = 0; i < v.size(); i += stride) visit(k, v[i].cast<double>());
+  }
+}
+
+}  // namespace
+
+std::vector<double> ground_truth_motion_px(const Scenario& scenario, const StateFile& gt) {
   std::vector<double> out;
   for (std::size_t f = 1; f < gt.frames.size(); ++f) {
     const StateFrame& a = gt.frames[f - 1];
     const StateFrame& b = gt.frames[f];
     double worst = 0.0;
-    for (int k = 0; k < mech.num_links() && k < static_cast<int>(scenario.link_meshes.size()); ++k) {
-      if (mech.links[k].role != LinkRole::kTracked) continue;
-      const std::vector<Eigen::Vector3f>& v = scenario.link_meshes[k].positions;
-      if (v.empty() || k >= static_cast<int>(a.T_world_link.size()) || k >= static_cast<int>(b.T_world_link.size()))
-        continue;
-      const std::size_t stride = std::max<std::size_t>(1, v.size() / kMaxVertices);
+    for_each_tracked_vertex(scenario, a, b, [&](int k, const Vec3& p) {
       for (const CameraSpec& cs : scenario.cameras) {
         const PinholeCamera& cam = cs.camera;
-        for (std::size_t i = 0; i < v.size(); i += stride) {
-          const Vec3 p = v[i].cast<double>();
-          const Vec3 ca = cam.to_camera(a.T_world_link[k] * p), cb = cam.to_camera(b.T_world_link[k] * p);
-          if (!(ca.z() > 1e-6 && cb.z() > 1e-6)) continue;
-          worst = std::max(worst, (cam.project_camera(cb) - cam.project_camera(ca)).norm());
+        const Vec3 ca = cam.to_camera(a.T_world_link[k] * p), cb = cam.to_camera(b.T_world_link[k] * p);
+        if (!(ca.z() > 1e-6 && cb.z() > 1e-6)) continue;
+        worst = std::max(worst, (cam.project_camera(cb) - cam.project_camera(ca)).norm());
+      }
+    });
+    out.push_back(worst);
+  }
+  return out;
+}
+
+std::vector<bool> ground_truth_in_view(const Scenario& scenario, const StateFile& gt) {
+  std::vector<bool> out;
+  out.reserve(gt.frames.size());
+  for (const StateFrame& fr : gt.frames) {
+    bool seen = false;
+    for_each_tracked_vertex(scenario, fr, fr, [&](int k, const Vec3& p) {
+      if (seen) return;
+      for (const CameraSpec& cs : scenario.cameras) {
+        const PinholeCamera& cam = cs.camera;
+        const Vec3 c = cam.to_camera(fr.T_world_link[k] * p);
+        if (!(c.z() > 1e-6)) continue;
+        const Eigen::Vector2d uv = cam.project_camera(c);
+        if (uv.x() >= -0.5 && uv.y() >= -0.5 && uv.x() < cam.width - 0.5 && uv.y() < cam.height - 0.5) {
+          seen = true;
+          return;
         }
       }
-    }
-    out.push_back(worst);
+    });
+    out.push_back(seen);
   }
   return out;
 }
 
 Report make_report(const EvalInputs& in, bool gate) {
   Report r;
-  if (in.has_scenario && in.gt && in.gt->links.size() == static_cast<std::size_t>(in.scenario.mechanism.num_links())) {
+  // The truth's geometry in the images: the scenario's meshes and cameras
+  // placed by gt.json.
+  const bool truth_in_images =
+      in.has_scenario && in.gt && in.gt->links.size() == static_cast<std::size_t>(in.scenario.mechanism.num_links());
+  std::vector<bool> in_view;
+  if (truth_in_images) {
     const std::vector<double> motion = ground_truth_motion_px(in.scenario, *in.gt);
     if (!motion.empty()) r.motion_px = compute_stats(motion);
+    in_view = ground_truth_in_view(in.scenario, *in.gt);
   }
   std::optional<GroundPlane> plane;
   if (in.has_scenario) plane = in.scenario.ground_plane;
   const StateFile* gt = in.gt ? &*in.gt : nullptr;
-  r.track = evaluate_track(in.mechanism, in.track, gt, plane);
+  const std::vector<bool>* view = in_view.empty() ? nullptr : &in_view;
+  r.track = evaluate_track(in.mechanism, in.track, gt, plane, view);
   if (in.compare) {
-    r.compare = evaluate_track(in.mechanism, *in.compare, gt, plane);
+    r.compare = evaluate_track(in.mechanism, *in.compare, gt, plane, view);
     r.off_soft_ratio = deviation_ratio(r.track, *r.compare);
   }
   if (gate) {

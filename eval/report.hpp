@@ -57,9 +57,14 @@ struct TrackFigures {
   /// among the evaluated frames, those whose largest revolute joint error
   /// exceeds kLossOffDeg and how many of them are flagged lost, and those
   /// within kLossGoodDeg and how many of them are flagged (false alarms).
+  /// A frame whose truth lies out of every camera's view (evaluate_track's
+  /// `in_view`) is one the track should flag whatever its error, as no
+  /// image shows the object: it counts as off, never as within, and
+  /// out_of_view_* say how many of the off frames are such.
   struct LossDetection {
     int off_frames = 0, off_flagged = 0;
     int good_frames = 0, good_flagged = 0;
+    int out_of_view_frames = 0, out_of_view_flagged = 0;
   };
   static constexpr double kLossOffDeg = 5.0;
   static constexpr double kLossGoodDeg = 2.0;
@@ -104,8 +109,11 @@ void check_same_frames(const StateFile& track, const std::filesystem::path& trac
 
 /// Computes the figures of `track` against `gt` (nullptr: no ground truth).
 /// The files must already match (check_state_matches / check_same_frames).
+/// `in_view` (ground_truth_in_view, one per frame; nullptr: every frame in
+/// view) sorts the lost flag's frames (TrackFigures::LossDetection).
 TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, const StateFile* gt,
-                            const std::optional<GroundPlane>& ground_plane);
+                            const std::optional<GroundPlane>& ground_plane,
+                            const std::vector<bool>* in_view = nullptr);
 
 /// One gate: a figure against its threshold from the scenario.
 struct GateCheck {
@@ -137,6 +145,12 @@ struct Report {
 /// Report::motion_px's per-frame values (frame 0 excluded), from the
 /// scenario's cameras, link meshes and roles and gt.json's T_world_link.
 std::vector<double> ground_truth_motion_px(const Scenario& scenario, const StateFile& gt);
+
+/// Per frame of gt.json: whether the truth is in view, i.e. a tracked
+/// link's mesh vertex (the same strided vertices as ground_truth_motion_px)
+/// lies in front of a camera and projects into its image. Occluders are
+/// not considered: a frame behind a hand is in view.
+std::vector<bool> ground_truth_in_view(const Scenario& scenario, const StateFile& gt);
 
 /// The off / soft ratio of the mean constraint deviations (see Report).
 std::optional<double> deviation_ratio(const TrackFigures& soft, const TrackFigures& off);

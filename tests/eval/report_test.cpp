@@ -72,6 +72,28 @@ std::filesystem::path scratch(const std::string& name) {
   return d;
 }
 
+/// test_mechanism's links with a few vertices each, seen by one 640x480
+/// camera 0.5 m away: the static base's vertex far out (it must not count);
+/// the arm's tip moves 10 deg per frame on a 0.1 m radius under make_gt;
+/// the slide's vertex slides with it.
+Scenario one_camera_scenario(const Mechanism& m) {
+  Scenario sc;
+  sc.mechanism = m;
+  sc.link_meshes.resize(3);
+  sc.link_meshes[0].positions = {Eigen::Vector3f(1.0f, 0.0f, 0.0f)};
+  sc.link_meshes[1].positions = {Eigen::Vector3f(0.1f, 0.0f, 0.0f), Eigen::Vector3f(0.02f, 0.0f, 0.0f)};
+  sc.link_meshes[2].positions = {Eigen::Vector3f(0.0f, 0.01f, 0.0f)};
+  CameraSpec cam;
+  cam.camera.K << 600, 0, 320, 0, 600, 240, 0, 0, 1;
+  cam.camera.width = 640;
+  cam.camera.height = 480;
+  cam.camera.T_cam_world = SE3::Identity();
+  cam.camera.T_cam_world.linear() = Eigen::AngleAxisd(0.3, Vec3::UnitX()).toRotationMatrix();
+  cam.camera.T_cam_world.translation() = Vec3(0.01, -0.02, 0.5);
+  sc.cameras = {cam};
+  return sc;
+}
+
 }  // namespace
 
 TEST_CASE("known joint offsets give known rms and max, frame 0 is left out", "[report]") {
@@ -423,22 +445,8 @@ TEST_CASE("load_eval_inputs reads a sequence directory and rejects a track of an
 TEST_CASE("ground-truth motion: the largest shift of a tracked link's vertex between frames, as cv::projectPoints gives it",
           "[report][motion]") {
   const Mechanism m = test_mechanism();
-  Scenario sc;
-  sc.mechanism = m;
-  sc.link_meshes.resize(3);
-  // The static base's vertex far out must not count; the arm's tip moves
-  // 10 deg per frame on a 0.1 m radius; the slide's vertex slides with it.
-  sc.link_meshes[0].positions = {Eigen::Vector3f(1.0f, 0.0f, 0.0f)};
-  sc.link_meshes[1].positions = {Eigen::Vector3f(0.1f, 0.0f, 0.0f), Eigen::Vector3f(0.02f, 0.0f, 0.0f)};
-  sc.link_meshes[2].positions = {Eigen::Vector3f(0.0f, 0.01f, 0.0f)};
-  CameraSpec cam;
-  cam.camera.K << 600, 0, 320, 0, 600, 240, 0, 0, 1;
-  cam.camera.width = 640;
-  cam.camera.height = 480;
-  cam.camera.T_cam_world = SE3::Identity();
-  cam.camera.T_cam_world.linear() = Eigen::AngleAxisd(0.3, Vec3::UnitX()).toRotationMatrix();
-  cam.camera.T_cam_world.translation() = Vec3(0.01, -0.02, 0.5);
-  sc.cameras = {cam};
+  const Scenario sc = one_camera_scenario(m);
+  const CameraSpec& cam = sc.cameras[0];
   const StateFile gt = make_gt(m, 4);
 
   const std::vector<double> motion = ground_truth_motion_px(sc, gt);
@@ -469,6 +477,58 @@ TEST_CASE("ground-truth motion: the largest shift of a tracked link's vertex bet
     CHECK(motion[f - 1] == Approx(expected).epsilon(1e-9));
     CHECK(motion[f - 1] > 10.0);  // ~600 / 0.5 * 0.1 * 2 sin 5 deg = 21 px at the tip
   }
+}
+
+TEST_CASE("out of view: a frame whose tracked links project into no camera's image counts as off for the lost flag",
+          "[report][lost]") {
+  const Mechanism m = test_mechanism();
+  Scenario sc = one_camera_scenario(m);
+  StateFile gt = make_gt(m, 5);
+  // Frame 2: the whole chain 2 m to the side (u ~ 320 + 600 * 2 / 0.5);
+  // frame 3: 1 m back, behind the camera (which looks along +z from z = -0.5).
+  gt.frames[2] = frame_at(m, 2, deg(20.0), 0.002, Vec3(2.0, 0.0, 0.0));
+  gt.frames[3] = frame_at(m, 3, deg(30.0), 0.003, Vec3(0.0, 0.0, -1.0));
+  CHECK(sc.cameras[0].camera.to_camera(gt.frames[3].T_world_link[1] * Vec3(0.1, 0, 0)).z() < 0.0);
+  const std::vector<bool> in_view = ground_truth_in_view(sc, gt);
+  CHECK(in_view == std::vector<bool>{true, true, false, false, true});
+  // The static base's vertex does not count, wherever it is: at the origin
+  // it is in view in every frame, and frame 2 stays out of view.
+  sc.link_meshes[0].positions = {Eigen::Vector3f(0.0f, 0.0f, 0.0f)};
+  CHECK(ground_truth_in_view(sc, gt) == in_view);
+
+  // A track that holds the last seen state while the truth is away: its
+  // angles happen to be exact, and it says lost on frames 2 and 3; frame 4
+  // is back and not flagged.
+  StateFile track = gt;
+  track.frames[2] = frame_at(m, 2, deg(20.0), 0.002);
+  track.frames[2].extras.set("lost", true);
+  track.frames[3] = frame_at(m, 3, deg(30.0), 0.003);
+  track.frames[3].extras.set("lost", true);
+  const TrackFigures blind = evaluate_track(m, track, &gt, std::nullopt);  // no view: two false alarms
+  REQUIRE(blind.loss_detection);
+  CHECK(blind.loss_detection->good_frames == 4);
+  CHECK(blind.loss_detection->good_flagged == 2);
+  CHECK(blind.loss_detection->out_of_view_frames == 0);
+  const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt, &in_view);
+  REQUIRE(t.loss_detection);
+  CHECK(t.loss_detection->good_frames == 2);
+  CHECK(t.loss_detection->good_flagged == 0);
+  CHECK(t.loss_detection->off_frames == 2);
+  CHECK(t.loss_detection->off_flagged == 2);
+  CHECK(t.loss_detection->out_of_view_frames == 2);
+  CHECK(t.loss_detection->out_of_view_flagged == 2);
+  // Not flagging an unseen frame is a miss, however close its angles.
+  track.frames[3].extras.set("lost", false);
+  const TrackFigures u = evaluate_track(m, track, &gt, std::nullopt, &in_view);
+  CHECK(u.loss_detection->off_frames == 2);
+  CHECK(u.loss_detection->off_flagged == 1);
+  CHECK(u.loss_detection->out_of_view_flagged == 1);
+  Report report;
+  report.track = u;
+  const nlohmann::ordered_json j = report_to_json(report);
+  CHECK(j["lost_flag"]["out_of_view_frames"] == 2);
+  CHECK(j["lost_flag"]["out_of_view_flagged"] == 1);
+  CHECK_THAT(report_summary(report), Catch::Contains("includes 2 frames out of view, 1 flagged"));
 }
 
 TEST_CASE("gates on the base: a base 4 mm and 2 deg off misses tighter thresholds and passes looser ones", "[report][gate]") {
