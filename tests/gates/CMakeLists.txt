@@ -44,13 +44,15 @@ lctrack_gate(gate.piston_swing_fast ${scen}/piston/scenario.json piston-swing-fa
 # recovery within 3 frames and the angles of the frames not lost. At
 # 640x480: at 320x240 the mesh-defects model's return frame ends 5 deg off.
 lctrack_gate(gate.piston_leave_return ${scen}/piston/scenario.json piston-leave-return 40 640x480 gate ${dressing})
-# The fast profile (track --profile fast) on two of the gates above, with
-# their thresholds: it holds those two (and crank3's, pantograph-free-depth's,
-# piston-fast's, piston-swing-fast's), not pantograph-plane's lost frames nor
-# leave-and-return's false alarms (BENCHMARKS.md "The fast profile").
+# The fast profile (track --profile fast) on three of the gates above, with
+# their thresholds: it holds those three (and crank3's, pantograph-free-depth's,
+# piston-fast's, piston-swing-fast's), not pantograph-plane's lost frames
+# (BENCHMARKS.md "The fast profile").
 lctrack_gate(gate.piston.fast_profile ${scen}/piston/scenario.json - 100 320x240 gate ${dressing} --track --profile fast)
 lctrack_gate(gate.pantograph_free.fast_profile ${scen}/pantograph/scenario.json pantograph-free 100 320x240 gate ${dressing}
              --track --profile fast)
+lctrack_gate(gate.piston_leave_return.fast_profile ${scen}/piston/scenario.json piston-leave-return 40 640x480 gate
+             ${dressing} --track --profile fast)
 
 # pantograph-plane: the last 185 of its 585 frames (400..584: stretched and
 # squeezed along the plane, then still behind the moving hand from 485 on),
