@@ -148,4 +148,28 @@ void write_depth_debug_image(const std::filesystem::path& dir, int frame, int ca
     throw std::runtime_error(file.string() + ": cannot write the depth overlay");
 }
 
+cv::Mat region_overlay(const cv::Mat& image_bgr, const std::vector<RegionModality::Line>& lines, double agree_px,
+                       const Mechanism& mechanism, const State& state, const PinholeCamera& camera,
+                       double line_half_length_m) {
+  cv::Mat out = draw_overlay(image_bgr, {}, {}, {});
+  for (const RegionModality::Line& l : lines) {
+    const cv::Point2d a(l.model_px.x(), l.model_px.y()), b(l.image_px.x(), l.image_px.y());
+    const cv::Scalar colour = std::abs(l.offset_px) <= agree_px ? cv::Scalar(0, 255, 0)
+                              : l.offset_px < 0.0               ? cv::Scalar(0, 0, 255)
+                                                                : cv::Scalar(255, 128, 0);
+    cv::line(out, a, b, colour, 1, cv::LINE_AA);
+    cv::circle(out, a, 1, colour, cv::FILLED);
+  }
+  draw_constraints(out, mechanism, state, camera, line_half_length_m);
+  return out;
+}
+
+void write_region_debug_image(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& image_bgr,
+                              const std::vector<RegionModality::Line>& lines, double agree_px,
+                              const Mechanism& mechanism, const State& state, const PinholeCamera& camera_model) {
+  const std::filesystem::path file = dir / numbered("region", camera, frame);
+  if (!cv::imwrite(file.string(), region_overlay(image_bgr, lines, agree_px, mechanism, state, camera_model)))
+    throw std::runtime_error(file.string() + ": cannot write the region overlay");
+}
+
 }  // namespace lct

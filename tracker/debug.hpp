@@ -2,8 +2,9 @@
 /// Debug dumps of the tracker (`lctrack track --debug-dir DIR`): per frame and
 /// camera an overlay (the image with the segmented contour, the projected
 /// model contour, the correspondence segments and the mechanism's constraint
-/// lines projected) and a heat map of Φ, so a person can see why a frame
-/// went wrong.
+/// lines projected) and a heat map of Φ for the silhouette modality, the
+/// lines' steps for the region modality, the pairs for the depth modality,
+/// so a person can see why a frame went wrong.
 #include <filesystem>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "core/mechanism.hpp"
 #include "tracker/correspondences.hpp"
 #include "tracker/depth_modality.hpp"
+#include "tracker/region_modality.hpp"
 #include "tracker/tracker_camera.hpp"
 
 namespace lct {
@@ -53,5 +55,20 @@ cv::Mat depth_overlay(const cv::Mat& depth_m, const std::vector<DepthPair>& pair
 void write_depth_debug_image(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& depth_m,
                              const std::vector<DepthPair>& pairs, const Mechanism& mechanism, const State& state,
                              const PinholeCamera& camera_model);
+
+/// The region modality's picture of one camera (BGR, the image's size):
+/// each line of the last round from its model contour pixel (a dot) to its
+/// step, green where the step lies within `agree_px` of the model's
+/// contour, red where it lies inside the model (the model claims what the
+/// colours call background), blue where it lies outside; the constraints
+/// as in debug_overlay, at `state`.
+cv::Mat region_overlay(const cv::Mat& image_bgr, const std::vector<RegionModality::Line>& lines, double agree_px,
+                       const Mechanism& mechanism, const State& state, const PinholeCamera& camera,
+                       double line_half_length_m = 0.08);
+
+/// Writes DIR/region_c<cam>_<frame>.png (region_overlay). Throws std::runtime_error when it cannot be written.
+void write_region_debug_image(const std::filesystem::path& dir, int frame, int camera, const cv::Mat& image_bgr,
+                              const std::vector<RegionModality::Line>& lines, double agree_px,
+                              const Mechanism& mechanism, const State& state, const PinholeCamera& camera_model);
 
 }  // namespace lct

@@ -1129,6 +1129,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   tracker.keep_observations_of_result(!run.debug_dir.empty());
   const auto* silhouette = dynamic_cast<const SilhouetteModality*>(tracker.modality("silhouette"));
   const auto* depth_modality = dynamic_cast<const DepthModality*>(tracker.modality("depth"));
+  const auto* region_modality = dynamic_cast<const RegionModality*>(tracker.modality("region"));
   TrackRunSummary summary;
   summary.track = make_state_file(scenario.mechanism);
   summary.track.profile = track_profile_name(run.profile);
@@ -1201,6 +1202,10 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
         write_debug_images(run.debug_dir, frame.index, c, undistorted[c], silhouette->stage(c),
                            silhouette->segmented(c), silhouette->correspondences(c), scenario.mechanism, r.state,
                            seq.cameras()[c]);
+    if (!run.debug_dir.empty() && region_modality)
+      for (int c = 0; c < seq.num_cameras(); ++c)
+        write_region_debug_image(run.debug_dir, frame.index, c, undistorted[c], region_modality->lines(c),
+                                 options.region.agree_px, scenario.mechanism, r.state, seq.cameras()[c]);
     if (!run.debug_dir.empty() && depth_modality)
       for (int c = 0; c < static_cast<int>(depth.size()); ++c)
         if (!depth[c].empty())

@@ -5,11 +5,15 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/kinematics.hpp"
 #include "tests/tracker/test_sequences.hpp"
+#include "tracker/debug.hpp"
 #include "tracker/region_modality.hpp"
 #include "tracker/tracker.hpp"
 
@@ -131,11 +135,13 @@ struct FastRun {
   double crank_rms_deg = 0.0, crank_max_deg = 0.0;
 };
 
-FastRun track_fast(const std::filesystem::path& dir, const std::vector<State>& truth) {
+FastRun track_fast(const std::filesystem::path& dir, const std::vector<State>& truth,
+                   const std::filesystem::path& debug_dir = {}) {
   TrackRunOptions opt;
   opt.sequence.dir = dir;
   opt.out_dir = dir / "out";
   opt.profile = TrackProfile::kFast;
+  opt.debug_dir = debug_dir;
   FastRun r;
   r.summary = track_sequence(opt);
   r.back = read_state_file(dir / "out" / "track.json");
@@ -158,7 +164,7 @@ TEST_CASE("track --profile fast: the piston at 320x240 from a crank 3 deg off, w
   const Scenario sc = test::piston_scenario(320, 240);
   const auto dir = test::scratch("piston_fast_profile");
   const std::vector<State> truth = test::write_sequence(dir, sc, test::crank_off_spec(30, 3.0));
-  const FastRun r = track_fast(dir, truth);
+  const FastRun r = track_fast(dir, truth, dir / "debug");
   INFO("crank rms " << r.crank_rms_deg << " deg, max " << r.crank_max_deg << ", lost " << r.summary.lost_frames);
   CHECK(r.summary.modalities == std::vector<std::string>{"region"});
   CHECK(r.back.profile == "fast");
@@ -169,6 +175,52 @@ TEST_CASE("track --profile fast: the piston at 320x240 from a crank 3 deg off, w
     CHECK(*f.extras.number("time_segment_ms") == 0.0);  // no level set ran
     CHECK((*f.extras.array("correspondences"))[0] > 20.0);
   }
+  // --debug-dir: the region overlay of every frame and camera, its lines
+  // mostly green (agreeing) on a track this close; no level-set pictures.
+  for (int c = 0; c < 2; ++c) {
+    for (int f = 0; f < 30; ++f) {
+      char name[64];
+      std::snprintf(name, sizeof(name), "region_c%d_%06d.png", c, f);
+      REQUIRE(std::filesystem::exists(dir / "debug" / name));
+    }
+  }
+  const cv::Mat overlay = cv::imread((dir / "debug" / "region_c0_000029.png").string());
+  REQUIRE(overlay.size() == cv::Size(320, 240));
+  cv::Mat green, red;
+  cv::inRange(overlay, cv::Scalar(0, 255, 0), cv::Scalar(0, 255, 0), green);
+  cv::inRange(overlay, cv::Scalar(0, 0, 255), cv::Scalar(0, 0, 255), red);
+  CHECK(cv::countNonZero(green) > 40);
+  CHECK(cv::countNonZero(green) > 4 * cv::countNonZero(red));
+  CHECK_FALSE(std::filesystem::exists(dir / "debug" / "overlay_c0_000000.png"));
+}
+
+TEST_CASE("region overlay: a line's colour says where its step lies against the model's contour", "[tracker][region]") {
+  const cv::Mat image(40, 60, CV_8UC3, cv::Scalar(50, 50, 50));
+  Mechanism m;  // one link and no constraints to draw
+  m.name = "one_link";
+  m.links.push_back({"base", -1, SE3::Identity(), LinkRole::kTracked});
+  State state;
+  state.T_world_base = SE3::Identity();
+  state.theta = VecX(0);
+  PinholeCamera cam;
+  std::vector<RegionModality::Line> lines(3);
+  const double offsets[] = {0.5, -6.0, 6.0};  // agrees, inside the model, outside it
+  for (int i = 0; i < 3; ++i) {
+    lines[i].model_px = Eigen::Vector2d(10.0 + 20.0 * i, 20.0);
+    lines[i].offset_px = offsets[i];
+    lines[i].image_px = Eigen::Vector2d(10.0 + 20.0 * i, 20.0 - offsets[i]);  // the outward normal is -y
+  }
+  const cv::Mat out = region_overlay(image, lines, 2.0, m, state, cam);
+  REQUIRE(out.size() == image.size());
+  CHECK(out.at<cv::Vec3b>(20, 10) == cv::Vec3b(0, 255, 0));
+  // On the segments (anti-aliased, so within a few levels of the colour):
+  // to the step inside red, to the step outside blue.
+  const auto near = [](const cv::Vec3b& a, const cv::Vec3b& b) {
+    return std::abs(a[0] - b[0]) <= 25 && std::abs(a[1] - b[1]) <= 25 && std::abs(a[2] - b[2]) <= 25;
+  };
+  CHECK(near(out.at<cv::Vec3b>(23, 30), cv::Vec3b(0, 0, 255)));
+  CHECK(near(out.at<cv::Vec3b>(17, 50), cv::Vec3b(255, 128, 0)));
+  CHECK(out.at<cv::Vec3b>(5, 5) == cv::Vec3b(50, 50, 50));     // the image elsewhere
 }
 
 TEST_CASE("track --profile fast: an object leaving the view is flagged lost", "[tracker][region]") {
