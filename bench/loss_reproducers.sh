@@ -4,7 +4,8 @@
 # print eval's "lost flag" line: frames off by > 5 deg at some joint and how
 # many of them track.json flags lost; frames within 2 deg and how many are
 # flagged. Totals per set at the end.
-#   bench/loss_reproducers.sh [BUILD_DIR] [calibration|heldout|all]   (default: build all)
+#   bench/loss_reproducers.sh [BUILD_DIR] [calibration|heldout|all] [-- TRACK_ARGS...]   (default: build all)
+# TRACK_ARGS go to every `lctrack track`, e.g. -- --profile fast.
 # calibration: the sequences the lost_* defaults were chosen on
 #   (scenarios/tracker_options.hpp), with the four CI gates (ctest -L gate,
 #   their track.json's lost count): piston-swing (seed 7, 640x480) and the
@@ -19,18 +20,24 @@
 #   piston, fourbar, pantograph-free: ordinary tracking (seeds 13, 6, 9)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=${1:-build}
-which=${2:-all}
+positional=()
+track_args=()
+while [[ $# -gt 0 ]]; do
+  if [[ $1 == -- ]]; then shift; track_args=("$@"); break; fi
+  positional+=("$1"); shift
+done
+build=${positional[0]:-build}
+which=${positional[1]:-all}
 L="$build/apps/lctrack"
 work=$(mktemp -d /tmp/lctrack-loss.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg); track args: ${track_args[*]:-(defaults)}"
 dress=(--background clutter --distractors 2 --noise 3)
 
 report() {  # SET NAME: track $work/NAME with the defaults (from $work/NAME-init.json when there is one), eval, print and total the figures
   local init=()
   [[ -f $work/$2-init.json ]] && init=(--init "$work/$2-init.json")
-  "$L" track --sequence "$work/$2" "${init[@]}" --out "$work/$2-track" > "$work/$2-track.txt"
+  "$L" track --sequence "$work/$2" "${init[@]}" --out "$work/$2-track" "${track_args[@]}" > "$work/$2-track.txt"
   "$L" eval --sequence "$work/$2" --track "$work/$2-track/track.json" --out "$work/$2-report.json" > "$work/$2-eval.txt"
   local line
   line=$(grep "lost flag" "$work/$2-eval.txt")
