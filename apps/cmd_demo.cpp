@@ -15,6 +15,7 @@
 #include "apps/commands.hpp"
 #include "apps/progress_line.hpp"
 #include "core/error.hpp"
+#include "core/stopwatch.hpp"
 #include "scenarios/scenario.hpp"
 #include "synth/synthesizer.hpp"
 #include "eval/figures.hpp"
@@ -51,9 +52,6 @@ fs::path find_piston_scenario() {
   throw InputError("demo: the piston scenario is not at " + list + "; pass --scenario FILE");
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 TrackRunSummary run_track(const fs::path& sequence, const fs::path& out, ConstraintMode mode, bool compare_hard,
                           const fs::path& debug_dir, const char* what) {

@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
+#include "core/stopwatch.hpp"
 #include "render/link_models.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/bop_io.hpp"
@@ -40,7 +41,6 @@ namespace {
 
 constexpr double kMmPerM = 1000.0;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// Linear [0, 1] to 8-bit sRGB.
 std::uint8_t srgb_encode(double linear) {

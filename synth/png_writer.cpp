@@ -9,6 +9,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/stopwatch.hpp"
 #include "scenarios/io_util.hpp"
 
 namespace lct::synth {
@@ -40,7 +41,7 @@ void PngWriterPool::write(const std::filesystem::path& path, const cv::Mat& imag
   } catch (...) {
     failure = std::current_exception();
   }
-  busy_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  busy_seconds_ += seconds_since(t0);
   if (failure) std::rethrow_exception(failure);
 }
 

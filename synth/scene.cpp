@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/se3.hpp"
+#include "core/stopwatch.hpp"
 #include "render/link_models.hpp"
 #include "scenarios/mesh_primitives.hpp"
 #include "synth/depth_sensor.hpp"
@@ -17,7 +18,6 @@ namespace lct::synth {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 bool has_distortion(const std::vector<double>& D) {
   return std::any_of(D.begin(), D.end(), [](double d) { return d != 0.0; });

@@ -16,6 +16,7 @@
 
 
 #include "core/error.hpp"
+#include "core/stopwatch.hpp"
 #include "scenarios/calib_io.hpp"
 #include "scenarios/ground_truth.hpp"
 #include "render/osmesa_context.hpp"
@@ -33,7 +34,6 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 static_assert(limits::kMaxImageSide <= render::kMaxFramebufferSize, "every accepted image size must be renderable");
 

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/se3.hpp"
+#include "core/stopwatch.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/tracker_camera.hpp"
 
@@ -265,11 +266,11 @@ void DepthModality::observe(const CameraView& view, ObserveTiming* timing) {
       m[x] = untracked ? model[x] : f[x] ? 255 : b[x] ? 0 : model[x];
     }
   }
-  timing->segment_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  timing->segment_ms += ms_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   s.has_mask = true;
   s.finder->find(s.projection, s.mask, *view.pinhole, &contours_[view.camera]);
-  timing->correspond_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+  timing->correspond_ms += ms_since(t1);
 }
 
 std::optional<CameraAgreement> DepthModality::agreement(int camera, bool converged, const FinalRender& render_final) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/stopwatch.hpp"
 #include "tracker/image_ops.hpp"
 #include "tracker/tracker_camera.hpp"
 
@@ -24,9 +25,6 @@ constexpr int kNormalRadius = 2;
 /// least this, px (see sample_contour).
 constexpr double kMinMeanOffset = 0.5;
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "core/error.hpp"
+#include "core/stopwatch.hpp"
 #include "scenarios/input_limits.hpp"
 #include "scenarios/json_read.hpp"
 #include "scenarios/mechanism_io.hpp"
@@ -323,7 +324,7 @@ void Sequence::prefetch(int index) {
   } catch (...) {
     failure = std::current_exception();
   }
-  frame.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  frame.decode_ms = ms_since(t0);
   frame.decode_cpu_ms = thread_cpu_ms() - cpu0;
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -2,14 +2,9 @@
 
 #include <chrono>
 
+#include "core/stopwatch.hpp"
+
 namespace lct {
-namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 SilhouetteModality::SilhouetteModality(const ModalityContext& context)
     : cameras_(context.cameras),

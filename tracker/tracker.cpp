@@ -16,6 +16,7 @@
 #include "core/assembly.hpp"
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
+#include "core/stopwatch.hpp"
 #include "core/thread_pool.hpp"
 #include "render/link_models.hpp"
 #include "render/mesh_simplify.hpp"
@@ -30,9 +31,6 @@ namespace lct {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 bool finite_state(const State& s) {
   return s.theta.allFinite() && s.T_world_base.matrix().allFinite();
