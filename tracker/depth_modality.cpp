@@ -87,11 +87,17 @@ DepthModality::DepthModality(const ModalityContext& context)
 }
 
 RenderNeeds DepthModality::render_needs() const {
-  // The model's depth and normals come from its surface points (below):
-  // two float buffers fewer to read back from every render.
+  // The model's surface points come from the points buffer when another
+  // modality has it rendered (the silhouette modality), else from the
+  // rendered depth (back-projected through the pixel centre); the normals
+  // from the points' neighbours. With the region modality, which renders
+  // the depth anyway, the depth rows add no buffer: the points would be
+  // three floats a pixel more. The depth silhouette's contour pairs read the
+  // points buffer.
   RenderNeeds n;
   n.ids = true;
-  n.points = true;
+  n.points_or_depth = true;
+  n.points = options_.contours;
   n.tracked_ids = options_.contours;
   return n;
 }
@@ -106,20 +112,18 @@ void DepthModality::begin_round() {
 
 namespace {
 
-/// The surface normal at ROI pixel (x, y) of link id `id`, link frame, from
-/// the rendered surface points of its 4 neighbours: the cross product of
-/// the forward differences and that of the backward ones, which must agree
-/// (not across a crease or an edge of the link). False where they do not
-/// or a neighbour is another link or off the ROI.
-bool surface_normal(const cv::Mat& ids, const cv::Mat& points, int x, int y, int id, Vec3* n) {
+/// The surface normal at ROI pixel (x, y) of link id `id`, in the frame of
+/// the points `at(u, v)` gives for ROI pixels, from the surface points of
+/// its 4 neighbours: the cross product of the forward differences and that
+/// of the backward ones, which must agree (not across a crease or an edge
+/// of the link). False where they do not or a neighbour is another link or
+/// off the ROI.
+template <class PointAt>
+bool surface_normal(const cv::Mat& ids, int x, int y, int id, PointAt&& at, Vec3* n) {
   if (x < 1 || y < 1 || x + 1 >= ids.cols || y + 1 >= ids.rows) return false;
   if (ids.at<std::uint16_t>(y, x - 1) != id || ids.at<std::uint16_t>(y, x + 1) != id ||
       ids.at<std::uint16_t>(y - 1, x) != id || ids.at<std::uint16_t>(y + 1, x) != id)
     return false;
-  const auto at = [&points](int u, int v) {
-    const cv::Vec3f& q = points.at<cv::Vec3f>(v, u);
-    return Vec3(q[0], q[1], q[2]);
-  };
   const Vec3 c = at(x, y);
   const Vec3 forward = (at(x + 1, y) - c).cross(at(x, y + 1) - c);
   const Vec3 backward = (c - at(x - 1, y)).cross(c - at(x, y - 1));
@@ -141,7 +145,8 @@ bool DepthModality::prepare(const CameraView& view) {
   state.z_max = 0.0;
   if (!view.depth || view.depth->empty() || !view.T_world_link || options_.weight == 0.0) return false;
   const render::RenderOutput& r = *view.render;
-  if (r.ids.empty() || r.points.empty()) return false;
+  const bool from_points = !r.points.empty();
+  if (r.ids.empty() || (!from_points && r.depth.empty())) return false;
   const cv::Mat& measured = *view.depth;
   const PinholeCamera& cam = *view.pinhole;
   const Mat3 K_inv = cam.K.inverse();
@@ -150,13 +155,26 @@ bool DepthModality::prepare(const CameraView& view) {
   const int num_links = mechanism_->num_links();
   // Each link's pose in the camera once, not per sampled pixel.
   state.T_cam_link.resize(T_world_link.size());
-  for (std::size_t k = 0; k < T_world_link.size(); ++k) state.T_cam_link[k] = cam.T_cam_world * T_world_link[k];
+  state.T_link_cam.resize(T_world_link.size());
+  for (std::size_t k = 0; k < T_world_link.size(); ++k) {
+    state.T_cam_link[k] = cam.T_cam_world * T_world_link[k];
+    state.T_link_cam[k] = state.T_cam_link[k].inverse();
+  }
   const double occlusion_m = options_.occlusion_mm * 1e-3, behind_m = options_.max_distance_mm * 1e-3;
   const int stride = options_.stride_px;
+  // The rendered surface point of ROI pixel (x, y): in its link's frame
+  // from the points buffer, in the camera's from the depth.
+  const auto point_at = [&r, &K_inv, from_points](int x, int y) {
+    if (from_points) {
+      const cv::Vec3f& q = r.points.at<cv::Vec3f>(y, x);
+      return Vec3(q[0], q[1], q[2]);
+    }
+    const double z = r.depth.at<float>(y, x);
+    return Vec3(z * (K_inv * Vec3(r.roi.x + x, r.roi.y + y, 1.0)));
+  };
   // Cell centres, so that the grid does not favour the ROI's top-left edge.
   for (int y = stride / 2; y < r.roi.height; y += stride) {
     const auto* ids = r.ids.ptr<std::uint16_t>(y);
-    const auto* points = r.points.ptr<cv::Vec3f>(y);
     const int v = r.roi.y + y;
     if (v < 0 || v >= measured.rows) continue;
     const float* z_meas_row = measured.ptr<float>(v);
@@ -166,9 +184,10 @@ bool DepthModality::prepare(const CameraView& view) {
       const int u = r.roi.x + x;
       if (u < 0 || u >= measured.cols) continue;
       const int link = id - 1;
-      const Vec3 p_link(points[x][0], points[x][1], points[x][2]);
       const SE3& T_cam_link = state.T_cam_link[link];
-      const double z = (T_cam_link * p_link).z();
+      const Vec3 rendered = point_at(x, y);
+      const Vec3 p_link = from_points ? rendered : state.T_link_cam[link] * rendered;
+      const double z = from_points ? (T_cam_link * p_link).z() : rendered.z();
       if (!(z > 0.0)) continue;
       // The model's depth range, for the depth silhouette: every sample.
       state.z_min = std::min(state.z_min, z);
@@ -180,8 +199,9 @@ bool DepthModality::prepare(const CameraView& view) {
         continue;
       }
       if (zm > z + behind_m) continue;
-      Vec3 n_link;
-      if (!surface_normal(r.ids, r.points, x, y, id, &n_link)) continue;
+      Vec3 n;
+      if (!surface_normal(r.ids, x, y, id, point_at, &n)) continue;
+      Vec3 n_link = from_points ? n : T_cam_link.linear().transpose() * n;
       // Facing the camera, and not seen too obliquely.
       const Vec3 ray = K_inv * Vec3(u, v, 1.0);
       Vec3 n_cam = T_cam_link.linear() * n_link;

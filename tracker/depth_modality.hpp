@@ -9,10 +9,12 @@
 /// that round's render). A pair keeps the model point p and its surface
 /// normal n in the link's frame and the measured point q in the world; its
 /// row is the distance n·(p − q) along the normal at the state the solver
-/// tries. The model's Z and normal come from the rendered surface points
-/// (the normal from the points of the 4 neighbours, on the same link and
-/// not across a crease), so the render reads back no depth or normal
-/// buffer. The tracker gives depth to the full-size rounds only, not to
+/// tries. The model's point and normal come from the rendered depth
+/// (back-projected through the pixel centre; the normal from the points of
+/// the 4 neighbours, on the same link and not across a crease), or from the
+/// points buffer when another modality has it rendered, so the render reads
+/// back no normal buffer, and with the region modality no buffer of its
+/// own. The tracker gives depth to the full-size rounds only, not to
 /// the coarse levels of a start from far (Tracker::level_depth). Measured points more than occlusion_mm in front of the model are
 /// occluders (a hand, another object), more than max_distance_mm behind it
 /// something else (the background past an edge): neither is a row. No
@@ -119,6 +121,7 @@ class DepthModality final : public Modality {
     bool has_mask = false;  ///< observe() made `mask` this round
     double z_min = 0.0, z_max = 0.0;  ///< the model's Z range over its samples, m
     std::vector<SE3> T_cam_link;      ///< prepare()'s link poses in this camera
+    std::vector<SE3> T_link_cam;      ///< their inverses
     std::unique_ptr<CorrespondenceFinder> finder;
   };
   std::vector<Camera> cams_;

@@ -48,12 +48,24 @@ struct RenderNeeds {
   /// A second render of the tracked links alone (where a static occluder
   /// hides them); made only when the mechanism has a static occluder.
   bool tracked_ids = false;
+  /// The surface points or the depth, whichever another modality has
+  /// rendered (the depth modality back-projects the depth when there are no
+  /// points); resolved() turns it into depth when nobody asks for points.
+  bool points_or_depth = false;
 
   RenderNeeds& operator|=(const RenderNeeds& o) {
     ids |= o.ids, points |= o.points, depth |= o.depth, normals |= o.normals, tracked_ids |= o.tracked_ids;
+    points_or_depth |= o.points_or_depth;
     return *this;
   }
-  bool any() const { return ids || points || depth || normals; }
+  /// The buffers to render for these needs, all modalities' together.
+  RenderNeeds resolved() const {
+    RenderNeeds r = *this;
+    if (r.points_or_depth && !r.points) r.depth = true;
+    r.points_or_depth = false;
+    return r;
+  }
+  bool any() const { return ids || points || depth || normals || points_or_depth; }
 };
 
 /// What one camera shows a modality in one outer round.

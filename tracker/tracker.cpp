@@ -160,6 +160,7 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
       if (l == 0) needs_ |= level.modalities.back()->render_needs();
     }
   }
+  needs_ = needs_.resolved();
   renders_.resize(cameras_.size());
   tracked_renders_.resize(cameras_.size());
   tracked_cache_.resize(cameras_.size());

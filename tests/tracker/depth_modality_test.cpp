@@ -3,6 +3,8 @@
 // the test knows; the tracker is given the images and the depth only).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +12,8 @@
 
 #include "core/kinematics.hpp"
 #include "core/se3.hpp"
+#include "render/link_models.hpp"
+#include "render/renderer.hpp"
 #include "scenarios/ground_truth.hpp"
 #include "tests/core/test_mechanisms.hpp"
 #include "tests/tracker/test_sequences.hpp"
@@ -173,6 +177,65 @@ TEST_CASE("the tracker with depth pulls a free base 6 mm off along the view back
     CHECK(e_with < 0.3);
     CHECK(e_with < 0.5 * e_without);
   }
+}
+
+TEST_CASE("depth pairs from the rendered depth match those from the points buffer: points to microns, normals to a degree",
+          "[tracker][depth]") {
+  const Scenario sc = test::piston_scenario(320, 240);
+  const State truth = ground_truth_state(sc, 0);
+  const RenderedFrame frame = render_frame(sc, truth);
+  render::Renderer renderer(320, 240);
+  renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
+  ChainData data = make_chain_data(sc.mechanism);
+  forward_kinematics(sc.mechanism, truth, data);
+  std::vector<PinholeCamera> cams;
+  for (const CameraSpec& c : sc.cameras) cams.push_back(c.camera);
+  render::RenderRequest geo;
+  geo.color = false;
+  geo.ids = true;
+  geo.depth = true;
+  geo.points = true;
+  geo.roi = cv::Rect(20, 10, 280, 220);
+  const render::RenderOutput with_points = renderer.render(cams[0], data.T_world_link, geo);
+  geo.points = false;
+  const render::RenderOutput depth_only = renderer.render(cams[0], data.T_world_link, geo);
+  REQUIRE(depth_only.points.empty());
+
+  TrackerOptions opt = sc.tracker;
+  opt.depth.stride_px = 2;
+  const ModalityContext ctx{&sc.mechanism, &cams, &opt};
+  const auto pairs_of = [&](const render::RenderOutput& r) {
+    DepthModality depth(ctx);
+    CameraView view;
+    view.camera = 0;
+    view.pinhole = &cams[0];
+    view.image = &frame.images[0];
+    view.depth = &frame.depth[0];
+    view.render = &r;
+    view.T_world_link = &data.T_world_link;
+    depth.begin_round();
+    REQUIRE(depth.prepare(view));
+    return depth.pairs(0);
+  };
+  const std::vector<DepthPair> a = pairs_of(with_points), b = pairs_of(depth_only);
+  REQUIRE(a.size() > 200);
+  // The same pixels qualify but for a few at a normal's agreement test.
+  CHECK(std::abs(static_cast<double>(a.size()) - static_cast<double>(b.size())) <= 0.02 * a.size());
+  // Both walk the same grid in the same order: a pixel's pair has the same
+  // measured point in both lists, a few places apart at most.
+  std::size_t j = 0, matched = 0;
+  for (const DepthPair& p : a) {
+    for (std::size_t k = j; k < std::min(b.size(), j + 8); ++k) {
+      if ((b[k].q_world - p.q_world).norm() > 1e-9) continue;
+      ++matched;
+      CHECK(b[k].link == p.link);
+      CHECK((b[k].p_link - p.p_link).norm() < 1e-5);  // float depth against float points: microns
+      CHECK(b[k].n_link.dot(p.n_link) > std::cos(1.0 * M_PI / 180.0));
+      j = k + 1;
+      break;
+    }
+  }
+  CHECK(matched >= 0.97 * a.size());
 }
 
 TEST_CASE("depth in front of the model is an occluder, not a residual", "[tracker][depth]") {

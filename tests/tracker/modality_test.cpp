@@ -213,3 +213,23 @@ TEST_CASE("lctrack track: a bad tracker option exits 2 naming the file (or the f
 
 }  // namespace
 }  // namespace lct
+
+TEST_CASE("render needs: points-or-depth takes the points another modality renders, else the depth", "[tracker][modality]") {
+  lct::RenderNeeds depth_rows;  // the depth modality's
+  depth_rows.ids = true;
+  depth_rows.points_or_depth = true;
+  lct::RenderNeeds alone = depth_rows;
+  alone = alone.resolved();
+  CHECK(alone.depth);
+  CHECK_FALSE(alone.points);
+  CHECK_FALSE(alone.points_or_depth);
+
+  lct::RenderNeeds with_points;  // the silhouette modality's
+  with_points.ids = true;
+  with_points.points = true;
+  with_points |= depth_rows;
+  const lct::RenderNeeds both = with_points.resolved();
+  CHECK(both.points);
+  CHECK_FALSE(both.depth);  // no depth buffer read back for nothing
+  CHECK(both.ids);
+}
