@@ -165,7 +165,9 @@ std::function<int()> setup_track(CLI::App& app) {
                   "tracker.modalities: comma-separated, e.g. silhouette,depth (default: silhouette, plus depth when the sequence has depthN/)");
   sub->add_option("--weight", opt->weight, "tracker.constraint_weight: constraint weight w > 0")->each([opt](const std::string&) { opt->weight_given = true; });
   sub->add_flag("--compare-hard", opt->compare_hard, "tracker.compare_hard: also solve each frame in hard mode and record soft_hard_deg");
-  sub->add_option("--debug-dir", opt->debug_dir, "write overlay and Φ heat-map PNGs per frame and camera");
+  sub->add_option("--debug-dir", opt->debug_dir,
+                  "write debug PNGs per frame and camera: overlay and Φ heat map (silhouette), region_c* (the "
+                  "region modality's lines), depth_c* (the depth pairs)");
   sub->add_option("--threads", opt->threads, "tracker.threads: threads of the tracking work (cameras in parallel)")->check(CLI::PositiveNumber);
   sub->add_option("--decode-threads", opt->decode_threads, "PNG decoding threads (prefetch, off the tracking thread)")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--outer-iterations", opt->outer_iterations, "tracker.outer_iterations: render-observe-solve rounds per frame")->check(CLI::PositiveNumber);

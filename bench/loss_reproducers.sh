@@ -98,7 +98,8 @@ if [[ $which == heldout || $which == all ]]; then
 fi
 
 # "lost flag  A of B frames off by > 5 deg flagged, C of D within 2 deg flagged"
-awk '{ set = $1; for (i = 1; i <= NF; ++i) if ($i == "of") { n++; if (n % 2 == 1) { a[set] += $(i - 1); b[set] += $(i + 1) }
+# (the first two "of"s of each line: a note after them may hold more)
+awk '{ set = $1; n = 0; for (i = 1; i <= NF && n < 2; ++i) if ($i == "of") { n++; if (n == 1) { a[set] += $(i - 1); b[set] += $(i + 1) }
                                                                  else { c[set] += $(i - 1); d[set] += $(i + 1) } } }
      END { for (s in a) printf "%-12s total: %d of %d frames off by > 5 deg flagged (%.0f%%), %d of %d within 2 deg flagged (%.1f%%)\n",
                            s, a[s], b[s], b[s] ? 100 * a[s] / b[s] : 0, c[s], d[s], d[s] ? 100 * c[s] / d[s] : 0 }' \

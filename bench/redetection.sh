@@ -38,7 +38,7 @@ med = lambda v: "%.1f" % statistics.median(v) if v else "-"
 d = r["lost_flag"]
 t = r.get("tracked_joint_angle_error_deg", {})
 print("%-26s re-detections %2d | cpu_recover_ms median: none tracked %s (n %d), candidates tracked %s (n %d, max %s)"
-      " | lost %d, recovered %d | off>5: %d of %d flagged, good: %d of %d flagged | not lost rms %s deg"
+      " | lost %d, recovered %d | off>5 or out of view: %d of %d flagged, good: %d of %d flagged | not lost rms %s deg"
       % (name, len(ran), med(none), len(none), med(some), len(some), "%.0f" % max(some) if some else "-",
          r["lost_frames"], r["recovered"], d["off_5deg_flagged"], d["off_5deg_frames"], d["within_2deg_flagged"],
          d["within_2deg_frames"], "%.3f" % t["rms"] if t else "-"))

@@ -148,8 +148,13 @@ std::vector<double> ground_truth_motion_px(const Scenario& scenario, const State
 
 /// Per frame of gt.json: whether the truth is in view, i.e. a tracked
 /// link's mesh vertex (the same strided vertices as ground_truth_motion_px)
-/// lies in front of a camera and projects into its image. Occluders are
-/// not considered: a frame behind a hand is in view.
+/// lies in front of a camera and projects into its image through the ideal
+/// pinhole (the undistorted image the tracker works on; the lens distortion
+/// synth applies is left out, so near the border of a strongly distorted
+/// view the verdict is the undistorted image's). Occluders are not
+/// considered: a frame behind a hand is in view. Between vertices nothing is
+/// tested: a coarse mesh's face crossing the image with every vertex
+/// outside counts as out of view.
 std::vector<bool> ground_truth_in_view(const Scenario& scenario, const StateFile& gt);
 
 /// The off / soft ratio of the mean constraint deviations (see Report).

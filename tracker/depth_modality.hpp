@@ -12,9 +12,9 @@
 /// tries. The model's point and normal come from the rendered depth
 /// (back-projected through the pixel centre; the normal from the points of
 /// the 4 neighbours, on the same link and not across a crease), or from the
-/// points buffer when another modality has it rendered, so the render reads
-/// back no normal buffer, and with the region modality no buffer of its
-/// own. The tracker gives depth to the full-size rounds only, not to
+/// points buffer when it is rendered (the silhouette modality's, or its own
+/// with depth.contours), so the render reads back no normal buffer, and
+/// with the region modality no buffer of its own. The tracker gives depth to the full-size rounds only, not to
 /// the coarse levels of a start from far (Tracker::level_depth). Measured points more than occlusion_mm in front of the model are
 /// occluders (a hand, another object), more than max_distance_mm behind it
 /// something else (the background past an edge): neither is a row. No
