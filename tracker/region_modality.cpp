@@ -25,7 +25,6 @@ constexpr int kNormalRadius = 2;
 /// least this, px (see sample_contour).
 constexpr double kMinMeanOffset = 0.5;
 
-
 }  // namespace
 
 RegionModality::RegionModality(const ModalityContext& context)
@@ -181,7 +180,8 @@ bool RegionModality::prepare(const CameraView& view) {
   mark_occlusion_edges(cam, r.ids, r.depth);
   cam.roi = r.roi;
   cam.depth = r.depth;
-  cam.T_world_link.assign(view.T_world_link->begin(), view.T_world_link->end());
+  cam.T_link_world.resize(view.T_world_link->size());
+  for (std::size_t k = 0; k < cam.T_link_world.size(); ++k) cam.T_link_world[k] = (*view.T_world_link)[k].inverse();
   cam.image = view.image;
   const bool visible = cv::countNonZero(cam.fg) > 0;
   // Frame 0's start state is the one the user gave: learn its colours
@@ -216,7 +216,7 @@ void RegionModality::observe(const CameraView& view, ObserveTiming* timing) {
     if (w <= 0.0) continue;
     Line l;
     l.link = link;
-    l.p_link = cam.T_world_link[link].inverse() * (T_world_cam * p_cam);
+    l.p_link = cam.T_link_world[link] * (T_world_cam * p_cam);
     l.model_px = Eigen::Vector2d(start.x, start.y);
     l.image_px = Eigen::Vector2d(start.x + *step * s.normal.x, start.y + *step * s.normal.y);
     l.offset_px = *step;

@@ -82,7 +82,7 @@ class RegionModality final : public Modality {
     ColourModel colours;
     cv::Rect roi;
     cv::Mat link_id, occluded, fg, depth;  ///< tracked ids, occluders in front at the contour, tracked silhouette, camera Z
-    std::vector<SE3> T_world_link;         ///< the render's link poses
+    std::vector<SE3> T_link_world;         ///< the render's link poses, inverted once per round
     cv::Mat final_link_id, final_occluded, final_fg;
     std::vector<cv::Point> contour;
     cv::Mat cell_used;
