@@ -12,8 +12,6 @@
 
 #include "core/kinematics.hpp"
 #include "core/se3.hpp"
-#include "render/link_models.hpp"
-#include "render/renderer.hpp"
 #include "scenarios/ground_truth.hpp"
 #include "tests/core/test_mechanisms.hpp"
 #include "tests/tracker/test_sequences.hpp"
@@ -184,21 +182,18 @@ TEST_CASE("depth pairs from the rendered depth match those from the points buffe
   const Scenario sc = test::piston_scenario(320, 240);
   const State truth = ground_truth_state(sc, 0);
   const RenderedFrame frame = render_frame(sc, truth);
-  render::Renderer renderer(320, 240);
-  renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
-  ChainData data = make_chain_data(sc.mechanism);
-  forward_kinematics(sc.mechanism, truth, data);
-  std::vector<PinholeCamera> cams;
-  for (const CameraSpec& c : sc.cameras) cams.push_back(c.camera);
+  test::ModelAt model(sc, truth);
+  const std::vector<PinholeCamera>& cams = model.cams;
+  const ChainData& data = model.data;
   render::RenderRequest geo;
   geo.color = false;
   geo.ids = true;
   geo.depth = true;
   geo.points = true;
   geo.roi = cv::Rect(20, 10, 280, 220);
-  const render::RenderOutput with_points = renderer.render(cams[0], data.T_world_link, geo);
+  const render::RenderOutput with_points = model.render(0, geo);
   geo.points = false;
-  const render::RenderOutput depth_only = renderer.render(cams[0], data.T_world_link, geo);
+  const render::RenderOutput depth_only = model.render(0, geo);
   REQUIRE(depth_only.points.empty());
 
   TrackerOptions opt = sc.tracker;

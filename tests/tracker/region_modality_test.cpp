@@ -82,13 +82,10 @@ TEST_CASE("region lines: the model points back-projected from depth are the rend
           "[tracker][region]") {
   Scenario sc = test::piston_scenario(320, 240);
   const State truth = ground_truth_state(sc, 0);
-  render::Renderer renderer(320, 240);
-  renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
-  ChainData data = make_chain_data(sc.mechanism);
-  forward_kinematics(sc.mechanism, truth, data);
-  std::vector<PinholeCamera> cams;
-  for (const CameraSpec& c : sc.cameras) cams.push_back(c.camera);
-  const render::RenderOutput colour = renderer.render(cams[0], data.T_world_link, test::colour_request());
+  test::ModelAt model(sc, truth);
+  const std::vector<PinholeCamera>& cams = model.cams;
+  const ChainData& data = model.data;
+  const render::RenderOutput colour = model.render(0, test::colour_request());
 
   render::RenderRequest geo;
   geo.color = false;
@@ -97,7 +94,7 @@ TEST_CASE("region lines: the model points back-projected from depth are the rend
   geo.points = true;
   const cv::Rect roi(20, 10, 280, 220);
   geo.roi = roi;
-  const render::RenderOutput r = renderer.render(cams[0], data.T_world_link, geo);
+  const render::RenderOutput r = model.render(0, geo);
 
   TrackerOptions opt = sc.tracker;
   const ModalityContext ctx{&sc.mechanism, &cams, &opt};

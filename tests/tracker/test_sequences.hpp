@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/kinematics.hpp"
 #include "render/link_models.hpp"
 #include "render/renderer.hpp"
 #include "scenarios/calib_io.hpp"
@@ -125,6 +126,25 @@ inline render::RenderRequest colour_request() {
   req.lighting.ambient = 0.3;
   return req;
 }
+
+/// `sc`'s link meshes posed at one state, rendered on request into its
+/// cameras (the modality tests' geometry buffers).
+struct ModelAt {
+  ModelAt(const Scenario& sc, const State& state)
+      : data(make_chain_data(sc.mechanism)),
+        renderer(sc.cameras.at(0).camera.width, sc.cameras.at(0).camera.height) {
+    renderer.set_links(render::link_models(sc.mechanism, sc.link_meshes));
+    forward_kinematics(sc.mechanism, state, data);
+    for (const CameraSpec& c : sc.cameras) cams.push_back(c.camera);
+  }
+  render::RenderOutput render(int camera, const render::RenderRequest& request) {
+    return renderer.render(cams.at(camera), data.T_world_link, request);
+  }
+
+  ChainData data;                    ///< the state's forward kinematics (T_world_link)
+  std::vector<PinholeCamera> cams;   ///< the scenario's cameras
+  render::Renderer renderer;
+};
 
 /// Renders the sequence into dir; returns the states the images show.
 inline std::vector<State> write_sequence(const std::filesystem::path& dir, const Scenario& sc,
