@@ -185,7 +185,9 @@ struct TrackerOptions {
   /// Image modalities, by name, each adding residual blocks to the one
   /// chain solve of every outer round (tracker/modality.hpp); ≥ 1. A
   /// modality whose images a sequence lacks (depth without depthN/ folders)
-  /// is left out of its track, so the default uses what the sequence has.
+  /// is left out of its track, so the default uses what the sequence has;
+  /// with depth images the paper profile's default also has "region"
+  /// (tracker_options_for, tracker/tracker.hpp).
   std::vector<std::string> modalities{"silhouette", "depth"};
   int outer_iterations = 5;       ///< at most this many render → observe → solve rounds per frame, ≥ 1
   /// The outer rounds of a frame stop early once a solve moved no model

@@ -1086,16 +1086,29 @@ TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptio
     throw InputError(source + ": tracker.modalities[" + std::to_string(i) + "]: unknown modality \"" +
                      options.modalities[i] + "\" (registered: " + names + ")");
   }
+  std::vector<std::string>& m = options.modalities;
+  // With depth images, the paper profile's default adds the region lines
+  // beside the level set: the depth rows pin the distance along each view,
+  // which the lines leave loose; the lines pin the model across the views,
+  // where the level set's contour sits up to 0.4 px inside the object's
+  // darker-lit edges on clutter and the depth rows (seen face-on) hold
+  // little. On the 250-frame pantograph-free at 640x480 the base went from
+  // 0.64 to 0.40 mm and the joints from 0.127 to 0.109 deg (RESULTS.md
+  // "Depth"). The default list only (a file's list equal to it counts as
+  // the default); another list, or --modalities, is kept as given.
+  if (run.profile == TrackProfile::kPaper && sequence.any_depth() && m == TrackerOptions().modalities &&
+      !run.overrides.contains("modalities"))
+    m.insert(m.begin() + 1, "region");
   // What the sequence provides: depth only with depth images. Asked for on
   // the command line without them, it is an error; listed in a file (the
   // default lists it), it is left out.
-  const auto depth = std::find(options.modalities.begin(), options.modalities.end(), "depth");
-  if (depth != options.modalities.end() && !sequence.any_depth()) {
+  const auto depth = std::find(m.begin(), m.end(), "depth");
+  if (depth != m.end() && !sequence.any_depth()) {
     if (run.overrides.contains("modalities"))
       throw InputError(run.overrides_source + ": tracker.modalities: \"depth\" needs depth images, and " +
                        run.sequence.dir.string() + " has none (expected depth0/, ... and calib.yaml depth_scale_mm_0, ...)");
-    options.modalities.erase(depth);
-    if (options.modalities.empty())
+    m.erase(depth);
+    if (m.empty())
       throw InputError(sequence.scenario().source.string() + ": tracker.modalities: only \"depth\" is listed, and " +
                        run.sequence.dir.string() + " has no depth images");
   }

@@ -379,6 +379,9 @@ TrackRunSummary track_sequence(const TrackRunOptions& options);
 /// The tracker options `track_sequence` uses: the sequence's scenario
 /// options under run.profile, with run.overrides read over them (errors name
 /// run.overrides_source and the JSON path; an unknown key is an error).
+/// The modalities follow the sequence: "depth" is left out without depth
+/// images (an error when run.overrides lists it), and with them the paper
+/// profile's default list gains "region" (silhouette, region, depth).
 TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptions& run);
 
 }  // namespace lct

@@ -1,7 +1,8 @@
 // Depth images through the sequence reader: registered depth is read as the
 // colour camera's Z; a depth camera of its own (another pose, intrinsics and
 // resolution) is reprojected into the colour camera and agrees with the
-// colour camera's own rendered depth; bad depth input names the file.
+// colour camera's own rendered depth; the default modalities follow what
+// the sequence provides; bad depth input names the file.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "core/kinematics.hpp"
 #include "tests/tracker/test_sequences.hpp"
 #include "tracker/sequence.hpp"
+#include "tracker/tracker.hpp"
 
 namespace lct {
 namespace {
@@ -22,6 +24,17 @@ namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
 
 constexpr double kScaleMm = 0.1;
+
+/// The scenario's calibration with registered depth (the colour cameras'
+/// own) at kScaleMm in every camera.
+Calibration registered_depth_calibration(const Scenario& sc) {
+  Calibration calib = calibration_from_scenario(sc);
+  for (CalibratedCamera& c : calib.cameras) {
+    c.depth = DepthCalibration{};
+    c.depth->scale_mm = kScaleMm;
+  }
+  return calib;
+}
 
 /// Camera-frame Z of the piston at frame 0 seen by `cam` (m, 0 = nothing).
 cv::Mat render_depth(const Scenario& sc, const PinholeCamera& cam) {
@@ -64,11 +77,7 @@ fs::path depth_sequence(const std::string& name, const Scenario& sc, const Calib
 
 TEST_CASE("depth sequence: registered depth is the colour camera's Z in metres", "[tracker][depth]") {
   const Scenario sc = test::piston_scenario(320, 240);
-  Calibration calib = calibration_from_scenario(sc);
-  for (CalibratedCamera& c : calib.cameras) {
-    c.depth = DepthCalibration{};
-    c.depth->scale_mm = kScaleMm;
-  }
+  const Calibration calib = registered_depth_calibration(sc);
   std::vector<cv::Mat> truth;
   for (const CameraSpec& c : sc.cameras) truth.push_back(render_depth(sc, c.camera));
   const fs::path dir = depth_sequence("depth_registered", sc, calib, [&](int c) { return truth[c]; });
@@ -145,13 +154,38 @@ TEST_CASE("depth sequence: a depth camera of its own is reprojected into the col
   }
 }
 
+TEST_CASE("depth sequence: the default modalities use what the sequence provides", "[tracker][depth]") {
+  const Scenario sc = test::piston_scenario(320, 240);
+  const Calibration calib = registered_depth_calibration(sc);
+  const cv::Mat z = render_depth(sc, sc.cameras[0].camera);
+  const fs::path with_depth = depth_sequence("depth_defaults", sc, calib, [&](int) { return z; });
+  const fs::path colour_only = test::scratch("depth_defaults_colour");
+  test::write_sequence(colour_only, sc, test::SequenceSpec{});
+  const auto modalities = [](const fs::path& dir, TrackProfile profile, const nlohmann::json& overrides) {
+    TrackRunOptions run;
+    run.sequence = test::sequence_options(dir);
+    run.profile = profile;
+    run.overrides = overrides;
+    return tracker_options_for(Sequence(run.sequence), run).modalities;
+  };
+  using Names = std::vector<std::string>;
+  const nlohmann::json none = nlohmann::json::object();
+  REQUIRE(TrackerOptions().modalities == Names{"silhouette", "depth"});
+  // The paper profile: the level set, and with depth the region lines beside it.
+  CHECK(modalities(colour_only, TrackProfile::kPaper, none) == Names{"silhouette"});
+  CHECK(modalities(with_depth, TrackProfile::kPaper, none) == Names{"silhouette", "region", "depth"});
+  // The fast profile: the region lines in the level set's place.
+  CHECK(modalities(colour_only, TrackProfile::kFast, none) == Names{"region"});
+  CHECK(modalities(with_depth, TrackProfile::kFast, none) == Names{"region", "depth"});
+  // A list given is kept as it is, the default's own included.
+  CHECK(modalities(with_depth, TrackProfile::kPaper, {{"modalities", {"silhouette", "depth"}}}) ==
+        Names{"silhouette", "depth"});
+  CHECK(modalities(with_depth, TrackProfile::kPaper, {{"modalities", {"silhouette"}}}) == Names{"silhouette"});
+}
+
 TEST_CASE("depth sequence: bad depth input names the file", "[tracker][depth][bad_input]") {
   const Scenario sc = test::piston_scenario(320, 240);
-  Calibration calib = calibration_from_scenario(sc);
-  for (CalibratedCamera& c : calib.cameras) {
-    c.depth = DepthCalibration{};
-    c.depth->scale_mm = kScaleMm;
-  }
+  const Calibration calib = registered_depth_calibration(sc);
   const cv::Mat z = render_depth(sc, sc.cameras[0].camera);
   const auto open = [](const fs::path& dir) {
     Sequence seq(test::sequence_options(dir));
