@@ -318,7 +318,7 @@ void Sequence::prefetch(int index) {
   const double cpu0 = thread_cpu_ms();
   try {
     for (int c = 0; c < num_cameras(); ++c) frame.images.push_back(decode(image_files_[c][index]));
-    if (any_depth())
+    if (any_depth() && read_depth_)
       for (int c = 0; c < num_cameras(); ++c)
         frame.depth.push_back(has_depth(c) ? decode_depth(c, depth_files_[c][index]) : cv::Mat());
   } catch (...) {

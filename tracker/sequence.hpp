@@ -94,6 +94,12 @@ class Sequence {
   /// True when camera c has depth images (calib.yaml depth_scale_mm_c and DIR/depthc/).
   bool has_depth(int camera) const { return !depth_files_[camera].empty(); }
   bool any_depth() const;
+  /// Whether next() delivers the depth images (default true). Off, frames
+  /// from then on are decoded without them (SequenceFrame::depth empty), so
+  /// a track that uses no depth spends no decoding on it. The frames
+  /// already queued for decoding (SequenceOptions::prefetch_depth of them
+  /// ahead of the consumer) may still bring theirs.
+  void set_read_depth(bool read) { read_depth_ = read; }
 
   /// The next frame in order (blocks until decoded). Returns false after the
   /// last frame. Throws InputError for an unreadable image or one whose size
@@ -143,6 +149,7 @@ class Sequence {
   std::map<int, std::exception_ptr> errors_;  ///< why a frame could not be decoded
   int next_consume_ = 0;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> read_depth_{true};
   std::unique_ptr<ThreadPool> pool_;  ///< last member: joined before the state its tasks use goes
 };
 

@@ -1149,8 +1149,10 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
   double decode_total = 0.0, decode_cpu_total = 0.0;
   SequenceFrame frame;
   std::vector<cv::Mat> undistorted(seq.num_cameras());
-  // Depth only for the depth modality (and none when it is not used).
+  // Depth only for the depth modality (and none when it is not used: not
+  // even decoded).
   std::vector<cv::Mat> depth(depth_modality ? seq.num_cameras() : 0);
+  if (!depth_modality) seq.set_read_depth(false);
   summary.modalities = options.modalities;
   bool previous_lost = false;
   while (seq.next(&frame)) {

@@ -183,6 +183,27 @@ TEST_CASE("depth sequence: the default modalities use what the sequence provides
   CHECK(modalities(with_depth, TrackProfile::kPaper, {{"modalities", {"silhouette"}}}) == Names{"silhouette"});
 }
 
+TEST_CASE("depth sequence: with depth reading off, the frames decoded from then on come without depth",
+          "[tracker][depth]") {
+  const Scenario sc = test::piston_scenario(320, 240);
+  const cv::Mat z = render_depth(sc, sc.cameras[0].camera);
+  const fs::path dir = depth_sequence("depth_read_off", sc, registered_depth_calibration(sc), [&](int) { return z; });
+  SequenceOptions options = test::sequence_options(dir);
+  REQUIRE(options.prefetch_depth == 2);  // frames 0 and 1 are queued in the constructor
+  Sequence seq(options);
+  seq.set_read_depth(false);
+  SequenceFrame f;
+  // Frames 0 and 1 were queued for decoding before the call: either way.
+  REQUIRE(seq.next(&f));
+  CHECK((f.depth.empty() || f.depth.size() == 2));
+  REQUIRE(seq.next(&f));
+  REQUIRE(seq.next(&f));
+  CHECK(f.index == 2);
+  CHECK(f.depth.empty());
+  CHECK(f.images.size() == 2);
+  CHECK_FALSE(seq.next(&f));
+}
+
 TEST_CASE("depth sequence: bad depth input names the file", "[tracker][depth][bad_input]") {
   const Scenario sc = test::piston_scenario(320, 240);
   const Calibration calib = registered_depth_calibration(sc);
