@@ -53,6 +53,7 @@ void RegionModality::begin_round() {
   for (Camera& c : cams_) {
     c.lines.clear();
     c.prepared = false;
+    c.samples_observed = false;
   }
 }
 
@@ -198,11 +199,13 @@ void RegionModality::observe(const CameraView& view, ObserveTiming* timing) {
   Camera& cam = cams_[view.camera];
   const auto t0 = std::chrono::steady_clock::now();
   sample_contour(cam, cam.link_id, cam.occluded, cam.fg);
+  cam.steps.assign(cam.samples.size(), Camera::Step());
   cam.lines.clear();
   const PinholeCamera& pinhole = *view.pinhole;  // this level's
   const Mat3 K_inv = pinhole.K.inverse();
   const SE3 T_world_cam = pinhole.T_cam_world.inverse();
-  for (const Sample& s : cam.samples) {
+  for (std::size_t i = 0; i < cam.samples.size(); ++i) {
+    const Sample& s = cam.samples[i];
     const float z = cam.depth.at<float>(s.px);
     if (!(z > 0.0f) || !std::isfinite(z)) continue;
     const cv::Point2d start(s.px.x + cam.roi.x, s.px.y + cam.roi.y);
@@ -211,6 +214,7 @@ void RegionModality::observe(const CameraView& view, ObserveTiming* timing) {
     const Vec3 p_cam = static_cast<double>(z) * (K_inv * Vec3(start.x, start.y, 1.0));
     const std::optional<double> step =
         find_step(*view.image, colours(view.camera), start, s.normal, options_.line_px, &cam.scratch);
+    cam.steps[i] = Camera::Step{true, step};
     if (!step) continue;
     const double w = robust_weight(options_.robust, *step * *step, options_.robust_scale_px);
     if (w <= 0.0) continue;
@@ -224,6 +228,8 @@ void RegionModality::observe(const CameraView& view, ObserveTiming* timing) {
     l.weight = w;
     cam.lines.push_back(l);
   }
+  // The verdict reads these only for the full-size level's own image and colours.
+  cam.samples_observed = !finest_ && view.image == cam.image;
   timing->correspond_ms += ms_since(t0);
 }
 
@@ -259,10 +265,12 @@ std::optional<CameraAgreement> RegionModality::agreement(int camera, bool conver
   const PinholeCamera& full = (*cameras_)[camera];
   if (cam.image->cols != full.width || cam.image->rows != full.height) return a;  // the last round was not at full size
   // The lines of the solved state: the last round's when the solve left the
-  // model where that round's render has it, else those of a render there.
+  // model where that round's render has it (and their steps, which
+  // observe() searched at that state), else those of a render there.
   const cv::Mat* link_id = &cam.link_id;
   const cv::Mat* occluded = &cam.occluded;
   const cv::Mat* fg = &cam.fg;
+  const bool reuse = converged && cam.samples_observed;
   if (!converged) {
     const render::RenderOutput& r = render_final(camera, cam.roi);
     split_link_ids(r.ids, cv::Mat(), roles_, cam.final_link_id, cam.final_occluded, cam.final_fg);
@@ -274,15 +282,20 @@ std::optional<CameraAgreement> RegionModality::agreement(int camera, bool conver
     occluded = &cam.occluded;
     fg = &cam.final_fg;
   }
-  sample_contour(cam, *link_id, *occluded, *fg);
+  if (!reuse) {
+    sample_contour(cam, *link_id, *occluded, *fg);
+    cam.samples_observed = false;
+  }
   int agree = 0, stepped = 0, counted = 0;
   double gap = 0.0;
-  for (const Sample& s : cam.samples) {
+  for (std::size_t i = 0; i < cam.samples.size(); ++i) {
+    const Sample& s = cam.samples[i];
     const cv::Point2d start(s.px.x + cam.roi.x, s.px.y + cam.roi.y);
     if (!line_in_image(cam.image->size(), start, s.normal, options_.line_px)) continue;  // no verdict at the border
     ++counted;
     const std::optional<double> step =
-        find_step(*cam.image, cam.colours, start, s.normal, options_.line_px, &cam.scratch);
+        reuse && cam.steps[i].looked ? cam.steps[i].offset_px
+                                     : find_step(*cam.image, cam.colours, start, s.normal, options_.line_px, &cam.scratch);
     if (!step) continue;
     ++stepped;
     if (std::abs(*step) <= options_.agree_px) ++agree;

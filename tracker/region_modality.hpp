@@ -24,6 +24,7 @@
 /// the steps lie inside the model beyond agree_px (gap_px, over the lines
 /// that show a step; a line without one does not agree, one that leaves
 /// the image is not counted).
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -87,6 +88,14 @@ class RegionModality final : public Modality {
     std::vector<cv::Point> contour;
     cv::Mat cell_used;
     std::vector<Sample> samples;
+    /// observe()'s search of each of `samples`, for agreement() at the same
+    /// state: `looked` false where observe() did not search (no depth there).
+    struct Step {
+      bool looked = false;
+      std::optional<double> offset_px;  ///< the step found, px along the normal
+    };
+    std::vector<Step> steps;
+    bool samples_observed = false;  ///< `samples` and `steps` are this round's observe()'s
     std::vector<Line> lines;
     std::vector<double> scratch;
     const cv::Mat* image = nullptr;  ///< the last prepared image (the frame's, until its end)
