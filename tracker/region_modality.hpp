@@ -1,5 +1,6 @@
 #pragma once
-/// The region modality: the image side of the fast profile. No level set:
+/// The region modality: the image side of the fast profile, and beside the
+/// level set in the paper profile's default on RGB-D sequences. No level set:
 /// per camera, the model's contour is sampled (RegionOptions::stride_px)
 /// and along a short line through each sample, normal to the contour
 /// (±line_px), the colour histograms' posterior P(object | colour)

@@ -53,7 +53,8 @@ struct SequenceFrame {
   int index = -1;
   std::vector<cv::Mat> images;  ///< CV_8UC3, one per camera
   /// The raw depth images, CV_16UC1, one per camera (empty for a camera
-  /// without depth; none at all when the sequence has no depth).
+  /// without depth; none at all when the sequence has no depth, or after
+  /// Sequence::set_read_depth(false)).
   std::vector<cv::Mat> depth;
   double decode_ms = 0.0;       ///< wall-clock decode time of all cameras (worker thread)
   double decode_cpu_ms = 0.0;   ///< its CPU time on that thread
@@ -96,7 +97,8 @@ class Sequence {
   bool any_depth() const;
   /// Whether next() delivers the depth images (default true). Off, frames
   /// from then on are decoded without them (SequenceFrame::depth empty), so
-  /// a track that uses no depth spends no decoding on it. The frames
+  /// a track that uses no depth spends no decoding on it (nor fails on a
+  /// bad depth PNG after frame 0, which the constructor checks). The frames
   /// already queued for decoding (SequenceOptions::prefetch_depth of them
   /// ahead of the consumer) may still bring theirs.
   void set_read_depth(bool read) { read_depth_ = read; }

@@ -1094,11 +1094,12 @@ TrackerOptions tracker_options_for(const Sequence& sequence, const TrackRunOptio
   // darker-lit edges on clutter and the depth rows (seen face-on) hold
   // little. On the 250-frame pantograph-free at 640x480 the base went from
   // 0.64 to 0.40 mm and the joints from 0.127 to 0.109 deg (RESULTS.md
-  // "Depth"). The default list only (a file's list equal to it counts as
-  // the default); another list, or --modalities, is kept as given.
+  // "Depth"). The default list only: a file's list equal to it counts as
+  // the default (synth writes every option, so a synthesised sequence's
+  // scenario.json lists it); another list, or --modalities, is kept as given.
   if (run.profile == TrackProfile::kPaper && sequence.any_depth() && m == TrackerOptions().modalities &&
       !run.overrides.contains("modalities"))
-    m.insert(m.begin() + 1, "region");
+    m.insert(std::find(m.begin(), m.end(), "depth"), "region");
   // What the sequence provides: depth only with depth images. Asked for on
   // the command line without them, it is an error; listed in a file (the
   // default lists it), it is left out.

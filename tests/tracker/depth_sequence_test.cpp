@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
 
 #include <opencv2/imgcodecs.hpp>
@@ -14,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
+#include "scenarios/io_util.hpp"
 #include "tests/tracker/test_sequences.hpp"
 #include "tracker/sequence.hpp"
 #include "tracker/tracker.hpp"
@@ -160,7 +162,9 @@ TEST_CASE("depth sequence: the default modalities use what the sequence provides
   const cv::Mat z = render_depth(sc, sc.cameras[0].camera);
   const fs::path with_depth = depth_sequence("depth_defaults", sc, calib, [&](int) { return z; });
   const fs::path colour_only = test::scratch("depth_defaults_colour");
-  test::write_sequence(colour_only, sc, test::SequenceSpec{});
+  test::SequenceSpec one_frame;
+  one_frame.frames = 1;
+  test::write_sequence(colour_only, sc, one_frame);
   const auto modalities = [](const fs::path& dir, TrackProfile profile, const nlohmann::json& overrides) {
     TrackRunOptions run;
     run.sequence = test::sequence_options(dir);
@@ -181,6 +185,15 @@ TEST_CASE("depth sequence: the default modalities use what the sequence provides
   CHECK(modalities(with_depth, TrackProfile::kPaper, {{"modalities", {"silhouette", "depth"}}}) ==
         Names{"silhouette", "depth"});
   CHECK(modalities(with_depth, TrackProfile::kPaper, {{"modalities", {"silhouette"}}}) == Names{"silhouette"});
+  // So is a scenario file's own list; one equal to the default (synth
+  // writes every option) counts as the default.
+  const fs::path scenario = with_depth / "scenario.json";
+  nlohmann::json j = nlohmann::json::parse(read_text_file(scenario), nullptr, true, true);
+  REQUIRE(j["tracker"]["modalities"] == nlohmann::json({"silhouette", "depth"}));
+  CHECK(modalities(with_depth, TrackProfile::kPaper, none) == Names{"silhouette", "region", "depth"});
+  j["tracker"]["modalities"] = {"depth", "silhouette"};
+  std::ofstream(scenario) << j.dump();
+  CHECK(modalities(with_depth, TrackProfile::kPaper, none) == Names{"depth", "silhouette"});
 }
 
 TEST_CASE("depth sequence: with depth reading off, the frames decoded from then on come without depth",

@@ -122,6 +122,35 @@ TEST_CASE("region lines: the model points back-projected from depth are the rend
   // The image is the model at this very state: nearly every step where the model has it.
   INFO(within << " of " << lines.size() << " lines within 1 px");
   CHECK(within >= 0.95 * static_cast<double>(lines.size()));
+
+  // The verdict of a converged round reads observe()'s steps: the same as a
+  // modality that samples and searches the lines itself (no observe()).
+  // With the model 6 deg off the image, so that the steps vary.
+  State off = truth;
+  off.theta[sc.mechanism_model().joint_index("crank")] += 6.0 * M_PI / 180.0;
+  test::ModelAt off_model(sc, off);
+  const render::RenderOutput r_off = off_model.render(0, geo);
+  CameraView off_view = view;
+  off_view.render = &r_off;
+  off_view.T_world_link = &off_model.data.T_world_link;
+  const FinalRender no_render = [&r_off](int, const cv::Rect&) -> const render::RenderOutput& {
+    FAIL("a converged round's verdict renders nothing");
+    return r_off;
+  };
+  RegionModality observed(ctx), fresh(ctx);
+  for (RegionModality* m : {&observed, &fresh}) {
+    m->begin_round();
+    REQUIRE(m->prepare(off_view));
+  }
+  observed.observe(off_view, &timing);
+  const std::optional<CameraAgreement> reused = observed.agreement(0, true, no_render);
+  const std::optional<CameraAgreement> searched = fresh.agreement(0, true, no_render);
+  REQUIRE(reused);
+  REQUIRE(searched);
+  INFO("iou " << searched->iou << ", gap " << searched->gap_px << " px");
+  CHECK(searched->iou < 0.95);  // the lines see the model off
+  CHECK(reused->iou == searched->iou);
+  CHECK(reused->gap_px == searched->gap_px);
 }
 
 namespace {
