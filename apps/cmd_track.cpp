@@ -162,7 +162,7 @@ std::function<int()> setup_track(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--constraints", opt->constraints, "tracker.constraints: soft (the paper), hard or off");
   sub->add_option("--modalities", opt->modalities,
-                  "tracker.modalities: comma-separated, e.g. silhouette,depth (default: silhouette; with depthN/ silhouette,region,depth; --profile fast: region, region,depth)");
+                  "tracker.modalities: comma-separated, e.g. silhouette,depth (default: silhouette, or with depthN/ silhouette,region,depth; with --profile fast: region, or region,depth)");
   sub->add_option("--weight", opt->weight, "tracker.constraint_weight: constraint weight w > 0")->each([opt](const std::string&) { opt->weight_given = true; });
   sub->add_flag("--compare-hard", opt->compare_hard, "tracker.compare_hard: also solve each frame in hard mode and record soft_hard_deg");
   sub->add_option("--debug-dir", opt->debug_dir,
