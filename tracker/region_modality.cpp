@@ -228,8 +228,9 @@ void RegionModality::observe(const CameraView& view, ObserveTiming* timing) {
     l.weight = w;
     cam.lines.push_back(l);
   }
-  // The verdict reads these only for the full-size level's own image and colours.
-  cam.samples_observed = !finest_ && view.image == cam.image;
+  // prepare() took this view's image and this level's colours: what
+  // agreement() searches with (it gives no verdict on a coarse level).
+  cam.samples_observed = true;
   timing->correspond_ms += ms_since(t0);
 }
 
