@@ -156,6 +156,7 @@ void visit_tracker(O& o, V&& v) {
   v("lost_baseline_min_frames", o.lost_baseline_min_frames);
   v("lost_baseline_quantile", o.lost_baseline_quantile);
   v("pyramid_levels", o.pyramid_levels);
+  v("pyramid_min_width_px", o.pyramid_min_width_px);
   v("pyramid_rounds", o.pyramid_rounds);
   v("coarse_motion_px", o.coarse_motion_px);
   v("coarse_rounds", o.coarse_rounds);
@@ -386,6 +387,8 @@ std::optional<OptionError> TrackerOptions::check() const {
   if (!(lost_baseline_quantile >= 0.0 && lost_baseline_quantile <= 1.0))
     return bad("lost_baseline_quantile", lost_baseline_quantile, "a quantile in [0, 1]");
   if (pyramid_levels < 0 || pyramid_levels > 6) return bad("pyramid_levels", pyramid_levels, "an integer in [0, 6]");
+  if (!(pyramid_min_width_px >= 0.0) || !std::isfinite(pyramid_min_width_px))
+    return bad("pyramid_min_width_px", pyramid_min_width_px, "a finite value >= 0 px");
   if (pyramid_rounds < 1 || pyramid_rounds > max_it) return bad("pyramid_rounds", pyramid_rounds, range(1, max_it));
   if (coarse_rounds < 1 || coarse_rounds > max_it) return bad("coarse_rounds", coarse_rounds, range(1, max_it));
   if (!(coarse_motion_px >= 0.0) || !std::isfinite(coarse_motion_px))

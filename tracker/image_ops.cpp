@@ -93,24 +93,47 @@ double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask) {
   return uni == 0 ? 0.0 : static_cast<double>(inter) / static_cast<double>(uni);
 }
 
+namespace {
+
+/// Over the inside pixels of `mask` (nonzero, CV_8UC1): visit(x, y, edge),
+/// edge when some 4-neighbour is outside or off the mask (the border counts
+/// as outside).
+template <typename Visit>
+void for_inside_pixels(const cv::Mat& mask, Visit visit) {
+  const int w = mask.cols, h = mask.rows;
+  for (int y = 0; y < h; ++y) {
+    const uchar* m = mask.ptr<uchar>(y);
+    const uchar* up = y > 0 ? mask.ptr<uchar>(y - 1) : nullptr;
+    const uchar* down = y + 1 < h ? mask.ptr<uchar>(y + 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      if (m[x] == 0) continue;
+      const bool edge = x == 0 || x + 1 == w || !up || !down || m[x - 1] == 0 || m[x + 1] == 0 || up[x] == 0 ||
+                        down[x] == 0;
+      visit(x, y, edge);
+    }
+  }
+}
+
+}  // namespace
+
 double unconfirmed_gap_px(const cv::Mat& model_mask, const cv::Mat& observed_mask) {
   check_mask_pair("unconfirmed_gap_px", model_mask, observed_mask);
   long unconfirmed = 0, contour = 0;
-  const int w = model_mask.cols, h = model_mask.rows;
-  for (int y = 0; y < h; ++y) {
-    const uchar* m = model_mask.ptr<uchar>(y);
-    const uchar* up = y > 0 ? model_mask.ptr<uchar>(y - 1) : nullptr;
-    const uchar* down = y + 1 < h ? model_mask.ptr<uchar>(y + 1) : nullptr;
-    const uchar* o = observed_mask.ptr<uchar>(y);
-    for (int x = 0; x < w; ++x) {
-      if (m[x] == 0) continue;
-      unconfirmed += o[x] == 0;
-      const bool edge = x == 0 || x + 1 == w || !up || !down || m[x - 1] == 0 || m[x + 1] == 0 || up[x] == 0 ||
-                        down[x] == 0;
-      contour += edge;
-    }
-  }
+  for_inside_pixels(model_mask, [&](int x, int y, bool edge) {
+    unconfirmed += observed_mask.ptr<uchar>(y)[x] == 0;
+    contour += edge;
+  });
   return contour == 0 ? 0.0 : static_cast<double>(unconfirmed) / static_cast<double>(contour);
+}
+
+double mask_mean_width_px(const cv::Mat& mask) {
+  if (mask.type() != CV_8UC1) throw std::logic_error("mask_mean_width_px: mask must be CV_8UC1");
+  long area = 0, contour = 0;
+  for_inside_pixels(mask, [&](int, int, bool edge) {
+    ++area;
+    contour += edge;
+  });
+  return contour == 0 ? 0.0 : 2.0 * static_cast<double>(area) / static_cast<double>(contour);
 }
 
 cv::Mat phi_heatmap(const cv::Mat& phi, double range_px) {

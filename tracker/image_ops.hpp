@@ -42,6 +42,13 @@ double silhouette_iou(const cv::Mat& a_mask, const cv::Mat& b_mask);
 /// the model claims pixels that the observation does not confirm.
 double unconfirmed_gap_px(const cv::Mat& model_mask, const cv::Mat& observed_mask);
 
+/// Mean width of a silhouette, px: 2 · its pixels / its contour pixels
+/// (inside pixels with a 4-neighbour outside; the mask border counts as
+/// outside), CV_8UC1, nonzero = inside. A bar w px wide and L long gives
+/// 2 w L / (2 L + 2 w − 4) ≈ w; a disc of radius r about 1.11 r (its
+/// contour pixels number about 4 √2 r). 0 when empty.
+double mask_mean_width_px(const cv::Mat& mask);
+
 /// A continuous rows × cols Mat of `type` over `storage`, which is
 /// reallocated only when it must grow: a ROI that changes its size by a
 /// pixel every frame then neither allocates nor faults fresh pages in.

@@ -23,6 +23,7 @@
 #include "scenarios/io_util.hpp"
 #include "scenarios/track_extras.hpp"
 #include "tracker/debug.hpp"
+#include "tracker/image_ops.hpp"
 #include "tracker/depth_modality.hpp"
 #include "tracker/round_extrapolation.hpp"
 #include "tracker/silhouette_modality.hpp"
@@ -370,6 +371,29 @@ const cv::Mat& Tracker::tracked_mask(const cv::Mat& ids) {
     }
   }
   return hyp_mask_;
+}
+
+double Tracker::silhouette_width_px(const State& state) {
+  RenderNeeds ids_only;
+  ids_only.ids = true;
+  double widest = 0.0;
+  for (int c = 0; c < static_cast<int>(cameras_.size()); ++c) {
+    bool visible = false;
+    const cv::Rect roi = projected_roi(c, state, &visible);
+    if (!visible) continue;
+    render_camera(cameras_[c], c, state, roi, ids_only);
+    widest = std::max(widest, mask_mean_width_px(tracked_mask(renders_[c].ids)));
+  }
+  return widest;
+}
+
+int Tracker::coarsest_level(const State& state) {
+  const int top = static_cast<int>(levels_.size()) - 1;
+  if (top < 1 || !(options_.pyramid_min_width_px > 0.0)) return top;
+  const double width = silhouette_width_px(state);
+  int l = 0;
+  while (l < top && width / static_cast<double>(1 << (l + 1)) >= options_.pyramid_min_width_px) ++l;
+  return l;
 }
 
 void Tracker::learn_colours(const std::vector<cv::Mat>& images, const State& state) {
@@ -766,11 +790,16 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   result.gap_limit_px.assign(num_cams, 0.0);
   result.colour_contrast.assign(num_cams, std::numeric_limits<double>::quiet_NaN());
   // Coarse to fine: each coarser level first moves the start as far as its
-  // capture range (max_distance_px of its own, larger, pixels) allows.
+  // capture range (max_distance_px of its own, larger, pixels) allows. The
+  // levels the model is too thin for at the start are left out
+  // (pyramid_min_width_px): their rounds drag it off.
   State from = start;
   if (coarse) {
     const int level_rounds = predicted ? options_.coarse_rounds : options_.pyramid_rounds;
-    for (std::size_t l = levels_.size() - 1; l >= 1; --l) {
+    const auto t = Clock::now();
+    const int coarsest = coarsest_level(from);
+    result.timing.render_ms += ms_since(t);
+    for (int l = coarsest; l >= 1; --l) {
       const Rounds r = run_rounds(levels_[l], level_images(levels_[l], images), from, level_rounds, &result.timing,
                                   false, false);
       if (r.solved) from = r.state;

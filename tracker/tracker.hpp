@@ -221,6 +221,15 @@ class Tracker {
   double hypothesis_score(const State& state);
   /// The cameras and images kCoarseFactor times smaller, for hypothesis_score.
   void make_coarse_views(const std::vector<cv::Mat>& images);
+  /// The tracked model's mean width in full-size px at `state`: the
+  /// mask_mean_width_px of its silhouette in each camera that sees it (a
+  /// bar w px wide: about w), the widest; 0 when no camera sees it.
+  /// Renders each camera's link ids (into renders_).
+  double silhouette_width_px(const State& state);
+  /// The coarsest pyramid level at which the model at `state` is still
+  /// resolved: its silhouette_width_px, 2^l times smaller, at least
+  /// TrackerOptions::pyramid_min_width_px. 0: none of the coarse levels.
+  int coarsest_level(const State& state);
   /// The tracked links' mask of a link-id image, into hyp_mask_.
   const cv::Mat& tracked_mask(const cv::Mat& ids);
   /// Blends the colours of a confident frame into colours_ (every

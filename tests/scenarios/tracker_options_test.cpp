@@ -54,6 +54,7 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   o.correspondences.max_distance_px = 20.0;
   o.pyramid_levels = 1;
   o.pyramid_rounds = 6;
+  o.pyramid_min_width_px = 4.5;
   o.coarse_motion_px = 3.5;
   o.coarse_rounds = 7;
   o.segmentation.near_iterations = 9;
@@ -81,6 +82,7 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   CHECK(back.correspondences.robust == RobustLoss::kTukey);
   CHECK(back.pyramid_levels == 1);
   CHECK(back.pyramid_rounds == 6);
+  CHECK(back.pyramid_min_width_px == 4.5);
   CHECK(back.coarse_motion_px == 3.5);
   CHECK(back.coarse_rounds == 7);
   CHECK(back.segmentation.near_iterations == 9);
@@ -157,6 +159,8 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"pyramid_levels", 7}}), Contains("tracker.pyramid_levels: expected an integer in [0, 6], got 7"));
   CHECK_THAT(parse_error(json{{"pyramid_rounds", 0}}), Contains("tracker.pyramid_rounds: expected an integer in [1, 1000]"));
   CHECK_THAT(parse_error(json{{"coarse_motion_px", -1}}), Contains("tracker.coarse_motion_px: expected a finite value >= 0 px"));
+  CHECK_THAT(parse_error(json{{"pyramid_min_width_px", -0.5}}),
+             Contains("tracker.pyramid_min_width_px: expected a finite value >= 0 px, got -0.5"));
   CHECK_THAT(parse_error(json{{"coarse_rounds", 0}}), Contains("tracker.coarse_rounds: expected an integer in [1, 1000]"));
   CHECK_THAT(parse_error(json{{"segmentation", {{"near_iterations", -1}}}}),
              Contains("tracker.segmentation.near_iterations: expected an integer in [0, 1000]"));

@@ -252,6 +252,30 @@ TEST_CASE("silhouette_iou and debug images", "[tracker][correspondences]") {
          heat.at<cv::Vec3b>(edge - cv::Point(0, 1)) == cv::Vec3b(0, 0, 0)));
 }
 
+TEST_CASE("mask_mean_width_px: a bar's width, 1.11 times a disc's radius, thin links thinner at each pyramid level",
+          "[tracker][correspondences]") {
+  cv::Mat bar = cv::Mat::zeros(120, 160, CV_8UC1);
+  bar(cv::Rect(20, 50, 100, 8)).setTo(255);  // 8 x 100: 800 px, contour 2 * 100 + 2 * 8 - 4
+  CHECK(lct::mask_mean_width_px(bar) == Approx(1600.0 / 212.0));
+  // Two bars side by side apart: the same mean width.
+  cv::Mat two = bar.clone();
+  two(cv::Rect(20, 80, 100, 8)).setTo(255);
+  CHECK(lct::mask_mean_width_px(two) == Approx(1600.0 / 212.0));
+  // Halving the image halves the width (what the pyramid's levels see).
+  cv::Mat half;
+  cv::resize(bar, half, cv::Size(80, 60), 0, 0, cv::INTER_NEAREST);
+  CHECK(lct::mask_mean_width_px(half) == Approx(0.5 * lct::mask_mean_width_px(bar)).epsilon(0.1));
+  cv::Mat disc = cv::Mat::zeros(120, 120, CV_8UC1);
+  cv::circle(disc, cv::Point(60, 60), 30, cv::Scalar(255), cv::FILLED);
+  // A digital disc's contour pixels number about 4 sqrt(2) r (8 r / sqrt(2)
+  // per octant pair), not 2 pi r: its width is pi / (2 sqrt(2)) r = 1.11 r.
+  CHECK(lct::mask_mean_width_px(disc) == Approx(M_PI / (2.0 * std::sqrt(2.0)) * 30.0).epsilon(0.02));
+  // The mask's border counts as outside; nothing inside: 0.
+  CHECK(lct::mask_mean_width_px(cv::Mat(4, 4, CV_8UC1, cv::Scalar(255))) == Approx(2.0 * 16.0 / 12.0));
+  CHECK(lct::mask_mean_width_px(cv::Mat::zeros(10, 10, CV_8UC1)) == 0.0);
+  CHECK_THROWS_BUG(lct::mask_mean_width_px(cv::Mat::zeros(10, 10, CV_32FC1)));
+}
+
 TEST_CASE("unconfirmed_gap_px: the model's unconfirmed pixels per contour pixel, one-sided", "[tracker][correspondences]") {
   cv::Mat model = cv::Mat::zeros(60, 60, CV_8UC1), observed = cv::Mat::zeros(60, 60, CV_8UC1);
   model(cv::Rect(10, 10, 20, 20)).setTo(255);

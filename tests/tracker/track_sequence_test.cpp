@@ -452,6 +452,54 @@ TEST_CASE("lost flag: the 640x480 pantograph-free on a plain background is never
   }
 }
 
+TEST_CASE("coarse to fine on a thin model: the pyramid levels it is too thin for are left out",
+          "[tracker][tracking][pyramid]") {
+  // The 640x480 pantograph-free's silhouette is about 18 px wide: 2.2 px at
+  // the eighth-size level, where no pixel of a bar is wholly inside the
+  // level set's Heaviside (2 eps = 3 px). Every frame after frame 1 goes
+  // coarse to fine (coarse_motion_px ~ 0). With every level the eighth-size
+  // rounds drag the model off and the track is lost from frame 2 on; at the
+  // defaults (pyramid_min_width_px) that level is left out and every frame
+  // holds.
+  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/pantograph/scenario.json",
+                              "pantograph-free");
+  synth::SynthOverrides o;
+  o.frames = 6;
+  o.width = 640;
+  o.height = 480;
+  synth::apply_overrides(sc, o);
+  synth::SynthOptions so;
+  so.out = test::scratch("pantograph_free_coarse");
+  synth::synthesize(sc, so);
+  const StateFile truth = read_state_file(so.out / "gt.json");
+  const auto worst_joint_deg = [&](const StateFile& back, std::size_t f) {
+    const State s = to_state(back.frames[f]), t = to_state(truth.frames[f]);
+    double worst = 0.0;
+    for (int j = 0; j < sc.mechanism.num_joints(); ++j) worst = std::max(worst, std::abs(test::wrap_deg(s.theta[j] - t.theta[j])));
+    return worst;
+  };
+  TrackRunOptions opt;
+  opt.sequence.dir = so.out;
+  opt.overrides["coarse_motion_px"] = 1e-6;
+  REQUIRE(TrackerOptions{}.pyramid_min_width_px == 3.0);
+  opt.out_dir = test::scratch("pantograph_free_coarse_defaults");
+  CHECK(track_sequence(opt).lost_frames == 0);
+  const StateFile kept = read_state_file(opt.out_dir / "track.json");
+  REQUIRE(kept.frames.size() == 6);
+  for (std::size_t f = 0; f < kept.frames.size(); ++f) {
+    INFO("frame " << f);
+    CHECK_FALSE(*kept.frames[f].extras.flag("lost"));
+    CHECK(worst_joint_deg(kept, f) < 1.0);
+  }
+  // The premise: with every level the same frames are lost, far off.
+  opt.overrides["pyramid_min_width_px"] = 0.0;
+  opt.out_dir = test::scratch("pantograph_free_coarse_every_level");
+  CHECK(track_sequence(opt).lost_frames >= 3);
+  const StateFile all = read_state_file(opt.out_dir / "track.json");
+  REQUIRE(all.frames.size() == 6);
+  CHECK(worst_joint_deg(all, 5) > 10.0);
+}
+
 TEST_CASE("a model projected entirely out of view: every frame lost, the start state kept, no NaN",
           "[tracker][tracking]") {
   const Scenario sc = test::piston_scenario(320, 240);
