@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Coarse levels the model is too thin for (speed and depth issues): the
+# coarse-to-fine frames with every pyramid level (--set
+# pyramid_min_width_px=0, as before) and at the defaults (a level where the
+# tracked model's silhouette would be narrower than pyramid_min_width_px is
+# left out). Sequences, each tracked with LP_NUM_THREADS=0 and evaluated
+# against the truth:
+#   pantograph-free 640x480 with depth, 250 frames (its model 17.8 px wide:
+#     2.2 px at the eighth-size level): --modalities silhouette and the
+#     default on such a sequence (silhouette, region, depth); coarse to fine
+#     on the frames retried as doubtful
+#   piston-swing-fast 640x480, 60 frames (30-35 px wide: every level kept,
+#     so the same track): coarse to fine on most frames
+# One line per track on stdout: base rms, joint rms / max, lost frames,
+# frames whose cpu_ms is over 4x the median (most are the retried frames),
+# cpu_ms mean and median.
+#   bench/coarse_levels.sh [BUILD_DIR] [FRAMES]   (FRAMES: fewer than the pantograph's 250)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+frames=${2:-}
+L="$build/apps/lctrack"
+[[ -x $L ]] || { echo "coarse_levels.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
+work=$(mktemp -d /tmp/lctrack-coarse.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+frame_args=()
+[[ -n $frames ]] && frame_args=(--frames "$frames")
+"$L" synth --scenario scenarios/pantograph/scenario.json --preset pantograph-free --out "$work/pantograph-free" \
+  --size 640x480 --depth "${frame_args[@]}" > /dev/null
+swing=(--frames 60)
+[[ -n $frames ]] && swing=(--frames "$frames")
+"$L" synth --scenario scenarios/piston/scenario.json --preset piston-swing-fast --out "$work/piston-swing-fast" \
+  --size 640x480 "${swing[@]}" > /dev/null
+before=(--set pyramid_min_width_px=0)
+for run in pantograph-free:silhouette pantograph-free:default piston-swing-fast:default; do
+  seq=${run%%:*} modalities=${run#*:}
+  for variant in before now; do
+    args=()
+    [[ $modalities != default ]] && args+=(--modalities "$modalities")
+    [[ $variant == before ]] && args+=("${before[@]}")
+    out="$work/$seq-$modalities-$variant"
+    LP_NUM_THREADS=0 "$L" track --sequence "$work/$seq" --out "$out" "${args[@]}" > /dev/null
+    "$L" eval --sequence "$work/$seq" --track "$out/track.json" --out "$out/report.json" > /dev/null
+    python3 - "$seq" "$modalities" "$variant" "$out" <<'PY'
+import json, statistics, sys
+seq, modalities, variant, out = sys.argv[1:5]
+r = json.load(open(out + "/report.json"))
+frames = json.load(open(out + "/track.json"))["frames"][1:]
+cpu = [f["cpu_ms"] for f in frames]
+median = statistics.median(cpu)
+slow = sum(1 for c in cpu if c > 4 * median)
+base = r.get("base_translation_error_mm")
+base_text = "base rms %.2f mm" % base["rms"] if base else "fixed base"
+j = r["joint_angle_error_deg"]
+print("%-17s %-10s %-6s %s | joints rms %.3f max %.2f deg | lost %d of %d | %d frames > 4x median | cpu_ms mean %.1f median %.1f"
+      % (seq, modalities, variant, base_text, j["rms"], j["max"], r["lost_frames"], r["evaluated_frames"], slow,
+         statistics.mean(cpu), median))
+PY
+  done
+done
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
