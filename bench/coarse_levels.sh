@@ -12,8 +12,8 @@
 #   piston-swing-fast 640x480, 60 frames (30-35 px wide: every level kept,
 #     so the same track): coarse to fine on most frames
 # One line per track on stdout: base rms, joint rms / max, lost frames,
-# frames whose cpu_ms is over 4x the median (most are the retried frames),
-# cpu_ms mean and median.
+# frames tracked coarse to fine (track.json coarse_levels > 0; retried,
+# retries kept), cpu_ms mean and median.
 #   bench/coarse_levels.sh [BUILD_DIR] [FRAMES]   (FRAMES: fewer than the pantograph's 250)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -49,13 +49,16 @@ r = json.load(open(out + "/report.json"))
 frames = json.load(open(out + "/track.json"))["frames"][1:]
 cpu = [f["cpu_ms"] for f in frames]
 median = statistics.median(cpu)
-slow = sum(1 for c in cpu if c > 4 * median)
+coarse = sum(1 for f in frames if f.get("coarse_levels", 0) > 0)
+retried = sum(1 for f in frames if f.get("retried"))
+kept = sum(1 for f in frames if f.get("retry_kept"))
 base = r.get("base_translation_error_mm")
 base_text = "base rms %.2f mm" % base["rms"] if base else "fixed base"
 j = r["joint_angle_error_deg"]
-print("%-17s %-10s %-6s %s | joints rms %.3f max %.2f deg | lost %d of %d | %d frames > 4x median | cpu_ms mean %.1f median %.1f"
-      % (seq, modalities, variant, base_text, j["rms"], j["max"], r["lost_frames"], r["evaluated_frames"], slow,
-         statistics.mean(cpu), median))
+print("%-17s %-10s %-6s %s | joints rms %.3f max %.2f deg | lost %d of %d | coarse to fine %d, retried %d, kept %d"
+      " | cpu_ms mean %.1f median %.1f"
+      % (seq, modalities, variant, base_text, j["rms"], j["max"], r["lost_frames"], r["evaluated_frames"], coarse,
+         retried, kept, statistics.mean(cpu), median))
 PY
   done
 done

@@ -21,6 +21,9 @@ void visit_track_info(Info& i, V&& v) {
   v("redetected", i.redetected);
   v("hypotheses", i.hypotheses);
   v("candidates", i.candidates);
+  v("coarse_levels", i.coarse_levels);
+  v("retried", i.retried);
+  v("retry_kept", i.retry_kept);
   v("lost", i.lost);
   v("termination", i.termination);
   v("soft_hard_deg", i.soft_hard_deg);

@@ -31,6 +31,11 @@ struct TrackFrameInfo {
   std::optional<bool> redetected;        ///< the prediction's track was lost, a re-detection hypothesis's was not
   std::optional<int> hypotheses;         ///< re-detection hypotheses scored (0: no re-detection ran)
   std::optional<int> candidates;         ///< of them, how many were tracked (TrackResult::candidates)
+  /// Pyramid levels below the full size the frame's track went through
+  /// first (0: the full size alone); the frame tracked again coarse to fine
+  /// (lost or doubtful from its prediction); that retry's track kept.
+  std::optional<int> coarse_levels;
+  std::optional<bool> retried, retry_kept;
   std::optional<bool> lost;
   /// The last solve's termination (core termination_name: "converged",
   /// "max_iterations", "no_progress", "nothing_to_solve", "constraints_only",

@@ -799,6 +799,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     const auto t = Clock::now();
     const int coarsest = coarsest_level(from);
     result.timing.render_ms += ms_since(t);
+    result.coarse_levels = coarsest;
     for (int l = coarsest; l >= 1; --l) {
       const Rounds r = run_rounds(levels_[l], level_images(levels_[l], images), from, level_rounds, &result.timing,
                                   false, false);
@@ -974,6 +975,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   // that the flag's floor of 0.4 px there does not call lost: without
   // those retries its rms went 0.93 -> 1.70 deg, 2 frames 5 deg off).
   const bool retry = pyramid && (init_lost || (frame_ > 0 && best.doubtful && !best.coarse));
+  bool retried = false, retry_kept = false;
   if (retry) {
     Attempt again = attempt(images, start, rounds, true, predicted);
     TrackTiming both = best.result.timing;
@@ -988,6 +990,8 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     holds_best = again.result.confidence > best.result.confidence && !(again.result.lost && !best.gross && frame_ > 0);
     if (holds_best) best = std::move(again);
     best.result.timing = both;
+    retried = true;
+    retry_kept = holds_best;
   }
   // A confident track from init.json that moved a driving joint by more
   // than half the search's grid step was a start from far, not a
@@ -1037,6 +1041,8 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     best = std::move(again);
   }
   TrackResult& result = best.result;
+  result.retried = retried;
+  result.retry_kept = retry_kept;
   if (!result.lost) {
     for (int c = 0; c < num_cams; ++c) {
       gap_history_[c][gap_next_[c]] = result.silhouette_gap_px[c];
@@ -1215,6 +1221,9 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     info.redetected = r.redetected;
     info.hypotheses = r.hypotheses;
     info.candidates = r.candidates;
+    info.coarse_levels = r.coarse_levels;
+    info.retried = r.retried;
+    info.retry_kept = r.retry_kept;
     info.time_recover_ms = r.timing.recover_ms;
     info.cpu_recover_ms = r.timing.recover_cpu_ms;
     info.lost = r.lost;

@@ -78,6 +78,15 @@ struct TrackResult {
   /// (Tracker::set_assembly) found a confident state instead; on frame 0,
   /// the init search did.
   bool redetected = false;
+  /// Coarse-to-fine: the pyramid levels below the full size that the
+  /// frame's track went through first (0: the full size alone), and
+  /// whether the frame was tracked again coarse to fine (its track from the
+  /// prediction lost, or doubtful: TrackerOptions::retry_gap_floor_px;
+  /// frame 0's from init.json lost) and that retry's track kept (it was
+  /// the more confident).
+  int coarse_levels = 0;
+  bool retried = false;
+  bool retry_kept = false;
   int hypotheses = 0;  ///< re-detection hypotheses scored on this frame (0: none ran)
   /// Of them, how many were tracked (0 as well when the best one's colours
   /// said the object is not there: TrackerOptions::recovery).

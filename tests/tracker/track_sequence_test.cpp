@@ -211,6 +211,14 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
     CHECK(std::abs(test::wrap_deg(to_state(def.frames[f]).theta[crank] - truth[f].theta[crank])) < 2.0);
     CHECK_FALSE(*def.frames[f].extras.flag("redetected"));
   }
+  // track.json says which frame was retried, that the retry was kept, and
+  // through how many levels it went: the 320x240 pyramid has two, and the
+  // piston (about 15 px wide) is resolved at both.
+  CHECK(*def.frames[6].extras.flag("retried"));
+  CHECK(*def.frames[6].extras.flag("retry_kept"));
+  CHECK(*def.frames[6].extras.number("coarse_levels") == 2);
+  CHECK_FALSE(*def.frames[5].extras.flag("retried"));
+  CHECK(*def.frames[5].extras.number("coarse_levels") == 0);
 }
 
 TEST_CASE("leave and return: the frames without the object are lost, tracking resumes within 3 frames at another crank angle",
@@ -490,6 +498,9 @@ TEST_CASE("coarse to fine on a thin model: the pyramid levels it is too thin for
     INFO("frame " << f);
     CHECK_FALSE(*kept.frames[f].extras.flag("lost"));
     CHECK(worst_joint_deg(kept, f) < 1.0);
+    // Frame 1 has no motion before it to call fast; from frame 2 on the
+    // half- and quarter-size levels run, not the eighth.
+    CHECK(*kept.frames[f].extras.number("coarse_levels") == (f >= 2 ? 2 : 0));
   }
   // The premise: with every level the same frames are lost, far off.
   opt.overrides["pyramid_min_width_px"] = 0.0;
@@ -498,6 +509,7 @@ TEST_CASE("coarse to fine on a thin model: the pyramid levels it is too thin for
   const StateFile all = read_state_file(opt.out_dir / "track.json");
   REQUIRE(all.frames.size() == 6);
   CHECK(worst_joint_deg(all, 5) > 10.0);
+  CHECK(*all.frames[5].extras.number("coarse_levels") == 3);
 }
 
 TEST_CASE("a model projected entirely out of view: every frame lost, the start state kept, no NaN",
