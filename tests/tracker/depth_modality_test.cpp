@@ -184,13 +184,7 @@ TEST_CASE("depth pairs from the rendered depth match those from the points buffe
   const RenderedFrame frame = render_frame(sc, truth);
   test::ModelAt model(sc, truth);
   const std::vector<PinholeCamera>& cams = model.cams;
-  const ChainData& data = model.data;
-  render::RenderRequest geo;
-  geo.color = false;
-  geo.ids = true;
-  geo.depth = true;
-  geo.points = true;
-  geo.roi = cv::Rect(20, 10, 280, 220);
+  render::RenderRequest geo = test::geometry_request(cv::Rect(20, 10, 280, 220));
   const render::RenderOutput with_points = model.render(0, geo);
   geo.points = false;
   const render::RenderOutput depth_only = model.render(0, geo);
@@ -201,13 +195,7 @@ TEST_CASE("depth pairs from the rendered depth match those from the points buffe
   const ModalityContext ctx{&sc.mechanism, &cams, &opt};
   const auto pairs_of = [&](const render::RenderOutput& r) {
     DepthModality depth(ctx);
-    CameraView view;
-    view.camera = 0;
-    view.pinhole = &cams[0];
-    view.image = &frame.images[0];
-    view.depth = &frame.depth[0];
-    view.render = &r;
-    view.T_world_link = &data.T_world_link;
+    const CameraView view = model.view(0, frame.images[0], r, &frame.depth[0]);
     depth.begin_round();
     REQUIRE(depth.prepare(view));
     return depth.pairs(0);

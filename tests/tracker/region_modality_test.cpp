@@ -84,27 +84,16 @@ TEST_CASE("region lines: the model points back-projected from depth are the rend
   const State truth = ground_truth_state(sc, 0);
   test::ModelAt model(sc, truth);
   const std::vector<PinholeCamera>& cams = model.cams;
-  const ChainData& data = model.data;
   const render::RenderOutput colour = model.render(0, test::colour_request());
 
-  render::RenderRequest geo;
-  geo.color = false;
-  geo.ids = true;
-  geo.depth = true;
-  geo.points = true;
   const cv::Rect roi(20, 10, 280, 220);
-  geo.roi = roi;
+  const render::RenderRequest geo = test::geometry_request(roi);
   const render::RenderOutput r = model.render(0, geo);
 
   TrackerOptions opt = sc.tracker;
   const ModalityContext ctx{&sc.mechanism, &cams, &opt};
   RegionModality region(ctx);
-  CameraView view;
-  view.camera = 0;
-  view.pinhole = &cams[0];
-  view.image = &colour.color;
-  view.render = &r;
-  view.T_world_link = &data.T_world_link;
+  const CameraView view = model.view(0, colour.color, r);
   region.begin_round();
   REQUIRE(region.prepare(view));
   ObserveTiming timing;
@@ -130,9 +119,7 @@ TEST_CASE("region lines: the model points back-projected from depth are the rend
   off.theta[sc.mechanism_model().joint_index("crank")] += 6.0 * M_PI / 180.0;
   test::ModelAt off_model(sc, off);
   const render::RenderOutput r_off = off_model.render(0, geo);
-  CameraView off_view = view;
-  off_view.render = &r_off;
-  off_view.T_world_link = &off_model.data.T_world_link;
+  const CameraView off_view = off_model.view(0, colour.color, r_off);
   const FinalRender no_render = [&r_off](int, const cv::Rect&) -> const render::RenderOutput& {
     FAIL("a converged round's verdict renders nothing");
     return r_off;

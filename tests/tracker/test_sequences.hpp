@@ -24,6 +24,7 @@
 #include "scenarios/scenario.hpp"
 #include "scenarios/state_io.hpp"
 #include "synth/synthesizer.hpp"
+#include "tracker/modality.hpp"
 #include "tracker/sequence.hpp"
 
 namespace lct::test {
@@ -127,6 +128,18 @@ inline render::RenderRequest colour_request() {
   return req;
 }
 
+/// The geometry buffers the modalities read (link ids, depth, link-local
+/// points), no colour, over `roi`.
+inline render::RenderRequest geometry_request(const cv::Rect& roi) {
+  render::RenderRequest req;
+  req.color = false;
+  req.ids = true;
+  req.depth = true;
+  req.points = true;
+  req.roi = roi;
+  return req;
+}
+
 /// `sc`'s link meshes posed at one state, rendered on request into its
 /// cameras (the modality tests' geometry buffers).
 struct ModelAt {
@@ -139,6 +152,19 @@ struct ModelAt {
   }
   render::RenderOutput render(int camera, const render::RenderRequest& request) {
     return renderer.render(cams.at(camera), data.T_world_link, request);
+  }
+  /// What a modality's prepare() and observe() get: `camera` seeing
+  /// `image` (and `depth`, if not null), with `r` this state's render.
+  CameraView view(int camera, const cv::Mat& image, const render::RenderOutput& r,
+                  const cv::Mat* depth = nullptr) const {
+    CameraView v;
+    v.camera = camera;
+    v.pinhole = &cams.at(camera);
+    v.image = &image;
+    v.depth = depth;
+    v.render = &r;
+    v.T_world_link = &data.T_world_link;
+    return v;
   }
 
   ChainData data;                    ///< the state's forward kinematics (T_world_link)
