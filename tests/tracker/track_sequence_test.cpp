@@ -26,6 +26,35 @@ struct Run {
   double soft_hard_max_deg = 0.0;
 };
 
+/// The pantograph-free preset at 640x480, `frames` long, synthesised into
+/// the scratch folder `name`; `plain`: on a plain background without
+/// distractors (else the preset's clutter).
+struct PantographFree {
+  Scenario sc;
+  std::filesystem::path dir;
+  StateFile truth;
+};
+PantographFree pantograph_free_640(const std::string& name, int frames, bool plain) {
+  PantographFree out;
+  out.sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/pantograph/scenario.json",
+                         "pantograph-free");
+  synth::SynthOverrides o;
+  o.frames = frames;
+  o.width = 640;
+  o.height = 480;
+  if (plain) {
+    o.background = Background::kPlain;
+    o.distractors = 0;
+  }
+  synth::apply_overrides(out.sc, o);
+  synth::SynthOptions so;
+  so.out = test::scratch(name);
+  synth::synthesize(out.sc, so);
+  out.dir = so.out;
+  out.truth = read_state_file(so.out / "gt.json");
+  return out;
+}
+
 Run track(const std::filesystem::path& dir, const std::vector<State>& truth, std::optional<ConstraintMode> mode,
           bool compare_hard) {
   TrackRunOptions opt;
@@ -426,21 +455,11 @@ TEST_CASE("lost flag: the 640x480 pantograph-free on a plain background is never
   // floor 0.2 px whatever the camera, frames 4-7 (gap 0.25-0.33 px, every
   // joint within 0.5 deg) were flagged lost at 640x480. As an angle (0.67
   // mrad: 0.2 px at 320x240, 0.4 px here) they are not.
-  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/pantograph/scenario.json",
-                              "pantograph-free");
-  synth::SynthOverrides o;
-  o.frames = 9;
-  o.width = 640;
-  o.height = 480;
-  o.background = Background::kPlain;
-  o.distractors = 0;
-  synth::apply_overrides(sc, o);
-  synth::SynthOptions so;
-  so.out = test::scratch("pantograph_free_plain");
-  synth::synthesize(sc, so);
-  const StateFile truth = read_state_file(so.out / "gt.json");
+  const PantographFree seq = pantograph_free_640("pantograph_free_plain", 9, true);
+  const Scenario& sc = seq.sc;
+  const StateFile& truth = seq.truth;
   TrackRunOptions opt;
-  opt.sequence.dir = so.out;
+  opt.sequence.dir = seq.dir;
   opt.out_dir = test::scratch("pantograph_free_plain_track");
   const TrackRunSummary summary = track_sequence(opt);
   CHECK(summary.lost_frames == 0);
@@ -469,17 +488,9 @@ TEST_CASE("coarse to fine on a thin model: the pyramid levels it is too thin for
   // rounds drag the model off and the track is lost from frame 2 on; at the
   // defaults (pyramid_min_width_px) that level is left out and every frame
   // holds.
-  Scenario sc = load_scenario(std::filesystem::path(LCTRACK_SOURCE_DIR) / "scenarios/pantograph/scenario.json",
-                              "pantograph-free");
-  synth::SynthOverrides o;
-  o.frames = 6;
-  o.width = 640;
-  o.height = 480;
-  synth::apply_overrides(sc, o);
-  synth::SynthOptions so;
-  so.out = test::scratch("pantograph_free_coarse");
-  synth::synthesize(sc, so);
-  const StateFile truth = read_state_file(so.out / "gt.json");
+  const PantographFree seq = pantograph_free_640("pantograph_free_coarse", 6, false);
+  const Scenario& sc = seq.sc;
+  const StateFile& truth = seq.truth;
   const auto worst_joint_deg = [&](const StateFile& back, std::size_t f) {
     const State s = to_state(back.frames[f]), t = to_state(truth.frames[f]);
     double worst = 0.0;
@@ -487,7 +498,7 @@ TEST_CASE("coarse to fine on a thin model: the pyramid levels it is too thin for
     return worst;
   };
   TrackRunOptions opt;
-  opt.sequence.dir = so.out;
+  opt.sequence.dir = seq.dir;
   opt.overrides["coarse_motion_px"] = 1e-6;
   REQUIRE(TrackerOptions{}.pyramid_min_width_px == 3.0);
   opt.out_dir = test::scratch("pantograph_free_coarse_defaults");
