@@ -29,7 +29,7 @@ frame_args=()
 "$L" synth --scenario scenarios/pantograph/scenario.json --preset pantograph-free --out "$work/pantograph-free" \
   --size 640x480 --depth "${frame_args[@]}" > /dev/null
 swing=(--frames 60)
-[[ -n $frames ]] && swing=(--frames "$frames")
+[[ -n $frames ]] && swing=(--frames "$(( frames < 60 ? frames : 60 ))")
 "$L" synth --scenario scenarios/piston/scenario.json --preset piston-swing-fast --out "$work/piston-swing-fast" \
   --size 640x480 "${swing[@]}" > /dev/null
 before=(--set pyramid_min_width_px=0)

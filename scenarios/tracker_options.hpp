@@ -272,15 +272,18 @@ struct TrackerOptions {
   /// A coarse level is used only while the tracked model, seen from the
   /// attempt's start, is at least this wide there: its silhouette's mean
   /// width (mask_mean_width_px: 2 · area / contour pixels; the widest
-  /// camera) 2^l times smaller, px, ≥ 0; 0: every level. Below
-  /// 2 · segmentation.heaviside_eps_px no pixel of a link lies wholly inside
-  /// the Heaviside, and the level's rounds drag the model off. Measured
+  /// camera) 2^l times smaller, px, ≥ 0; 0: every level. The default is
+  /// 2 × the default segmentation.heaviside_eps_px (a constant: it does not
+  /// follow ε): below that no pixel of a link lies wholly inside the
+  /// Heaviside, and the level's rounds drag the model off. Measured
   /// (BENCHMARKS.md "Coarse levels the model is too thin for"): the 640×480
   /// pantograph-free is 17.8 px wide, 2.2 px at the eighth-size level. With
   /// that level none of the 10 coarse-to-fine retries of the 250-frame
-  /// sequence with depth was kept (each ended less confident than the track
-  /// it retried), without it 7 of 9 were; tracked coarse to fine on every
-  /// frame, 10 of its first 11 frames were lost with it and none without.
+  /// sequence with depth (default modalities) was kept (each ended less
+  /// confident than the track it retried), without it 7 of 9 were; tracked
+  /// coarse to fine on every frame, 10 of its first 11 frames were lost
+  /// with it and none without. The width depends on the links' directions
+  /// (mask_mean_width_px: a bar at 45° reads √2 times as wide).
   /// The 640×480 piston's 30-35 px keep all three levels, which its fast
   /// presets need.
   double pyramid_min_width_px = 3.0;

@@ -44,9 +44,11 @@ double unconfirmed_gap_px(const cv::Mat& model_mask, const cv::Mat& observed_mas
 
 /// Mean width of a silhouette, px: 2 · its pixels / its contour pixels
 /// (inside pixels with a 4-neighbour outside; the mask border counts as
-/// outside), CV_8UC1, nonzero = inside. A bar w px wide and L long gives
-/// 2 w L / (2 L + 2 w − 4) ≈ w; a disc of radius r about 1.11 r (its
-/// contour pixels number about 4 √2 r). 0 when empty.
+/// outside), CV_8UC1, nonzero = inside. A bar w px wide and L long along
+/// an axis gives 2 w L / (2 L + 2 w − 4) ≈ w; at 45° about √2 w (an edge's
+/// contour pixels are 1/√2 per unit length there); a disc of radius r
+/// about 1.11 r (its contour pixels number about 4 √2 r). Any inside pixel
+/// reads at least 2 (a 1 px line: 2). 0 when empty.
 double mask_mean_width_px(const cv::Mat& mask);
 
 /// A continuous rows × cols Mat of `type` over `storage`, which is

@@ -975,7 +975,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   // that the flag's floor of 0.4 px there does not call lost: without
   // those retries its rms went 0.93 -> 1.70 deg, 2 frames 5 deg off).
   const bool retry = pyramid && (init_lost || (frame_ > 0 && best.doubtful && !best.coarse));
-  bool retried = false, retry_kept = false;
+  bool retried = false;
   if (retry) {
     Attempt again = attempt(images, start, rounds, true, predicted);
     TrackTiming both = best.result.timing;
@@ -988,10 +988,10 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     // prediction's) ended 7.8 deg off, and 149 of the 250 frames were lost
     // (BENCHMARKS.md "Extrapolation over the rounds").
     holds_best = again.result.confidence > best.result.confidence && !(again.result.lost && !best.gross && frame_ > 0);
+    again.retry = true;
     if (holds_best) best = std::move(again);
     best.result.timing = both;
     retried = true;
-    retry_kept = holds_best;
   }
   // A confident track from init.json that moved a driving joint by more
   // than half the search's grid step was a start from far, not a
@@ -1038,11 +1038,12 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     again.result.redetected = best.result.redetected;
     again.result.hypotheses = best.result.hypotheses;
     again.result.candidates = best.result.candidates;
+    again.retry = best.retry;
     best = std::move(again);
   }
   TrackResult& result = best.result;
   result.retried = retried;
-  result.retry_kept = retry_kept;
+  result.retry_kept = best.retry;  // not when a search's candidate replaced it
   if (!result.lost) {
     for (int c = 0; c < num_cams; ++c) {
       gap_history_[c][gap_next_[c]] = result.silhouette_gap_px[c];

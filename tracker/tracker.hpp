@@ -177,9 +177,12 @@ class Tracker {
     int rounds = 0;  ///< with how many rounds at most
     bool coarse = false;  ///< the pyramid's coarse levels first
     bool predicted = false;  ///< the start is the frame's prediction (not frame 0, not a search's hypothesis)
+    bool retry = false;      ///< the frame's coarse-to-fine retry (TrackResult::retried)
   };
-  /// With `coarse`, the coarse levels' rounds (pyramid_rounds each,
-  /// coarsest first) move the start before the full-size rounds.
+  /// With `coarse`, the coarse levels' rounds (coarse_rounds each from the
+  /// prediction, pyramid_rounds from far; coarsest first, leaving out the
+  /// levels the model is too thin for: coarsest_level) move the start
+  /// before the full-size rounds.
   /// `predicted`: the start is the frame's prediction, so the full-size
   /// rounds start near (CameraView::near).
   Attempt attempt(const std::vector<cv::Mat>& images, const State& start, int rounds, bool coarse, bool predicted);

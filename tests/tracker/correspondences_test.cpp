@@ -252,7 +252,7 @@ TEST_CASE("silhouette_iou and debug images", "[tracker][correspondences]") {
          heat.at<cv::Vec3b>(edge - cv::Point(0, 1)) == cv::Vec3b(0, 0, 0)));
 }
 
-TEST_CASE("mask_mean_width_px: a bar's width, 1.11 times a disc's radius, thin links thinner at each pyramid level",
+TEST_CASE("mask_mean_width_px: a bar's width (sqrt 2 times at 45 deg), 1.11 times a disc's radius, thin links thinner at each pyramid level",
           "[tracker][correspondences]") {
   cv::Mat bar = cv::Mat::zeros(120, 160, CV_8UC1);
   bar(cv::Rect(20, 50, 100, 8)).setTo(255);  // 8 x 100: 800 px, contour 2 * 100 + 2 * 8 - 4
@@ -261,6 +261,16 @@ TEST_CASE("mask_mean_width_px: a bar's width, 1.11 times a disc's radius, thin l
   cv::Mat two = bar.clone();
   two(cv::Rect(20, 80, 100, 8)).setTo(255);
   CHECK(lct::mask_mean_width_px(two) == Approx(1600.0 / 212.0));
+  // The same bar at 45 deg: its edges' contour pixels are 1 / sqrt(2) per
+  // unit length, so it reads sqrt(2) times as wide.
+  cv::Mat diagonal = cv::Mat::zeros(160, 160, CV_8UC1);
+  const cv::RotatedRect rotated(cv::Point2f(80.0f, 80.0f), cv::Size2f(100.0f, 8.0f), 45.0f);
+  cv::Point2f corners[4];
+  rotated.points(corners);
+  std::vector<cv::Point> polygon;
+  for (const cv::Point2f& c : corners) polygon.emplace_back(cvRound(c.x), cvRound(c.y));
+  cv::fillConvexPoly(diagonal, polygon, cv::Scalar(255));
+  CHECK(lct::mask_mean_width_px(diagonal) == Approx(std::sqrt(2.0) * 8.0).epsilon(0.1));
   // Halving the image halves the width (what the pyramid's levels see).
   cv::Mat half;
   cv::resize(bar, half, cv::Size(80, 60), 0, 0, cv::INTER_NEAREST);

@@ -369,6 +369,10 @@ TEST_CASE("start from far: a minimal init.json with the base alone, or the crank
         CHECK(*back.frames[0].extras.number("hypotheses") == 36);
       } else if (c.from == From::kEither) {  // the lost track from init.json starts the search either way
         CHECK(*back.frames[0].extras.number("hypotheses") == 36);
+        // Its coarse-to-fine retry ran first; a candidate that replaced it
+        // is not the retry's track.
+        CHECK(*back.frames[0].extras.flag("retried"));
+        if (*back.frames[0].extras.flag("redetected")) CHECK_FALSE(*back.frames[0].extras.flag("retry_kept"));
       } else if (c.from == From::kInit) {  // the other joints assembled from the given crank, and tracked from there
         CHECK_FALSE(*back.frames[0].extras.flag("redetected"));
         CHECK(*back.frames[0].extras.number("hypotheses") == 0);
