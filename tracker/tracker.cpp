@@ -23,8 +23,8 @@
 #include "scenarios/io_util.hpp"
 #include "scenarios/track_extras.hpp"
 #include "tracker/debug.hpp"
-#include "tracker/image_ops.hpp"
 #include "tracker/depth_modality.hpp"
+#include "tracker/image_ops.hpp"
 #include "tracker/round_extrapolation.hpp"
 #include "tracker/silhouette_modality.hpp"
 
@@ -373,17 +373,21 @@ const cv::Mat& Tracker::tracked_mask(const cv::Mat& ids) {
   return hyp_mask_;
 }
 
-double Tracker::silhouette_width_px(const State& state) {
+const cv::Mat* Tracker::render_tracked_mask(int camera, const State& state, cv::Rect* roi) {
+  bool visible = false;
+  *roi = projected_roi(camera, state, &visible);
+  if (!visible) return nullptr;
   RenderNeeds ids_only;
   ids_only.ids = true;
+  render_camera(cameras_[camera], camera, state, *roi, ids_only);
+  return &tracked_mask(renders_[camera].ids);
+}
+
+double Tracker::silhouette_width_px(const State& state) {
   double widest = 0.0;
-  for (int c = 0; c < static_cast<int>(cameras_.size()); ++c) {
-    bool visible = false;
-    const cv::Rect roi = projected_roi(c, state, &visible);
-    if (!visible) continue;
-    render_camera(cameras_[c], c, state, roi, ids_only);
-    widest = std::max(widest, mask_mean_width_px(tracked_mask(renders_[c].ids)));
-  }
+  cv::Rect roi;
+  for (int c = 0; c < static_cast<int>(cameras_.size()); ++c)
+    if (const cv::Mat* mask = render_tracked_mask(c, state, &roi)) widest = std::max(widest, mask_mean_width_px(*mask));
   return widest;
 }
 
@@ -403,16 +407,12 @@ void Tracker::learn_colours(const std::vector<cv::Mat>& images, const State& sta
   for (const ColourModel& m : colours_) all_ready = all_ready && m.ready();
   if (all_ready && ++confident_frames_ < kColourEvery) return;
   confident_frames_ = 0;
-  RenderNeeds ids_only;
-  ids_only.ids = true;
+  cv::Rect roi;
   for (int c = 0; c < static_cast<int>(cameras_.size()); ++c) {
-    bool visible = false;
-    const cv::Rect roi = projected_roi(c, state, &visible);
-    if (!visible) continue;
-    render_camera(cameras_[c], c, state, roi, ids_only);
-    const cv::Mat& tracked = tracked_mask(renders_[c].ids);
-    colours_[c].update(images[c], roi, tracked, kColourRate);
-    for (const auto& m : levels_[0].modalities) m->learn(c, images[c], roi, tracked);
+    const cv::Mat* tracked = render_tracked_mask(c, state, &roi);
+    if (!tracked) continue;
+    colours_[c].update(images[c], roi, *tracked, kColourRate);
+    for (const auto& m : levels_[0].modalities) m->learn(c, images[c], roi, *tracked);
   }
   if (recovery_) {
     // What a hypothesis on the object scores, at the hypotheses' scale
@@ -975,7 +975,6 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   // that the flag's floor of 0.4 px there does not call lost: without
   // those retries its rms went 0.93 -> 1.70 deg, 2 frames 5 deg off).
   const bool retry = pyramid && (init_lost || (frame_ > 0 && best.doubtful && !best.coarse));
-  bool retried = false;
   if (retry) {
     Attempt again = attempt(images, start, rounds, true, predicted);
     TrackTiming both = best.result.timing;
@@ -991,7 +990,6 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     again.retry = true;
     if (holds_best) best = std::move(again);
     best.result.timing = both;
-    retried = true;
   }
   // A confident track from init.json that moved a driving joint by more
   // than half the search's grid step was a start from far, not a
@@ -1042,7 +1040,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     best = std::move(again);
   }
   TrackResult& result = best.result;
-  result.retried = retried;
+  result.retried = retry;
   result.retry_kept = best.retry;  // not when a search's candidate replaced it
   if (!result.lost) {
     for (int c = 0; c < num_cams; ++c) {

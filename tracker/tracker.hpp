@@ -233,6 +233,10 @@ class Tracker {
   double hypothesis_score(const State& state);
   /// The cameras and images kCoarseFactor times smaller, for hypothesis_score.
   void make_coarse_views(const std::vector<cv::Mat>& images);
+  /// Renders `camera`'s link ids at `state` over its projected ROI (*roi)
+  /// into renders_ and returns the tracked links' mask (hyp_mask_); null
+  /// when the model is out of that camera's view.
+  const cv::Mat* render_tracked_mask(int camera, const State& state, cv::Rect* roi);
   /// The tracked model's mean width in full-size px at `state`: the
   /// mask_mean_width_px of its silhouette in each camera that sees it (a
   /// bar w px wide: about w), the widest; 0 when no camera sees it.
