@@ -24,6 +24,7 @@ void visit_track_info(Info& i, V&& v) {
   v("coarse_levels", i.coarse_levels);
   v("retried", i.retried);
   v("retry_kept", i.retry_kept);
+  v("retry_confirmed", i.retry_confirmed);
   v("lost", i.lost);
   v("termination", i.termination);
   v("soft_hard_deg", i.soft_hard_deg);

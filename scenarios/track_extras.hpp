@@ -33,9 +33,10 @@ struct TrackFrameInfo {
   std::optional<int> candidates;         ///< of them, how many were tracked (TrackResult::candidates)
   /// Pyramid levels below the full size the frame's track went through
   /// first (0: the full size alone); the frame tracked again coarse to fine
-  /// (lost or doubtful from its prediction); that retry's track kept.
+  /// (lost or doubtful from its prediction); that retry's track kept; that
+  /// retry confirmed the track it retried (TrackerOptions::retry_confirm_px).
   std::optional<int> coarse_levels;
-  std::optional<bool> retried, retry_kept;
+  std::optional<bool> retried, retry_kept, retry_confirmed;
   std::optional<bool> lost;
   /// The last solve's termination (core termination_name: "converged",
   /// "max_iterations", "no_progress", "nothing_to_solve", "constraints_only",

@@ -151,6 +151,8 @@ void visit_tracker(O& o, V&& v) {
   v("lost_gap_ratio", o.lost_gap_ratio);
   v("lost_gap_floor_mrad", o.lost_gap_floor_mrad);
   v("retry_gap_floor_px", o.retry_gap_floor_px);
+  v("retry_confirm_px", o.retry_confirm_px);
+  v("retry_confirmed_ratio", o.retry_confirmed_ratio);
   v("lost_contrast_ratio", o.lost_contrast_ratio);
   v("lost_baseline_frames", o.lost_baseline_frames);
   v("lost_baseline_min_frames", o.lost_baseline_min_frames);
@@ -379,6 +381,10 @@ std::optional<OptionError> TrackerOptions::check() const {
     return bad("lost_gap_floor_mrad", lost_gap_floor_mrad, "a finite value > 0 mrad");
   if (!(retry_gap_floor_px > 0.0) || !std::isfinite(retry_gap_floor_px))
     return bad("retry_gap_floor_px", retry_gap_floor_px, "a finite value > 0 px");
+  if (!(retry_confirm_px >= 0.0) || !std::isfinite(retry_confirm_px))
+    return bad("retry_confirm_px", retry_confirm_px, "a finite value >= 0 px (0: no confirmation)");
+  if (!(retry_confirmed_ratio >= 1.0) || !std::isfinite(retry_confirmed_ratio))
+    return bad("retry_confirmed_ratio", retry_confirmed_ratio, "a finite ratio >= 1");
   if (!(lost_contrast_ratio >= 0.0 && lost_contrast_ratio < 1.0))
     return bad("lost_contrast_ratio", lost_contrast_ratio, "a ratio in [0, 1)");
   if (lost_baseline_frames < 1) return bad("lost_baseline_frames", lost_baseline_frames, "an integer >= 1");

@@ -245,6 +245,25 @@ struct TrackerOptions {
   /// this floor, px (the flag's floor before it was an angle: the retry keeps
   /// the more confident track, so it may be more eager than the flag), > 0.
   double retry_gap_floor_px = 0.2;
+  /// A retry that ends within this many px (every model point in every
+  /// camera) of the track it retried, neither of the two lost, confirms
+  /// that track: its gaps are the model's own there (mesh defects, a
+  /// distractor at the contour), not a miss, and retrying the next frames
+  /// would find the same. Until a frame is no longer above the retry limit
+  /// above (or is lost), a camera's gap then makes a frame doubtful only
+  /// beyond retry_confirmed_ratio × the gap it had when confirmed. px, ≥ 0;
+  /// 0: no confirmation. Measured (BENCHMARKS.md "Retries that confirm the
+  /// track"): on the 250-frame 640×480 pantograph-free with depth the
+  /// retries of frames 172-178 ended 0.04-0.19 px from the tracks they
+  /// retried, the swing's (piston-swing-fast) 3-9.6 px and the ones there
+  /// that moved the pantograph's track closer (frames 101-102) 0.7-1.2 px.
+  double retry_confirm_px = 0.5;
+  /// See retry_confirm_px: how far a camera's gap may grow over its
+  /// confirmed gap before a frame is doubtful again, ≥ 1. The confirmed
+  /// pantograph's gaps grew 1.25× over the frames after (0.207 to 0.259 px)
+  /// while tracked right; the swing's misses were 40-100× the gaps of the
+  /// tracks their retries found.
+  double retry_confirmed_ratio = 1.5;
   /// A frame is also lost when some camera's colour contrast (TrackResult)
   /// falls below this times its median over the baseline frames: the
   /// segmentation of a featureless region stays at its prior, so an object

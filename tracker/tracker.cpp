@@ -168,6 +168,7 @@ Tracker::Tracker(const Mechanism& mechanism, const std::vector<TriMesh>& link_me
   tracked_cache_frame_.assign(cameras_.size(), -1);
   gap_history_.assign(cameras_.size(), std::vector<double>(options_.lost_baseline_frames, 0.0));
   gap_count_.assign(cameras_.size(), 0);
+  confirmed_gap_px_.assign(cameras_.size(), 0.0);
   gap_next_.assign(cameras_.size(), 0);
   gap_scratch_.reserve(options_.lost_baseline_frames);
   colours_.assign(cameras_.size(), ColourModel());
@@ -887,7 +888,10 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     if (!worst) continue;
     result.silhouette_iou[c] = worst->iou;
     result.silhouette_gap_px[c] = worst->gap_px;
-    out.doubtful = out.doubtful || worst->gap_px > gap_limit(baseline, options_.retry_gap_floor_px);
+    const double retry_limit = gap_limit(baseline, options_.retry_gap_floor_px);
+    out.over_retry_limit = out.over_retry_limit || worst->gap_px > retry_limit;
+    out.doubtful = out.doubtful ||
+                   worst->gap_px > std::max(retry_limit, options_.retry_confirmed_ratio * confirmed_gap_px_[c]);
     const double ratio = worst->gap_px / std::max(result.gap_limit_px[c], 1e-9);
     double camera_confidence = 1.0 / (1.0 + ratio * ratio);
     // The colours: after agreement() renders_[c] shows the solved state
@@ -975,6 +979,8 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   // that the flag's floor of 0.4 px there does not call lost: without
   // those retries its rms went 0.93 -> 1.70 deg, 2 frames 5 deg off).
   const bool retry = pyramid && (init_lost || (frame_ > 0 && best.doubtful && !best.coarse));
+  const bool over_retry_limit = best.over_retry_limit;  // the frame's first track's
+  bool confirmed = false;
   if (retry) {
     Attempt again = attempt(images, start, rounds, true, predicted);
     TrackTiming both = best.result.timing;
@@ -987,6 +993,16 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     // prediction's) ended 7.8 deg off, and 149 of the 250 frames were lost
     // (BENCHMARKS.md "Extrapolation over the rounds").
     holds_best = again.result.confidence > best.result.confidence && !(again.result.lost && !best.gross && frame_ > 0);
+    // A retry that found the same track confirms it: its gaps are the
+    // model's own there, and the next frames' retries would find the same
+    // (the 250-frame 640x480 pantograph-free with depth retried frames
+    // 172-178, each ending 0.04-0.19 px from the track it retried, at
+    // 310-570 ms each; BENCHMARKS.md "Retries that confirm the track").
+    confirmed = frame_ > 0 && options_.retry_confirm_px > 0.0 && !best.result.lost && !again.result.lost &&
+                max_motion_px(cameras_, best.result.state, again.result.state) <= options_.retry_confirm_px;
+    if (confirmed)
+      for (int c = 0; c < num_cams; ++c)
+        confirmed_gap_px_[c] = std::max(confirmed_gap_px_[c], best.result.silhouette_gap_px[c]);
     again.retry = true;
     if (holds_best) best = std::move(again);
     best.result.timing = both;
@@ -1042,6 +1058,10 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   TrackResult& result = best.result;
   result.retried = retry;
   result.retry_kept = best.retry;  // not when a search's candidate replaced it
+  result.retry_confirmed = confirmed;
+  // A confirmation holds for the run of frames above the retry limit it
+  // was made in.
+  if (result.lost || !over_retry_limit) std::fill(confirmed_gap_px_.begin(), confirmed_gap_px_.end(), 0.0);
   if (!result.lost) {
     for (int c = 0; c < num_cams; ++c) {
       gap_history_[c][gap_next_[c]] = result.silhouette_gap_px[c];
@@ -1223,6 +1243,7 @@ TrackRunSummary track_sequence(const TrackRunOptions& run) {
     info.coarse_levels = r.coarse_levels;
     info.retried = r.retried;
     info.retry_kept = r.retry_kept;
+    info.retry_confirmed = r.retry_confirmed;
     info.time_recover_ms = r.timing.recover_ms;
     info.cpu_recover_ms = r.timing.recover_cpu_ms;
     info.lost = r.lost;

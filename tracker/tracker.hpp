@@ -83,10 +83,12 @@ struct TrackResult {
   /// whether the frame was tracked again coarse to fine (its track from the
   /// prediction lost, or doubtful: TrackerOptions::retry_gap_floor_px;
   /// frame 0's from init.json lost) and that retry's track kept (it was
-  /// the more confident).
+  /// the more confident), and whether that retry confirmed the track it
+  /// retried (TrackerOptions::retry_confirm_px).
   int coarse_levels = 0;
   bool retried = false;
   bool retry_kept = false;
+  bool retry_confirmed = false;
   int hypotheses = 0;  ///< re-detection hypotheses scored on this frame (0: none ran)
   /// Of them, how many were tracked (0 as well when the best one's colours
   /// said the object is not there: TrackerOptions::recovery).
@@ -172,7 +174,11 @@ class Tracker {
   struct Attempt {
     TrackResult result;
     bool gross = false;
-    bool doubtful = false;  ///< lost, or some camera's gap above its limit with retry_gap_floor_px as the floor
+    /// Lost, or some camera's gap above its retry limit: the relative limit
+    /// with retry_gap_floor_px as the floor, or retry_confirmed_ratio × the
+    /// camera's confirmed gap when above it.
+    bool doubtful = false;
+    bool over_retry_limit = false;  ///< some camera's gap above the relative limit with retry_gap_floor_px as the floor
     State start;     ///< where it started
     int rounds = 0;  ///< with how many rounds at most
     bool coarse = false;  ///< the pyramid's coarse levels first
@@ -311,6 +317,10 @@ class Tracker {
   /// px (max_motion_px): the prediction's error, which the next frame's
   /// likely shares (an acceleration, a reversal).
   double last_surprise_px_ = 0.0;
+  /// Per camera, the gap of the last track a retry confirmed
+  /// (TrackerOptions::retry_confirm_px), px; 0: none. Kept while the frames
+  /// after it stay above the retry limit, not lost.
+  std::vector<double> confirmed_gap_px_;
   /// Per camera, the gaps of the last lost_baseline_frames frames not lost
   /// (a ring: gap_count_ of them, the next written at gap_next_).
   std::vector<std::vector<double>> gap_history_;

@@ -41,6 +41,8 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   o.lost_gap_ratio = 2.5;
   o.lost_gap_floor_mrad = 0.5;
   o.retry_gap_floor_px = 0.3;
+  o.retry_confirm_px = 0.75;
+  o.retry_confirmed_ratio = 2.0;
   o.lost_baseline_frames = 40;
   o.lost_baseline_quantile = 0.5;
   o.lost_baseline_min_frames = 3;
@@ -77,6 +79,8 @@ TEST_CASE("tracker options: the writer's object reads back to the same tree, eve
   CHECK(back.lost_gap_px == 1.1);
   CHECK(back.lost_gap_floor_mrad == 0.5);
   CHECK(back.retry_gap_floor_px == 0.3);
+  CHECK(back.retry_confirm_px == 0.75);
+  CHECK(back.retry_confirmed_ratio == 2.0);
   CHECK(back.lost_baseline_frames == 40);
   CHECK(back.lost_baseline_min_frames == 3);
   CHECK(back.correspondences.robust == RobustLoss::kTukey);
@@ -130,6 +134,10 @@ TEST_CASE("tracker options: a bad value names the file, the JSON path and what w
   CHECK_THAT(parse_error(json{{"lost_gap_floor_mrad", 0}}), Contains("tracker.lost_gap_floor_mrad: expected a finite value > 0 mrad"));
   CHECK_THAT(parse_error(json{{"lost_gap_floor_mrad", -1}}), Contains("tracker.lost_gap_floor_mrad: expected a finite value > 0 mrad"));
   CHECK_THAT(parse_error(json{{"retry_gap_floor_px", 0}}), Contains("tracker.retry_gap_floor_px: expected a finite value > 0 px"));
+  CHECK_THAT(parse_error(json{{"retry_confirm_px", -0.1}}),
+             Contains("tracker.retry_confirm_px: expected a finite value >= 0 px (0: no confirmation), got -0.1"));
+  CHECK_THAT(parse_error(json{{"retry_confirmed_ratio", 0.9}}),
+             Contains("tracker.retry_confirmed_ratio: expected a finite ratio >= 1, got 0.9"));
   CHECK_THAT(parse_error(json{{"lost_baseline_frames", 0}}), Contains("tracker.lost_baseline_frames"));
   CHECK_THAT(parse_error(json{{"lost_baseline_quantile", 1.5}}), Contains("tracker.lost_baseline_quantile"));
   CHECK_THAT(parse_error(json{{"lost_baseline_frames", 10}, {"lost_baseline_min_frames", 11}}),

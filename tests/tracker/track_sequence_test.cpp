@@ -250,6 +250,58 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
   CHECK(*def.frames[5].extras.number("coarse_levels") == 0);
 }
 
+TEST_CASE("a retry that ends on the track it retried confirms it: the next frames with such gaps are not retried",
+          "[tracker][tracking]") {
+  // A retry limit so low that a right track is above it on most frames (a
+  // floor of 0.001 px over the lowest gap of the recent frames), on the
+  // 320x240 piston: each such frame's retry from the prediction ends where
+  // the track from the prediction did. Without confirmation every frame
+  // but those at the lowest gap is retried; with it, a confirmed retry's
+  // gaps (times retry_confirmed_ratio) are the limit until a frame is
+  // under the retry limit again, so fewer frames are retried, and the
+  // tracks are as right.
+  const Scenario sc = test::piston_scenario(320, 240);
+  const auto dir = test::scratch("piston_retry_confirm");
+  test::SequenceSpec spec;
+  spec.frames = 10;
+  const std::vector<State> truth = test::write_sequence(dir, sc, spec);
+  const int crank = sc.mechanism_model().joint_index("crank");
+  REQUIRE(crank >= 0);
+  struct Count {
+    int retried = 0, confirmed = 0;
+  };
+  const auto run = [&](double confirm_px, const std::string& name) {
+    TrackRunOptions opt;
+    opt.sequence.dir = dir;
+    opt.out_dir = dir / name;
+    opt.overrides["retry_gap_floor_px"] = 0.001;
+    opt.overrides["lost_gap_ratio"] = 1.0;
+    opt.overrides["lost_baseline_quantile"] = 0.0;
+    opt.overrides["retry_confirm_px"] = confirm_px;
+    const TrackRunSummary s = track_sequence(opt);
+    CHECK(s.lost_frames == 0);
+    const StateFile back = read_state_file(dir / name / "track.json");
+    REQUIRE(back.frames.size() == truth.size());
+    Count n;
+    for (std::size_t f = 0; f < truth.size(); ++f) {
+      INFO(name << " frame " << f);
+      const FrameExtras& x = back.frames[f].extras;
+      CHECK(std::abs(test::wrap_deg(to_state(back.frames[f]).theta[crank] - truth[f].theta[crank])) < 1.0);
+      const bool retried = *x.flag("retried"), confirmed = *x.flag("retry_confirmed");
+      if (confirmed) CHECK(retried);  // only a retry confirms
+      n.retried += retried;
+      n.confirmed += confirmed;
+    }
+    return n;
+  };
+  const Count off = run(0.0, "out-off");
+  const Count on = run(0.5, "out-confirm");
+  CHECK(off.confirmed == 0);
+  CHECK(off.retried >= 7);  // of the 9 frames after frame 0
+  CHECK(on.confirmed >= 1);
+  CHECK(on.retried <= off.retried - 3);
+}
+
 TEST_CASE("leave and return: the frames without the object are lost, tracking resumes within 3 frames at another crank angle",
           "[tracker][tracking][recovery]") {
   // Frames 0-9 as the scenario moves; 10-29 the whole engine is 2 m to the
