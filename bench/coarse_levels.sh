@@ -11,9 +11,9 @@
 #     on the frames retried as doubtful
 #   piston-swing-fast 640x480, 60 frames (30-35 px wide: every level kept,
 #     so the same track): coarse to fine on most frames
-# One line per track on stdout: base rms, joint rms / max, lost frames,
-# frames tracked coarse to fine (track.json coarse_levels > 0; retried,
-# retries kept), cpu_ms mean and median.
+# One line per track on stdout (bench/track_line.py): base rms, joint rms /
+# max, lost frames, frames tracked coarse to fine (track.json coarse_levels
+# > 0; retried, retries kept, retries that confirmed), cpu_ms mean and median.
 #   bench/coarse_levels.sh [BUILD_DIR] [FRAMES]   (FRAMES: fewer than the pantograph's 250)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,34 +32,8 @@ swing=(--frames 60)
 [[ -n $frames ]] && swing=(--frames "$(( frames < 60 ? frames : 60 ))")
 "$L" synth --scenario scenarios/piston/scenario.json --preset piston-swing-fast --out "$work/piston-swing-fast" \
   --size 640x480 "${swing[@]}" > /dev/null
-before=(--set pyramid_min_width_px=0)
+source bench/ab_tracks.sh
 for run in pantograph-free:silhouette pantograph-free:default piston-swing-fast:default; do
-  seq=${run%%:*} modalities=${run#*:}
-  for variant in before now; do
-    args=()
-    [[ $modalities != default ]] && args+=(--modalities "$modalities")
-    [[ $variant == before ]] && args+=("${before[@]}")
-    out="$work/$seq-$modalities-$variant"
-    LP_NUM_THREADS=0 "$L" track --sequence "$work/$seq" --out "$out" "${args[@]}" > /dev/null
-    "$L" eval --sequence "$work/$seq" --track "$out/track.json" --out "$out/report.json" > /dev/null
-    python3 - "$seq" "$modalities" "$variant" "$out" <<'PY'
-import json, statistics, sys
-seq, modalities, variant, out = sys.argv[1:5]
-r = json.load(open(out + "/report.json"))
-frames = json.load(open(out + "/track.json"))["frames"][1:]
-cpu = [f["cpu_ms"] for f in frames]
-median = statistics.median(cpu)
-coarse = sum(1 for f in frames if f.get("coarse_levels", 0) > 0)
-retried = sum(1 for f in frames if f.get("retried"))
-kept = sum(1 for f in frames if f.get("retry_kept"))
-base = r.get("base_translation_error_mm")
-base_text = "base rms %.2f mm" % base["rms"] if base else "fixed base"
-j = r["joint_angle_error_deg"]
-print("%-17s %-10s %-6s %s | joints rms %.3f max %.2f deg | lost %d of %d | coarse to fine %d, retried %d, kept %d"
-      " | cpu_ms mean %.1f median %.1f"
-      % (seq, modalities, variant, base_text, j["rms"], j["max"], r["lost_frames"], r["evaluated_frames"], coarse,
-         retried, kept, statistics.mean(cpu), median))
-PY
-  done
+  ab_track "${run%%:*}" "${run#*:}" --set pyramid_min_width_px=0
 done
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
