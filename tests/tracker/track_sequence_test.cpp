@@ -55,6 +55,26 @@ PantographFree pantograph_free_640(const std::string& name, int frames, bool pla
   return out;
 }
 
+/// `frames` frames of the truth of the piston at width x height (the test
+/// render: plain background, noise 3), written into the scratch folder `name`.
+struct PistonSequence {
+  Scenario sc;
+  std::filesystem::path dir;
+  std::vector<State> truth;
+  int crank = -1;  ///< the crank's joint index
+};
+PistonSequence piston_sequence(const std::string& name, int frames, int width = 320, int height = 240) {
+  PistonSequence out;
+  out.sc = test::piston_scenario(width, height);
+  out.dir = test::scratch(name);
+  test::SequenceSpec spec;
+  spec.frames = frames;
+  out.truth = test::write_sequence(out.dir, out.sc, spec);
+  out.crank = out.sc.mechanism_model().joint_index("crank");
+  REQUIRE(out.crank >= 0);
+  return out;
+}
+
 Run track(const std::filesystem::path& dir, const std::vector<State>& truth, std::optional<ConstraintMode> mode,
           bool compare_hard) {
   TrackRunOptions opt;
@@ -260,13 +280,10 @@ TEST_CASE("a retry that ends on the track it retried confirms it: the next frame
   // gaps (times retry_confirmed_ratio) are the limit until a frame is
   // under the retry limit again, so fewer frames are retried, and the
   // tracks are as right.
-  const Scenario sc = test::piston_scenario(320, 240);
-  const auto dir = test::scratch("piston_retry_confirm");
-  test::SequenceSpec spec;
-  spec.frames = 10;
-  const std::vector<State> truth = test::write_sequence(dir, sc, spec);
-  const int crank = sc.mechanism_model().joint_index("crank");
-  REQUIRE(crank >= 0);
+  const PistonSequence seq = piston_sequence("piston_retry_confirm", 10);
+  const auto& dir = seq.dir;
+  const auto& truth = seq.truth;
+  const int crank = seq.crank;
   struct Count {
     int retried = 0, confirmed = 0;
   };
@@ -371,13 +388,11 @@ TEST_CASE("leave and return: the frames without the object are lost, tracking re
 
 TEST_CASE("start from far: a minimal init.json with the base alone, or the crank 90 deg off, converges on frame 0",
           "[tracker][tracking][init]") {
-  const Scenario sc = test::piston_scenario(320, 240);
-  const auto dir = test::scratch("piston_init_far");
-  test::SequenceSpec spec;
-  spec.frames = 5;
-  const std::vector<State> truth = test::write_sequence(dir, sc, spec);
-  const int crank = sc.mechanism_model().joint_index("crank");
-  REQUIRE(crank >= 0);
+  const PistonSequence seq = piston_sequence("piston_init_far", 5);
+  const Scenario& sc = seq.sc;
+  const auto& dir = seq.dir;
+  const auto& truth = seq.truth;
+  const int crank = seq.crank;
   std::ostringstream base;
   base.precision(17);
   base << "\"base\": {\"matrix\": [";
