@@ -1,6 +1,7 @@
 # Sourced by the bench scripts that track a sequence before and after a
-# change of the tracker's defaults. Needs L (the lctrack binary) and work
-# (the scratch folder holding the sequences).
+# change of the tracker's defaults, from the repository's root (they cd
+# there). Needs L (the lctrack binary) and work (the scratch folder holding
+# the sequences).
 #   ab_track SEQ MODALITIES BEFORE_ARGS...
 # tracks $work/SEQ with LP_NUM_THREADS=0 twice, with BEFORE_ARGS (e.g.
 # --set retry_confirm_px=0) and at the defaults (MODALITIES "default": the

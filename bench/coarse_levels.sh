@@ -14,7 +14,7 @@
 # One line per track on stdout (bench/track_line.py): base rms, joint rms /
 # max, lost frames, frames tracked coarse to fine (track.json coarse_levels
 # > 0; retried, retries kept, retries that confirmed), cpu_ms mean and median.
-#   bench/coarse_levels.sh [BUILD_DIR] [FRAMES]   (FRAMES: fewer than the pantograph's 250)
+#   bench/coarse_levels.sh [BUILD_DIR] [FRAMES]   (FRAMES >= 2: fewer than the pantograph's 250)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}

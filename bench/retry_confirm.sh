@@ -11,7 +11,7 @@
 #   piston-swing (the loss reproducer whose doubtful frames the retries
 #     catch, some degrees off) and 60 frames of piston-swing-fast: default
 # One line per track on stdout (bench/track_line.py).
-#   bench/retry_confirm.sh [BUILD_DIR] [FRAMES]   (FRAMES: fewer than each preset's)
+#   bench/retry_confirm.sh [BUILD_DIR] [FRAMES]   (FRAMES >= 2: fewer than each preset's)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -24,11 +24,13 @@ echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' '
 frame_args=()
 [[ -n $frames ]] && frame_args=(--frames "$frames")
 for preset in pantograph-free pantograph-plane; do
-  "$L" synth --scenario scenarios/pantograph/scenario.json --preset $preset --out "$work/$preset" --size 640x480 \
+  "$L" synth --scenario scenarios/pantograph/scenario.json --preset "$preset" --out "$work/$preset" --size 640x480 \
     --depth "${frame_args[@]}" > /dev/null
 done
+swing=()
+[[ -n $frames ]] && swing=(--frames "$(( frames < 48 ? frames : 48 ))")
 "$L" synth --scenario scenarios/piston/scenario.json --preset piston-swing --out "$work/piston-swing" --size 640x480 \
-  "${frame_args[@]}" > /dev/null
+  "${swing[@]}" > /dev/null
 swing=(--frames 60)
 [[ -n $frames ]] && swing=(--frames "$(( frames < 60 ? frames : 60 ))")
 "$L" synth --scenario scenarios/piston/scenario.json --preset piston-swing-fast --out "$work/piston-swing-fast" \

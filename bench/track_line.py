@@ -12,6 +12,8 @@ import sys
 label, out = sys.argv[1:3]
 r = json.load(open(out + "/report.json"))
 frames = json.load(open(out + "/track.json"))["frames"][1:]
+if not frames:
+    sys.exit("track_line.py: %s/track.json has no frame after frame 0" % out)
 cpu = [f["cpu_ms"] for f in frames]
 count = lambda key: sum(1 for f in frames if f.get(key))
 coarse = sum(1 for f in frames if f.get("coarse_levels", 0) > 0)

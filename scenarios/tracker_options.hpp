@@ -242,17 +242,20 @@ struct TrackerOptions {
   double lost_gap_floor_mrad = 0.67;
   /// A frame tracked from its prediction is tracked again coarse to fine
   /// when lost, or when some camera's gap exceeds the relative limit with
-  /// this floor, px (the flag's floor before it was an angle: the retry keeps
-  /// the more confident track, so it may be more eager than the flag), > 0.
+  /// this floor (and the gap a retry confirmed: retry_confirm_px), px (the
+  /// flag's floor before it was an angle: the retry keeps the more
+  /// confident track, so it may be more eager than the flag), > 0.
   double retry_gap_floor_px = 0.2;
-  /// A retry that ends within this many px (every model point in every
-  /// camera) of the track it retried, neither of the two lost, confirms
-  /// that track: its gaps are the model's own there (mesh defects, a
-  /// distractor at the contour), not a miss, and retrying the next frames
-  /// would find the same. Until a frame is no longer above the retry limit
-  /// above (or is lost), a camera's gap then makes a frame doubtful only
-  /// beyond retry_confirmed_ratio × the gap it had when confirmed. px, ≥ 0;
-  /// 0: no confirmation. Measured (BENCHMARKS.md "Retries that confirm the
+  /// A retry that ends within this many px (the tracked links' ROI points,
+  /// as for convergence_px, in every camera) of the track it retried,
+  /// neither of the two lost, confirms that track: its gaps are the model's
+  /// own there (mesh defects, a distractor at the contour), not a miss, and
+  /// retrying the next frames would find the same. A camera above its retry
+  /// limit then makes a frame doubtful only beyond retry_confirmed_ratio ×
+  /// the gap it had when confirmed, until a frame's track from the
+  /// prediction is under that camera's retry limit again (every camera's
+  /// confirmation ends with a lost or re-detected frame). px, ≥ 0; 0: no
+  /// confirmation. Measured (BENCHMARKS.md "Retries that confirm the
   /// track"): on the 250-frame 640×480 pantograph-free with depth the
   /// retries of frames 172-178 ended 0.04-0.19 px from the tracks they
   /// retried, the swing's (piston-swing-fast) 3-9.6 px and the ones there

@@ -790,6 +790,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   result.silhouette_gap_px.assign(num_cams, 0.0);
   result.gap_limit_px.assign(num_cams, 0.0);
   result.colour_contrast.assign(num_cams, std::numeric_limits<double>::quiet_NaN());
+  out.over_retry_limit.assign(num_cams, 0);
   // Coarse to fine: each coarser level first moves the start as far as its
   // capture range (max_distance_px of its own, larger, pixels) allows. The
   // levels the model is too thin for at the start are left out
@@ -889,7 +890,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     result.silhouette_iou[c] = worst->iou;
     result.silhouette_gap_px[c] = worst->gap_px;
     const double retry_limit = gap_limit(baseline, options_.retry_gap_floor_px);
-    out.over_retry_limit = out.over_retry_limit || worst->gap_px > retry_limit;
+    out.over_retry_limit[c] = worst->gap_px > retry_limit ? 1 : 0;
     out.doubtful = out.doubtful ||
                    worst->gap_px > std::max(retry_limit, options_.retry_confirmed_ratio * confirmed_gap_px_[c]);
     const double ratio = worst->gap_px / std::max(result.gap_limit_px[c], 1e-9);
@@ -974,12 +975,14 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   bool holds_best = true;  // the modalities hold the observations of best's track
   const bool init_lost = frame_ == 0 && !search_at_start_ && best.result.lost;
   // A frame is tracked again when its track is doubtful, a gap above the
-  // retry floor: a retry keeps the more confident track, so a needless one
+  // retry floor (or above the gap a retry confirmed): a retry keeps the more confident track, so a needless one
   // costs only time (the 640x480 piston swing retried on gaps of 0.2-0.4 px
   // that the flag's floor of 0.4 px there does not call lost: without
   // those retries its rms went 0.93 -> 1.70 deg, 2 frames 5 deg off).
   const bool retry = pyramid && (init_lost || (frame_ > 0 && best.doubtful && !best.coarse));
-  const bool over_retry_limit = best.over_retry_limit;  // the frame's first track's
+  // The track from the prediction's: what ends or keeps a confirmation.
+  const std::vector<char> over_retry_limit = best.over_retry_limit;
+  const bool first_lost = best.result.lost;
   bool confirmed = false;
   if (retry) {
     Attempt again = attempt(images, start, rounds, true, predicted);
@@ -1002,7 +1005,7 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
                 max_motion_px(cameras_, best.result.state, again.result.state) <= options_.retry_confirm_px;
     if (confirmed)
       for (int c = 0; c < num_cams; ++c)
-        confirmed_gap_px_[c] = std::max(confirmed_gap_px_[c], best.result.silhouette_gap_px[c]);
+        if (over_retry_limit[c]) confirmed_gap_px_[c] = std::max(confirmed_gap_px_[c], best.result.silhouette_gap_px[c]);
     again.retry = true;
     if (holds_best) best = std::move(again);
     best.result.timing = both;
@@ -1059,9 +1062,11 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   result.retried = retry;
   result.retry_kept = best.retry;  // not when a search's candidate replaced it
   result.retry_confirmed = confirmed;
-  // A confirmation holds for the run of frames above the retry limit it
-  // was made in.
-  if (result.lost || !over_retry_limit) std::fill(confirmed_gap_px_.begin(), confirmed_gap_px_.end(), 0.0);
+  // A camera's confirmation holds for the run of frames above its retry
+  // limit it was made in, and not past a miss or a jump to another state.
+  const bool reset = first_lost || result.lost || result.redetected;
+  for (int c = 0; c < num_cams; ++c)
+    if (reset || over_retry_limit.empty() || !over_retry_limit[c]) confirmed_gap_px_[c] = 0.0;
   if (!result.lost) {
     for (int c = 0; c < num_cams; ++c) {
       gap_history_[c][gap_next_[c]] = result.silhouette_gap_px[c];

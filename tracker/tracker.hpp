@@ -82,9 +82,10 @@ struct TrackResult {
   /// frame's track went through first (0: the full size alone), and
   /// whether the frame was tracked again coarse to fine (its track from the
   /// prediction lost, or doubtful: TrackerOptions::retry_gap_floor_px;
-  /// frame 0's from init.json lost) and that retry's track kept (it was
+  /// frame 0's from init.json lost; not for the gaps a retry confirmed:
+  /// TrackerOptions::retry_confirm_px) and that retry's track kept (it was
   /// the more confident), and whether that retry confirmed the track it
-  /// retried (TrackerOptions::retry_confirm_px).
+  /// retried.
   int coarse_levels = 0;
   bool retried = false;
   bool retry_kept = false;
@@ -178,7 +179,9 @@ class Tracker {
     /// with retry_gap_floor_px as the floor, or retry_confirmed_ratio × the
     /// camera's confirmed gap when above it.
     bool doubtful = false;
-    bool over_retry_limit = false;  ///< some camera's gap above the relative limit with retry_gap_floor_px as the floor
+    /// Per camera: its gap above the relative limit with retry_gap_floor_px
+    /// as the floor (the retry limit, whatever the confirmed gap).
+    std::vector<char> over_retry_limit;
     State start;     ///< where it started
     int rounds = 0;  ///< with how many rounds at most
     bool coarse = false;  ///< the pyramid's coarse levels first
@@ -317,9 +320,11 @@ class Tracker {
   /// px (max_motion_px): the prediction's error, which the next frame's
   /// likely shares (an acceleration, a reversal).
   double last_surprise_px_ = 0.0;
-  /// Per camera, the gap of the last track a retry confirmed
-  /// (TrackerOptions::retry_confirm_px), px; 0: none. Kept while the frames
-  /// after it stay above the retry limit, not lost.
+  /// Per camera, the largest gap above its retry limit of the tracks that
+  /// retries confirmed in the current run (TrackerOptions::retry_confirm_px),
+  /// px; 0: none. A camera's is cleared by a frame whose track from the
+  /// prediction is under that camera's retry limit, and every camera's by a
+  /// lost or re-detected frame.
   std::vector<double> confirmed_gap_px_;
   /// Per camera, the gaps of the last lost_baseline_frames frames not lost
   /// (a ring: gap_count_ of them, the next written at gap_next_).
