@@ -975,14 +975,17 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   bool holds_best = true;  // the modalities hold the observations of best's track
   const bool init_lost = frame_ == 0 && !search_at_start_ && best.result.lost;
   // A frame is tracked again when its track is doubtful, a gap above the
-  // retry floor (or above the gap a retry confirmed): a retry keeps the more confident track, so a needless one
-  // costs only time (the 640x480 piston swing retried on gaps of 0.2-0.4 px
-  // that the flag's floor of 0.4 px there does not call lost: without
-  // those retries its rms went 0.93 -> 1.70 deg, 2 frames 5 deg off).
+  // retry floor (or above the gap a retry confirmed): a retry keeps the
+  // more confident track, so a needless one costs only time (the 640x480
+  // piston swing retried on gaps of 0.2-0.4 px that the flag's floor of
+  // 0.4 px there does not call lost: without those retries its rms went
+  // 0.93 -> 1.70 deg, 2 frames 5 deg off).
   const bool retry = pyramid && (init_lost || (frame_ > 0 && best.doubtful && !best.coarse));
-  // The track from the prediction's: what ends or keeps a confirmation.
-  const std::vector<char> over_retry_limit = best.over_retry_limit;
-  const bool first_lost = best.result.lost;
+  // A camera's confirmation holds for the run of frames whose track from
+  // the prediction is above its retry limit, and not past a miss (that
+  // track lost here, the frame's kept track lost or re-detected below).
+  for (int c = 0; c < num_cams; ++c)
+    if (best.result.lost || best.over_retry_limit.empty() || !best.over_retry_limit[c]) confirmed_gap_px_[c] = 0.0;
   bool confirmed = false;
   if (retry) {
     Attempt again = attempt(images, start, rounds, true, predicted);
@@ -1005,7 +1008,8 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
                 max_motion_px(cameras_, best.result.state, again.result.state) <= options_.retry_confirm_px;
     if (confirmed)
       for (int c = 0; c < num_cams; ++c)
-        if (over_retry_limit[c]) confirmed_gap_px_[c] = std::max(confirmed_gap_px_[c], best.result.silhouette_gap_px[c]);
+        if (best.over_retry_limit[c])
+          confirmed_gap_px_[c] = std::max(confirmed_gap_px_[c], best.result.silhouette_gap_px[c]);
     again.retry = true;
     if (holds_best) best = std::move(again);
     best.result.timing = both;
@@ -1062,11 +1066,8 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   result.retried = retry;
   result.retry_kept = best.retry;  // not when a search's candidate replaced it
   result.retry_confirmed = confirmed;
-  // A camera's confirmation holds for the run of frames above its retry
-  // limit it was made in, and not past a miss or a jump to another state.
-  const bool reset = first_lost || result.lost || result.redetected;
-  for (int c = 0; c < num_cams; ++c)
-    if (reset || over_retry_limit.empty() || !over_retry_limit[c]) confirmed_gap_px_[c] = 0.0;
+  if (result.lost || result.redetected)
+    std::fill(confirmed_gap_px_.begin(), confirmed_gap_px_.end(), 0.0);
   if (!result.lost) {
     for (int c = 0; c < num_cams; ++c) {
       gap_history_[c][gap_next_[c]] = result.silhouette_gap_px[c];
