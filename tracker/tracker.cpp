@@ -307,8 +307,16 @@ std::optional<double> Tracker::gap_baseline(int camera) {
                         [q](std::size_t n) { return static_cast<std::size_t>(q * static_cast<double>(n - 1)); });
 }
 
-double Tracker::gap_limit(const std::optional<double>& baseline, double floor_px) const {
-  if (!baseline) return options_.lost_gap_px;
+double Tracker::gap_limit(int camera, const std::optional<double>& baseline, double floor_px) const {
+  // A frame after a lost frame 0, with no frame kept since, has nothing to
+  // be judged against but the floor: lost_gap_px would let a track that
+  // never fitted keep a gap of up to 0.8 px, which is 6-100 deg off on the
+  // piston (a base 2 cm off with fix_base: frames 1-47 kept 0.52-0.74 px,
+  // none flagged; BENCHMARKS.md "A start that never fitted").
+  if (!baseline)
+    return options_.lost_gap_ratio > 0.0 && frame_ > 0 && gap_count_[camera] == 0
+               ? std::min(options_.lost_gap_px, floor_px)
+               : options_.lost_gap_px;
   return std::min(options_.lost_gap_px, std::max(floor_px, options_.lost_gap_ratio * *baseline));
 }
 
@@ -872,7 +880,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   bool gross = failed;  // lost beyond the gap rule: no velocity from this frame
   for (int c = 0; c < num_cams; ++c) {
     const std::optional<double> baseline = gap_baseline(c);
-    result.gap_limit_px[c] = gap_limit(baseline, lost_gap_floor_px(c));
+    result.gap_limit_px[c] = gap_limit(c, baseline, lost_gap_floor_px(c));
     if (!fine.observed[c]) {
       confidence = 0.0;
       gross = true;
@@ -889,7 +897,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     if (!worst) continue;
     result.silhouette_iou[c] = worst->iou;
     result.silhouette_gap_px[c] = worst->gap_px;
-    const double retry_limit = gap_limit(baseline, options_.retry_gap_floor_px);
+    const double retry_limit = gap_limit(c, baseline, options_.retry_gap_floor_px);
     out.over_retry_limit[c] = worst->gap_px > retry_limit ? 1 : 0;
     out.doubtful = out.doubtful ||
                    worst->gap_px > std::max(retry_limit, options_.retry_confirmed_ratio * confirmed_gap_px_[c]);

@@ -270,6 +270,49 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
   CHECK(*def.frames[5].extras.number("coarse_levels") == 0);
 }
 
+TEST_CASE("a start that never fits: with the base fixed 2 cm off, frame 0 and every frame after it are lost",
+          "[tracker][tracking]") {
+  // init.json's base is 2 cm off (x) and the scenario fixes the base, so
+  // no state of the joints fits the images. Frame 0 is lost, and no frame is
+  // ever kept as a baseline for the relative gap limit. Its frames after
+  // frame 0 keep gaps of 0.35-0.73 px (320x240): under lost_gap_px (0.8),
+  // which judged them before, and none was flagged while every crank was
+  // 5-20 deg off (bench/loss_reproducers.sh calibration base17, the same at
+  // 640x480). With no frame kept they are judged by the floor.
+  const PistonSequence seq = piston_sequence("piston_base_off", 6);
+  const auto& dir = seq.dir;
+  Eigen::Matrix4d base = seq.truth[0].T_world_base.matrix();
+  base(0, 3) += 0.02;
+  std::ostringstream init;
+  init.precision(17);
+  init << R"({"format": "lctrack-init/1", "mechanism": "piston", "base": {"matrix": [)";
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) init << (r + c ? ", " : "") << base(r, c);
+  init << "]}, \"joints_deg\": {\"crank\": " << seq.truth[0].theta[seq.crank] * 180.0 / M_PI << "}}";
+  write_text(dir / "init-base-off.json", init.str());
+  TrackRunOptions opt;
+  opt.sequence.dir = dir;
+  opt.sequence.init = dir / "init-base-off.json";
+  opt.out_dir = dir / "out";
+  const TrackRunSummary s = track_sequence(opt);
+  CHECK(s.lost_frames == 6);
+  const StateFile back = read_state_file(dir / "out" / "track.json");
+  REQUIRE(back.frames.size() == 6);
+  const double floor_px = TrackerOptions{}.lost_gap_floor_mrad * 1e-3 * 300.0;  // f = 300 px at 320x240
+  for (int f = 0; f < 6; ++f) {
+    INFO("frame " << f);
+    const FrameExtras& x = back.frames[f].extras;
+    CHECK(*x.flag("lost"));
+    if (f == 0) continue;
+    const std::vector<double> gaps = *x.array("silhouette_gap_px");
+    const double worst = *std::max_element(gaps.begin(), gaps.end());
+    CHECK(worst < TrackerOptions{}.lost_gap_px);  // the premise: the limit before would have passed it
+    CHECK(worst > floor_px);
+    const std::vector<double> limits = *x.array("gap_limit_px");
+    for (const double limit : limits) CHECK(limit == Approx(floor_px).epsilon(1e-6));
+  }
+}
+
 TEST_CASE("a retry that ends on the track it retried confirms it: the next frames with such gaps are not retried",
           "[tracker][tracking]") {
   // A retry limit so low that a right track is above it on most frames (a
