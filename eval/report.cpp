@@ -92,7 +92,8 @@ nlohmann::ordered_json figures_json(const TrackFigures& t) {
     const TrackFigures::LossDetection& d = *t.loss_detection;
     j["lost_flag"] = {{"off_5deg_frames", d.off_frames}, {"off_5deg_flagged", d.off_flagged},
                       {"within_2deg_frames", d.good_frames}, {"within_2deg_flagged", d.good_flagged},
-                      {"out_of_view_frames", d.out_of_view_frames}, {"out_of_view_flagged", d.out_of_view_flagged}};
+                      {"out_of_view_frames", d.out_of_view_frames}, {"out_of_view_flagged", d.out_of_view_flagged},
+                      {"base_off_frames", d.base_off_frames}, {"base_off_flagged", d.base_off_flagged}};
   }
   if (t.joint_angle_error_deg) {
     nlohmann::ordered_json e = rms_max_json(*t.joint_angle_error_deg);
@@ -316,7 +317,16 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
         ++d.out_of_view_frames;
         d.out_of_view_flagged += s.lost[f] ? 1 : 0;
       }
-      if (out_of_view || worst > TrackFigures::kLossOffDeg) {
+      const SE3& Te = track.frames[f].T_world_base;
+      const SE3& Tg = gt->frames[f].T_world_base;
+      const bool base_off =
+          (Te.translation() - Tg.translation()).norm() * kMToMm > TrackFigures::kLossOffBaseMm ||
+          rotation_angle_between(Tg.linear(), Te.linear()) * kRadToDeg > TrackFigures::kLossOffBaseDeg;
+      if (!out_of_view && base_off && worst <= TrackFigures::kLossOffDeg) {
+        ++d.base_off_frames;
+        d.base_off_flagged += s.lost[f] ? 1 : 0;
+      }
+      if (out_of_view || base_off || worst > TrackFigures::kLossOffDeg) {
         ++d.off_frames;
         d.off_flagged += s.lost[f] ? 1 : 0;
       } else if (worst <= TrackFigures::kLossGoodDeg) {
@@ -456,9 +466,16 @@ std::string report_summary(const Report& report) {
       const TrackFigures::LossDetection& d = *t.loss_detection;
       o << "  lost flag             " << d.off_flagged << " of " << d.off_frames << " frames off by > 5 deg flagged, "
         << d.good_flagged << " of " << d.good_frames << " within 2 deg flagged";
-      if (d.out_of_view_frames > 0)
-        o << " (the first count includes " << d.out_of_view_frames << " frames out of view, " << d.out_of_view_flagged
-          << " flagged)";
+      if (d.out_of_view_frames > 0 || d.base_off_frames > 0) {
+        o << " (the first count includes ";
+        if (d.out_of_view_frames > 0)
+          o << d.out_of_view_frames << " frames out of view, " << d.out_of_view_flagged << " flagged"
+            << (d.base_off_frames > 0 ? "; " : "");
+        if (d.base_off_frames > 0)
+          o << d.base_off_frames << " frames off by the base alone (> " << TrackFigures::kLossOffBaseMm << " mm or "
+            << TrackFigures::kLossOffBaseDeg << " deg), " << d.base_off_flagged << " flagged";
+        o << ")";
+      }
       o << "\n";
     }
     if (t.joint_angle_error_deg) {

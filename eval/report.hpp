@@ -60,14 +60,27 @@ struct TrackFigures {
   /// A frame whose truth lies out of every camera's view (evaluate_track's
   /// `in_view`) is one the track should flag whatever its error, as no
   /// image shows the object: it counts as off, never as within, and
-  /// out_of_view_* say how many of the off frames are such.
+  /// out_of_view_* say how many of the off frames are such. So is a frame
+  /// in view whose base is more than kLossOffBaseMm or kLossOffBaseDeg from
+  /// the truth, whatever its joints: its state is wrong (a base fixed where
+  /// init.json put it, 1.5-2 cm off, left the crank3's joints within 2 deg
+  /// while no image agreed with the model). base_off_* count those among
+  /// the off frames whose joints are within kLossOffDeg.
   struct LossDetection {
     int off_frames = 0, off_flagged = 0;
     int good_frames = 0, good_flagged = 0;
     int out_of_view_frames = 0, out_of_view_flagged = 0;
+    int base_off_frames = 0, base_off_flagged = 0;
   };
   static constexpr double kLossOffDeg = 5.0;
   static constexpr double kLossGoodDeg = 2.0;
+  /// Above the base errors of the free-base tracks measured (at most 8.0 mm:
+  /// the 585-frame pantograph-plane behind the hand, RESULTS.md; no frame of
+  /// bench/loss_reproducers.sh's ordinary tracks is beyond either limit),
+  /// below the base-off reproducers' 15-30 mm. The rotation's is the
+  /// joints' own kLossOffDeg.
+  static constexpr double kLossOffBaseMm = 10.0;
+  static constexpr double kLossOffBaseDeg = kLossOffDeg;
   std::optional<LossDetection> loss_detection;
 
   /// Over revolute joints (absent without gt or without revolute joints).

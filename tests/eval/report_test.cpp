@@ -504,11 +504,14 @@ TEST_CASE("out of view: a frame whose tracked links project into no camera's ima
   track.frames[2].extras.set("lost", true);
   track.frames[3] = frame_at(m, 3, deg(30.0), 0.003);
   track.frames[3].extras.set("lost", true);
-  const TrackFigures blind = evaluate_track(m, track, &gt, std::nullopt);  // no view: two false alarms
+  // Without the view, frames 2 and 3 are off by the base alone (1-2 m).
+  const TrackFigures blind = evaluate_track(m, track, &gt, std::nullopt);
   REQUIRE(blind.loss_detection);
-  CHECK(blind.loss_detection->good_frames == 4);
-  CHECK(blind.loss_detection->good_flagged == 2);
+  CHECK(blind.loss_detection->good_frames == 2);
+  CHECK(blind.loss_detection->good_flagged == 0);
   CHECK(blind.loss_detection->out_of_view_frames == 0);
+  CHECK(blind.loss_detection->base_off_frames == 2);
+  CHECK(blind.loss_detection->base_off_flagged == 2);
   const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt, &in_view);
   REQUIRE(t.loss_detection);
   CHECK(t.loss_detection->good_frames == 2);
@@ -517,6 +520,7 @@ TEST_CASE("out of view: a frame whose tracked links project into no camera's ima
   CHECK(t.loss_detection->off_flagged == 2);
   CHECK(t.loss_detection->out_of_view_frames == 2);
   CHECK(t.loss_detection->out_of_view_flagged == 2);
+  CHECK(t.loss_detection->base_off_frames == 0);  // out of view is said first
   // Not flagging an unseen frame is a miss, however close its angles.
   track.frames[3].extras.set("lost", false);
   const TrackFigures u = evaluate_track(m, track, &gt, std::nullopt, &in_view);
@@ -529,6 +533,46 @@ TEST_CASE("out of view: a frame whose tracked links project into no camera's ima
   CHECK(j["lost_flag"]["out_of_view_frames"] == 2);
   CHECK(j["lost_flag"]["out_of_view_flagged"] == 1);
   CHECK_THAT(report_summary(report), Catch::Contains("includes 2 frames out of view, 1 flagged"));
+}
+
+TEST_CASE("base off: a frame whose base is > 10 mm or 5 deg from the truth counts as off for the lost flag, whatever its joints",
+          "[report][lost]") {
+  const Mechanism m = test_mechanism();
+  const StateFile gt = make_gt(m, 6);
+  StateFile track = gt;
+  // Exact joints everywhere. Frame 1: the base 15 mm off, flagged; frame 2:
+  // 15 mm off, not flagged; frame 3: turned 6 deg about z, flagged; frame
+  // 4: 8 mm off, flagged (a false alarm: within both limits); frame 5 exact.
+  track.frames[1] = frame_at(m, 1, deg(10.0), 0.001, Vec3(0.015, 0.0, 0.0));
+  track.frames[1].extras.set("lost", true);
+  track.frames[2] = frame_at(m, 2, deg(20.0), 0.002, Vec3(0.0, 0.015, 0.0));
+  State turned;
+  turned.T_world_base = SE3::Identity();
+  turned.T_world_base.linear() = Eigen::AngleAxisd(deg(6.0), Vec3::UnitZ()).toRotationMatrix();
+  turned.theta = VecX(2);
+  turned.theta << deg(30.0), 0.003;
+  track.frames[3] = make_state_frame(m, turned, 3);
+  track.frames[3].extras.set("lost", true);
+  track.frames[4] = frame_at(m, 4, deg(40.0), 0.004, Vec3(0.0, 0.0, 0.008));
+  track.frames[4].extras.set("lost", true);
+  const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt);
+  REQUIRE(t.loss_detection);
+  const TrackFigures::LossDetection& d = *t.loss_detection;
+  CHECK(d.off_frames == 3);
+  CHECK(d.off_flagged == 2);
+  CHECK(d.base_off_frames == 3);
+  CHECK(d.base_off_flagged == 2);
+  CHECK(d.good_frames == 2);
+  CHECK(d.good_flagged == 1);
+  CHECK(d.out_of_view_frames == 0);
+  Report report;
+  report.track = t;
+  const nlohmann::ordered_json j = report_to_json(report);
+  CHECK(j["lost_flag"]["base_off_frames"] == 3);
+  CHECK(j["lost_flag"]["base_off_flagged"] == 2);
+  CHECK_THAT(report_summary(report),
+             Catch::Contains("2 of 3 frames off by > 5 deg flagged, 1 of 2 within 2 deg flagged (the first count includes "
+                             "3 frames off by the base alone (> 10 mm or 5 deg), 2 flagged)"));
 }
 
 TEST_CASE("gates on the base: a base 4 mm and 2 deg off misses tighter thresholds and passes looser ones", "[report][gate]") {
