@@ -9,7 +9,10 @@
 # calibration: the sequences the lost_* defaults were chosen on
 #   (scenarios/tracker_options.hpp), with the four CI gates (ctest -L gate,
 #   their track.json's lost count): piston-swing (seed 7, 640x480) and the
-#   same at seed 11, 320x240.
+#   same at seed 11, 320x240; and base17: the piston (seed 17) from an
+#   init.json whose base is 2 cm off (x), with the base fixed as the
+#   scenario says (a frame 0 that never fits: what made a lost frame 0 leave
+#   the frames after it to lost_gap_px).
 # heldout: sequences never used to choose them:
 #   swing23    piston-swing, seed 23
 #   c3swing    crank3-swing, seed 4, 320x240
@@ -18,6 +21,13 @@
 #   distortion the 640x480 piston with barrel distortion, tracked with the
 #              distortion zeroed in calib.yaml
 #   piston, fourbar, pantograph-free: ordinary tracking (seeds 13, 6, 9)
+#   ptoofast, ptoofast320, c3toofast, fbtoofast: the presets piston-too-fast
+#              (seed 31, and seed 32 at 320x240), crank3-too-fast (seed 12)
+#              and fourbar-too-fast (seed 14, 320x240), beyond the motion
+#              the tracker is built for
+#   pbase, c3base, fbbase: init.json's base off with the base fixed: the
+#              piston (seed 19) 3 cm along -x, crank3 (seed 21) 2 cm along
+#              y, the fourbar (seed 22, 320x240) 1.5 cm along z
 set -euo pipefail
 cd "$(dirname "$0")/.."
 positional=()
@@ -54,6 +64,19 @@ offset_crank() {  # SEQ DEG: SEQ-init.json, SEQ's init.json with the first joint
        { print }' "$1/init.json" > "$1-init.json"
 }
 
+offset_base() {  # SEQ DX DY DZ: SEQ-init.json, SEQ's init.json with frame 0's base and every link moved by (DX, DY, DZ) m
+  python3 - "$@" <<'PY'
+import json, sys
+seq, d = sys.argv[1], [float(v) for v in sys.argv[2:5]]
+state = json.load(open(seq + "/init.json"))
+frame = state["frames"][0]
+for T in [frame["T_world_base"]] + list(frame["T_world_link"].values()):  # row-major 4x4
+    for i in range(3):
+        T[4 * i + 3] += d[i]
+json.dump(state, open(seq + "-init.json", "w"))
+PY
+}
+
 synth() { "$L" synth "$@" > /dev/null; }
 piston=scenarios/piston/scenario.json
 crank3=scenarios/crank3/scenario.json
@@ -63,6 +86,9 @@ if [[ $which == calibration || $which == all ]]; then
   report calibration swing
   synth --scenario $piston --preset piston-swing --seed 11 --size 320x240 --out "$work/swing320"
   report calibration swing320
+  synth --scenario $piston --out "$work/base17" --frames 48 --seed 17 "${dress[@]}"
+  offset_base "$work/base17" 0.02 0 0
+  report calibration base17
 fi
 
 if [[ $which == heldout || $which == all ]]; then
@@ -95,6 +121,25 @@ if [[ $which == heldout || $which == all ]]; then
   synth --scenario scenarios/pantograph/scenario.json --preset pantograph-free --out "$work/pantograph" --frames 60 \
     --seed 9 --size 320x240 --background clutter --noise 3
   report heldout pantograph
+  synth --scenario $piston --preset piston-too-fast --seed 31 --out "$work/ptoofast"
+  report heldout ptoofast
+  synth --scenario $piston --preset piston-too-fast --seed 32 --size 320x240 --out "$work/ptoofast320"
+  report heldout ptoofast320
+  synth --scenario $crank3 --preset crank3-too-fast --seed 12 --out "$work/c3toofast"
+  report heldout c3toofast
+  synth --scenario scenarios/fourbar/scenario.json --preset fourbar-too-fast --seed 14 --size 320x240 \
+    --out "$work/fbtoofast"
+  report heldout fbtoofast
+  synth --scenario $piston --out "$work/pbase" --frames 48 --seed 19 "${dress[@]}"
+  offset_base "$work/pbase" -0.03 0 0
+  report heldout pbase
+  synth --scenario $crank3 --out "$work/c3base" --frames 48 --seed 21 "${dress[@]}"
+  offset_base "$work/c3base" 0 0.02 0
+  report heldout c3base
+  synth --scenario scenarios/fourbar/scenario.json --out "$work/fbbase" --frames 48 --seed 22 --size 320x240 \
+    --background clutter --noise 3
+  offset_base "$work/fbbase" 0 0 0.015
+  report heldout fbbase
 fi
 
 # "lost flag  A of B frames off by > 5 deg flagged, C of D within 2 deg flagged"
