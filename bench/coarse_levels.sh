@@ -19,11 +19,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 frames=${2:-}
-L="$build/apps/lctrack"
-[[ -x $L ]] || { echo "coarse_levels.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
-work=$(mktemp -d /tmp/lctrack-coarse.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+source bench/lib.sh
+bench_start coarse_levels.sh "$build" coarse
 frame_args=()
 [[ -n $frames ]] && frame_args=(--frames "$frames")
 "$L" synth --scenario scenarios/pantograph/scenario.json --preset pantograph-free --out "$work/pantograph-free" \

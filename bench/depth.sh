@@ -12,16 +12,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 frames=${2:-}
-L="$build/apps/lctrack"
-[[ -x $L ]] || { echo "depth.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
-work=$(mktemp -d /tmp/lctrack-depth.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+source bench/lib.sh
+bench_start depth.sh "$build" depth
 frame_args=()
 [[ -n $frames ]] && frame_args=(--frames "$frames")
+synth_pantograph_depth "${frame_args[@]}"
 for preset in pantograph-free pantograph-plane; do
-  "$L" synth --scenario scenarios/pantograph/scenario.json --preset "$preset" --out "$work/$preset" --size 640x480 \
-    --depth "${frame_args[@]}" > /dev/null
   for variant in paper:silhouette paper:silhouette,depth paper:silhouette,region,depth fast:region fast:region,depth; do
     profile=${variant%%:*} modalities=${variant#*:}
     out="$work/$preset-$profile-$modalities"

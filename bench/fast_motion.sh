@@ -11,11 +11,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
-L="$build/apps/lctrack"
-[[ -x $L ]] || { echo "fast_motion.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
-work=$(mktemp -d /tmp/lctrack-fast.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+source bench/lib.sh
+bench_start fast_motion.sh "$build" fast
 for preset in piston-fast piston-swing-fast; do
   "$L" synth --scenario scenarios/piston/scenario.json --preset "$preset" --out "$work/$preset" --size 640x480 \
     > /dev/null

@@ -9,10 +9,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
-L="$build/apps/lctrack"
-work=$(mktemp -d /tmp/lctrack-init.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+source bench/lib.sh
+bench_start init_from_far.sh "$build" init
 
 first_joints() {  # FILE: frame 0's joint values (rad), space-separated
   awk '/"frames"/ { f = 1 } f && /"joints": \[/ { s = $0; sub(/.*\[/, "", s); sub(/\].*/, "", s); gsub(/,/, " ", s); print s; exit }' "$1"

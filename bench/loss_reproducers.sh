@@ -38,10 +38,9 @@ while [[ $# -gt 0 ]]; do
 done
 build=${positional[0]:-build}
 which=${positional[1]:-all}
-L="$build/apps/lctrack"
-work=$(mktemp -d /tmp/lctrack-loss.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg); track args: ${track_args[*]:-(defaults)}"
+source bench/lib.sh
+bench_start loss_reproducers.sh "$build" loss
+echo "track args: ${track_args[*]:-(defaults)}"
 dress=(--background clutter --distractors 2 --noise 3)
 
 report() {  # SET NAME: track $work/NAME with the defaults (from $work/NAME-init.json when there is one), eval, print and total the figures

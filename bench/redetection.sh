@@ -18,11 +18,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 seeds=${2:-1 2 3 4}
-L="$build/apps/lctrack"
-[[ -x $L ]] || { echo "redetection.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
-work=$(mktemp -d /tmp/lctrack-redetect.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+source bench/lib.sh
+bench_start redetection.sh "$build" redetect
 
 report() {  # NAME SEQ OUT: one line
   "$L" eval --sequence "$2" --track "$3/track.json" --out "$3/report.json" > /dev/null

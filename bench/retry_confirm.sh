@@ -16,17 +16,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 frames=${2:-}
-L="$build/apps/lctrack"
-[[ -x $L ]] || { echo "retry_confirm.sh: $L not found (build first, or pass BUILD_DIR)" >&2; exit 2; }
-work=$(mktemp -d /tmp/lctrack-retry.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+source bench/lib.sh
+bench_start retry_confirm.sh "$build" retry
 frame_args=()
 [[ -n $frames ]] && frame_args=(--frames "$frames")
-for preset in pantograph-free pantograph-plane; do
-  "$L" synth --scenario scenarios/pantograph/scenario.json --preset "$preset" --out "$work/$preset" --size 640x480 \
-    --depth "${frame_args[@]}" > /dev/null
-done
+synth_pantograph_depth "${frame_args[@]}"
 swing=()
 [[ -n $frames ]] && swing=(--frames "$(( frames < 48 ? frames : 48 ))")
 "$L" synth --scenario scenarios/piston/scenario.json --preset piston-swing --out "$work/piston-swing" --size 640x480 \
