@@ -231,12 +231,13 @@ struct TrackerOptions {
   /// frames not lost: a low quantile, so that a run of poor frames that
   /// stayed under the limits does not raise it), though never below
   /// lost_gap_floor_mrad (as an angle: the gap of a track some degrees
-  /// off grows with the focal length, in pixels). After frame 0, while no
-  /// frame has been kept (frame 0 lost, and every frame since), the limit
-  /// is that floor: nothing confirmed a higher gap level, and lost_gap_px
-  /// passed a start that never fitted (BENCHMARKS.md "A start that never
-  /// fits"). Calibrated on the CI gates and the piston-swing preset
-  /// (BENCHMARKS.md, "Lost flag").
+  /// off grows with the focal length, in pixels). With the base fixed,
+  /// after frame 0, while no frame has been kept (frame 0 lost, and every
+  /// frame since), the limit is that floor: nothing confirmed a higher gap
+  /// level, and lost_gap_px passed a start that never fitted; a free base
+  /// may still come in, at a gap above the floor (BENCHMARKS.md "A start
+  /// that never fits"). Calibrated on the CI gates and the piston-swing
+  /// preset (BENCHMARKS.md, "Lost flag").
   double lost_iou = 0.5;          ///< in [0, 1]
   double lost_gap_px = 0.8;       ///< absolute gap limit, px, > 0
   double lost_gap_ratio = 4.0;    ///< relative limit over the baseline, ≥ 1; 0: none

@@ -308,13 +308,18 @@ std::optional<double> Tracker::gap_baseline(int camera) {
 }
 
 double Tracker::gap_limit(int camera, const std::optional<double>& baseline, double floor_px) const {
-  // A frame after a lost frame 0, with no frame kept since, has nothing to
-  // be judged against but the floor: lost_gap_px would let a track that
-  // never fitted keep a gap of up to 0.8 px, which is 6-100 deg off on the
-  // piston (a base 2 cm off with fix_base: frames 1-47 kept 0.52-0.74 px,
-  // none flagged; BENCHMARKS.md "A start that never fitted").
+  // With the base fixed, a frame 0 still lost after its search has no
+  // degree of freedom left that later frames could bring in (the search
+  // sampled the driving joints): until a frame is kept, the frames after it
+  // are judged by the floor. lost_gap_px let a track that never fitted keep
+  // gaps of up to 0.8 px, 6-100 deg off on the piston (its base 2 cm off:
+  // frames 1-47 at 0.52-0.74 px, none flagged). A free base can still come
+  // in, and the gap of a right track may exceed the floor (the
+  // pantograph-free at 320x240 from 2 cm / 10 deg off: right from frame 4
+  // at 0.21-0.33 px, 17 of 44 flagged with the floor): it keeps
+  // lost_gap_px. BENCHMARKS.md "A start that never fits".
   if (!baseline)
-    return options_.lost_gap_ratio > 0.0 && frame_ > 0 && gap_count_[camera] == 0
+    return options_.lost_gap_ratio > 0.0 && options_.solver.fix_base && frame_ > 0 && gap_count_[camera] == 0
                ? std::min(options_.lost_gap_px, floor_px)
                : options_.lost_gap_px;
   return std::min(options_.lost_gap_px, std::max(floor_px, options_.lost_gap_ratio * *baseline));

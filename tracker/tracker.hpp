@@ -283,9 +283,9 @@ class Tracker {
   std::optional<double> gap_baseline(int camera);
   /// Camera c's gap limit: lost_gap_px, or with a baseline the relative
   /// limit over it, never below floor_px (lost_gap_floor_px(c) for the
-  /// flag, retry_gap_floor_px for the retry) nor above lost_gap_px; after
-  /// frame 0 with no frame kept yet (frame 0 lost, and every frame since),
-  /// floor_px.
+  /// flag, retry_gap_floor_px for the retry) nor above lost_gap_px; with
+  /// the base fixed, after frame 0 with no frame kept yet (frame 0 lost, and
+  /// every frame since), floor_px.
   double gap_limit(int camera, const std::optional<double>& baseline, double floor_px) const;
   /// The lost flag's floor of camera c's relative limit, px: lost_gap_floor_mrad × its focal length.
   double lost_gap_floor_px(int camera) const;

@@ -278,7 +278,8 @@ TEST_CASE("a start that never fits: with the base fixed 2 cm off, frame 0 and ev
   // frame 0 keep gaps of 0.35-0.73 px (320x240): under lost_gap_px (0.8),
   // which judged them before, and none was flagged while every crank was
   // 5-20 deg off (bench/loss_reproducers.sh calibration base17, the same at
-  // 640x480). With no frame kept they are judged by the floor.
+  // 640x480). With the base fixed and no frame kept, they are judged by the
+  // floor (a free base keeps lost_gap_px: it may still come in).
   const PistonSequence seq = piston_sequence("piston_base_off", 6);
   const auto& dir = seq.dir;
   Eigen::Matrix4d base = seq.truth[0].T_world_base.matrix();
