@@ -12,7 +12,9 @@
 #   same at seed 11, 320x240; and base17: the piston (seed 17) from an
 #   init.json whose base is 2 cm off (x), with the base fixed as the
 #   scenario says (a frame 0 that never fits: what made a lost frame 0 leave
-#   the frames after it to lost_gap_px).
+#   the frames after it to lost_gap_px); and pfstart: the pantograph-free
+#   (seed 6, 320x240) from a minimal init whose free base is 2 cm / 10 deg
+#   off, which comes in by frame 4 (why that rule is for a fixed base only).
 # heldout: sequences never used to choose them:
 #   swing23    piston-swing, seed 23
 #   c3swing    crank3-swing, seed 4, 320x240
@@ -88,6 +90,13 @@ if [[ $which == calibration || $which == all ]]; then
   synth --scenario $piston --out "$work/base17" --frames 48 --seed 17 "${dress[@]}"
   offset_base "$work/base17" 0.02 0 0
   report calibration base17
+  synth --scenario scenarios/pantograph/scenario.json --preset pantograph-free --out "$work/pfstart" --frames 48 \
+    --seed 6 --size 320x240 --background clutter --noise 3
+  a0=$(python3 -c 'import json, math, sys; print(json.load(open(sys.argv[1]))["frames"][0]["joints"][0] * 180 / math.pi)' \
+    "$work/pfstart/gt.json")
+  echo "{\"format\": \"lctrack-init/1\", \"base\": {\"position_m\": [-0.138, -0.006, 0.164], \"rpy_deg\": [100, 0, 0]},
+        \"joints_deg\": {\"a0\": $a0}}" > "$work/pfstart-init.json"
+  report calibration pfstart
 fi
 
 if [[ $which == heldout || $which == all ]]; then
