@@ -231,9 +231,10 @@ struct TrackerOptions {
   /// frames not lost: a low quantile, so that a run of poor frames that
   /// stayed under the limits does not raise it), though never below
   /// lost_gap_floor_mrad (as an angle: the gap of a track some degrees
-  /// off grows with the focal length, in pixels). With the base fixed,
-  /// after frame 0, while no frame has been kept (frame 0 lost, and every
-  /// frame since), the limit is that floor: nothing confirmed a higher gap
+  /// off grows with the focal length, in pixels). With the base fixed and
+  /// a relative limit (lost_gap_ratio > 0), a frame 0 still lost after its
+  /// search, every camera observed, leaves the frames after it judged by
+  /// that floor until a baseline is set: nothing confirmed a higher gap
   /// level, and lost_gap_px passed a start that never fitted; a free base
   /// may still come in, at a gap above the floor (BENCHMARKS.md "A start
   /// that never fits"). Calibrated on the CI gates and the piston-swing

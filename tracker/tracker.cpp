@@ -307,21 +307,15 @@ std::optional<double> Tracker::gap_baseline(int camera) {
                         [q](std::size_t n) { return static_cast<std::size_t>(q * static_cast<double>(n - 1)); });
 }
 
-double Tracker::gap_limit(int camera, const std::optional<double>& baseline, double floor_px) const {
-  // With the base fixed, a frame 0 still lost after its search has no
-  // degree of freedom left that later frames could bring in (the search
-  // sampled the driving joints): until a frame is kept, the frames after it
-  // are judged by the floor. lost_gap_px let a track that never fitted keep
-  // gaps of up to 0.8 px, 6-100 deg off on the piston (its base 2 cm off:
-  // frames 1-47 at 0.52-0.74 px, none flagged). A free base can still come
-  // in, and the gap of a right track may exceed the floor (the
-  // pantograph-free at 320x240 from 2 cm / 10 deg off: right from frame 4
-  // at 0.21-0.33 px, 17 of 44 flagged with the floor): it keeps
-  // lost_gap_px. BENCHMARKS.md "A start that never fits".
+double Tracker::gap_limit(const std::optional<double>& baseline, double floor_px) const {
+  // A start that never fitted (start_unfit_) leaves no good frame to set a
+  // baseline: until one is set, the frames after it are judged by the
+  // floor. lost_gap_px let such a track keep gaps of up to 0.8 px, 6-100
+  // deg off on the piston (its base 2 cm off: frames 1-47 at 0.52-0.74 px,
+  // none flagged). BENCHMARKS.md "A start that never fits".
   if (!baseline)
-    return options_.lost_gap_ratio > 0.0 && options_.solver.fix_base && frame_ > 0 && gap_count_[camera] == 0
-               ? std::min(options_.lost_gap_px, floor_px)
-               : options_.lost_gap_px;
+    return start_unfit_ && frame_ > 0 && options_.lost_gap_ratio > 0.0 ? std::min(options_.lost_gap_px, floor_px)
+                                                                     : options_.lost_gap_px;
   return std::min(options_.lost_gap_px, std::max(floor_px, options_.lost_gap_ratio * *baseline));
 }
 
@@ -885,7 +879,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
   bool gross = failed;  // lost beyond the gap rule: no velocity from this frame
   for (int c = 0; c < num_cams; ++c) {
     const std::optional<double> baseline = gap_baseline(c);
-    result.gap_limit_px[c] = gap_limit(c, baseline, lost_gap_floor_px(c));
+    result.gap_limit_px[c] = gap_limit(baseline, lost_gap_floor_px(c));
     if (!fine.observed[c]) {
       confidence = 0.0;
       gross = true;
@@ -902,7 +896,7 @@ Tracker::Attempt Tracker::attempt(const std::vector<cv::Mat>& images, const Stat
     if (!worst) continue;
     result.silhouette_iou[c] = worst->iou;
     result.silhouette_gap_px[c] = worst->gap_px;
-    const double retry_limit = gap_limit(c, baseline, options_.retry_gap_floor_px);
+    const double retry_limit = gap_limit(baseline, options_.retry_gap_floor_px);
     out.over_retry_limit[c] = worst->gap_px > retry_limit ? 1 : 0;
     out.doubtful = out.doubtful ||
                    worst->gap_px > std::max(retry_limit, options_.retry_confirmed_ratio * confirmed_gap_px_[c]);
@@ -1076,6 +1070,14 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
     best = std::move(again);
   }
   TrackResult& result = best.result;
+  // With the base fixed, frame 0's search sampled the driving joints, the
+  // only freedom left: a frame 0 still lost after it, every camera
+  // observed, cannot be brought in by the frames after it. A free base can
+  // (the pantograph-free at 320x240 from 2 cm / 10 deg off came in by frame
+  // 4, at gaps of 0.21-0.33 px: above the 0.2 px floor, which flagged 17 of
+  // its 44 frames within 2 deg), and so can a frame 0 that saw nothing (a
+  // confidence of 0: no solve, no rows or an unobserved camera).
+  if (frame_ == 0) start_unfit_ = options_.solver.fix_base && search && result.lost && result.confidence > 0.0;
   result.retried = retry;
   result.retry_kept = best.retry;  // not when a search's candidate replaced it
   result.retry_confirmed = confirmed;

@@ -281,12 +281,11 @@ class Tracker {
   /// it holds lost_baseline_min_frames frames (none before, or with no
   /// relative limit).
   std::optional<double> gap_baseline(int camera);
-  /// Camera c's gap limit: lost_gap_px, or with a baseline the relative
+  /// A camera's gap limit: lost_gap_px, or with a baseline the relative
   /// limit over it, never below floor_px (lost_gap_floor_px(c) for the
-  /// flag, retry_gap_floor_px for the retry) nor above lost_gap_px; with
-  /// the base fixed, after frame 0 with no frame kept yet (frame 0 lost, and
-  /// every frame since), floor_px.
-  double gap_limit(int camera, const std::optional<double>& baseline, double floor_px) const;
+  /// flag, retry_gap_floor_px for the retry) nor above lost_gap_px; after a
+  /// start that never fitted (start_unfit_), floor_px until a baseline is set.
+  double gap_limit(const std::optional<double>& baseline, double floor_px) const;
   /// The lost flag's floor of camera c's relative limit, px: lost_gap_floor_mrad × its focal length.
   double lost_gap_floor_px(int camera) const;
   /// The index_of(n)-th smallest of the finite values among the first
@@ -337,6 +336,9 @@ class Tracker {
   // The searches (set_assembly).
   bool recovery_ = false;
   bool search_at_start_ = false;  ///< frame 0 lacks a driving joint's value (start_from)
+  /// Frame 0 was lost after its search with the base fixed, every camera
+  /// observed: no state fits the start (gap_limit).
+  bool start_unfit_ = false;
   std::vector<bool> start_known_;  ///< per joint: init.json gave its value (start_from)
   bool has_confident_ = false;     ///< some frame was not lost (last_confident_ is set)
   bool keep_observations_ = false;

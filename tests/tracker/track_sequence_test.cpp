@@ -273,45 +273,72 @@ TEST_CASE("confidence: a crank that jumps 40 deg between frames is flagged lost,
 TEST_CASE("a start that never fits: with the base fixed 2 cm off, frame 0 and every frame after it are lost",
           "[tracker][tracking]") {
   // init.json's base is 2 cm off (x) and the scenario fixes the base, so
-  // no state of the joints fits the images. Frame 0 is lost, and no frame is
-  // ever kept as a baseline for the relative gap limit. Its frames after
-  // frame 0 keep gaps of 0.35-0.73 px (320x240): under lost_gap_px (0.8),
-  // which judged them before, and none was flagged while every crank was
-  // 5-20 deg off (bench/loss_reproducers.sh calibration base17, the same at
-  // 640x480). With the base fixed and no frame kept, they are judged by the
-  // floor (a free base keeps lost_gap_px: it may still come in).
+  // no state of the joints fits the images: frame 0 is lost after its
+  // search, and no frame is ever kept as a baseline for the relative gap
+  // limit. The frames after frame 0 keep gaps of 0.35-0.73 px (320x240),
+  // under lost_gap_px (0.8), which judged them before and flagged none
+  // while the crank was up to 20 deg off (bench/loss_reproducers.sh
+  // calibration base17: 6-100 deg at 640x480). They are judged by the floor.
   const PistonSequence seq = piston_sequence("piston_base_off", 6);
   const auto& dir = seq.dir;
-  Eigen::Matrix4d base = seq.truth[0].T_world_base.matrix();
-  base(0, 3) += 0.02;
-  std::ostringstream init;
-  init.precision(17);
-  init << R"({"format": "lctrack-init/1", "mechanism": "piston", "base": {"matrix": [)";
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) init << (r + c ? ", " : "") << base(r, c);
-  init << "]}, \"joints_deg\": {\"crank\": " << seq.truth[0].theta[seq.crank] * 180.0 / M_PI << "}}";
-  write_text(dir / "init-base-off.json", init.str());
+  const auto write_init = [&](const std::string& name, double dx_m) {
+    Eigen::Matrix4d base = seq.truth[0].T_world_base.matrix();
+    base(0, 3) += dx_m;
+    std::ostringstream init;
+    init.precision(17);
+    init << R"({"format": "lctrack-init/1", "mechanism": "piston", "base": {"matrix": [)";
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) init << (r + c ? ", " : "") << base(r, c);
+    init << "]}, \"joints_deg\": {\"crank\": " << seq.truth[0].theta[seq.crank] * 180.0 / M_PI << "}}";
+    write_text(dir / name, init.str());
+    return dir / name;
+  };
+  const auto camera_values = [](const FrameExtras& x, const std::string& key) {
+    const std::optional<std::vector<double>> v = x.array(key);
+    REQUIRE(v);
+    REQUIRE(v->size() == 2);
+    return *v;
+  };
   TrackRunOptions opt;
   opt.sequence.dir = dir;
-  opt.sequence.init = dir / "init-base-off.json";
+  opt.sequence.init = write_init("init-base-off.json", 0.02);
   opt.out_dir = dir / "out";
   const TrackRunSummary s = track_sequence(opt);
   CHECK(s.lost_frames == 6);
   const StateFile back = read_state_file(dir / "out" / "track.json");
   REQUIRE(back.frames.size() == 6);
-  const double floor_px = TrackerOptions{}.lost_gap_floor_mrad * 1e-3 * 300.0;  // f = 300 px at 320x240
+  const TrackerOptions defaults;
+  const double floor_px = defaults.lost_gap_floor_mrad * 1e-3 * 300.0;  // f = 300 px at 320x240
   for (int f = 0; f < 6; ++f) {
     INFO("frame " << f);
     const FrameExtras& x = back.frames[f].extras;
+    REQUIRE(x.flag("lost"));
     CHECK(*x.flag("lost"));
-    if (f == 0) continue;
-    const std::vector<double> gaps = *x.array("silhouette_gap_px");
-    const double worst = *std::max_element(gaps.begin(), gaps.end());
-    CHECK(worst < TrackerOptions{}.lost_gap_px);  // the premise: the limit before would have passed it
+    if (f == 0) {
+      REQUIRE(x.number("hypotheses"));
+      CHECK(*x.number("hypotheses") > 0);  // the search ran, and found no state that fits
+      continue;
+    }
+    const std::vector<double> gaps = camera_values(x, "silhouette_gap_px");
+    const double worst = std::max(gaps[0], gaps[1]);
+    CHECK(worst < defaults.lost_gap_px);  // the premise: the limit before would have passed it
     CHECK(worst > floor_px);
-    const std::vector<double> limits = *x.array("gap_limit_px");
-    for (const double limit : limits) CHECK(limit == Approx(floor_px).epsilon(1e-6));
+    for (const double limit : camera_values(x, "gap_limit_px")) CHECK(limit == Approx(floor_px).epsilon(1e-6));
   }
+
+  // A free base may still come in after a lost frame 0 (the rule is for a
+  // fixed base): from 3 cm off, frame 0 is lost and frame 1, with no
+  // baseline, is judged by lost_gap_px (its gap was 0.6 px, and 0.13 px on
+  // frame 2, when this test was written).
+  opt.overrides["fix_base"] = false;
+  opt.sequence.init = write_init("init-base-off-3cm.json", 0.03);
+  opt.out_dir = dir / "out-free";
+  track_sequence(opt);
+  const StateFile free = read_state_file(dir / "out-free" / "track.json");
+  REQUIRE(free.frames.size() == 6);
+  REQUIRE(*free.frames[0].extras.flag("lost"));  // the premise
+  for (const double limit : camera_values(free.frames[1].extras, "gap_limit_px"))
+    CHECK(limit == Approx(defaults.lost_gap_px));
 }
 
 TEST_CASE("a retry that ends on the track it retried confirms it: the next frames with such gaps are not retried",
