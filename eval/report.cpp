@@ -308,6 +308,12 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
   for (const Joint& joint : mechanism.joints) any_revolute = any_revolute || joint.type == JointType::kRevolute;
   if (gt && any_revolute) {
     TrackFigures::LossDetection d;
+    // A base the track never moved was fixed (its error is init.json's,
+    // which no frame can correct); a free base's error is an accuracy
+    // figure of its own (base_*_error), not a verdict on the flag.
+    bool base_fixed = true;
+    for (int f = 1; f < n_frames && base_fixed; ++f)
+      base_fixed = track.frames[f].T_world_base.matrix() == track.frames[0].T_world_base.matrix();
     for (int f = 1; f < n_frames; ++f) {
       double worst = 0.0;
       for (int j = 0; j < n_joints; ++j)
@@ -320,8 +326,8 @@ TrackFigures evaluate_track(const Mechanism& mechanism, const StateFile& track, 
       const SE3& Te = track.frames[f].T_world_base;
       const SE3& Tg = gt->frames[f].T_world_base;
       const bool base_off =
-          (Te.translation() - Tg.translation()).norm() * kMToMm > TrackFigures::kLossOffBaseMm ||
-          rotation_angle_between(Tg.linear(), Te.linear()) * kRadToDeg > TrackFigures::kLossOffBaseDeg;
+          base_fixed && ((Te.translation() - Tg.translation()).norm() * kMToMm > TrackFigures::kLossOffBaseMm ||
+                         rotation_angle_between(Tg.linear(), Te.linear()) * kRadToDeg > TrackFigures::kLossOffBaseDeg);
       if (!out_of_view && base_off && worst <= TrackFigures::kLossOffDeg) {
         ++d.base_off_frames;
         d.base_off_flagged += s.lost[f] ? 1 : 0;

@@ -61,11 +61,15 @@ struct TrackFigures {
   /// `in_view`) is one the track should flag whatever its error, as no
   /// image shows the object: it counts as off, never as within, and
   /// out_of_view_* say how many of the off frames are such. So is a frame
-  /// in view whose base is more than kLossOffBaseMm or kLossOffBaseDeg from
-  /// the truth, whatever its joints: its state is wrong (a base fixed where
-  /// init.json put it, 1.5-2 cm off, left the crank3's joints within 2 deg
-  /// while no image agreed with the model). base_off_* count those among
-  /// the off frames whose joints are within kLossOffDeg.
+  /// in view of a track whose base never moved (fixed: its error is
+  /// init.json's, and no frame can correct it) when that base is more than
+  /// kLossOffBaseMm or kLossOffBaseDeg from the truth, whatever its joints:
+  /// its state is wrong (a base fixed 1.5-2 cm off left crank3's joints
+  /// within 2 deg while no image agreed with the model). A free base's
+  /// error is an accuracy figure (base_*_error_*): the 320x240
+  /// pantograph-plane gate's reaches 15.7 mm and 12.6 deg with its joints
+  /// right. base_off_* count those among the off frames whose joints are
+  /// within kLossOffDeg.
   struct LossDetection {
     int off_frames = 0, off_flagged = 0;
     int good_frames = 0, good_flagged = 0;
@@ -74,11 +78,9 @@ struct TrackFigures {
   };
   static constexpr double kLossOffDeg = 5.0;
   static constexpr double kLossGoodDeg = 2.0;
-  /// Above the base errors of the free-base tracks measured (at most 8.0 mm:
-  /// the 585-frame pantograph-plane behind the hand, RESULTS.md; no frame of
-  /// bench/loss_reproducers.sh's ordinary tracks is beyond either limit),
-  /// below the base-off reproducers' 15-30 mm. The rotation's is the
-  /// joints' own kLossOffDeg.
+  /// A fixed base is exact in every sequence synth writes (init.json is
+  /// the truth's frame 0); the base-off reproducers are 15-30 mm off. The
+  /// rotation's is the joints' own kLossOffDeg.
   static constexpr double kLossOffBaseMm = 10.0;
   static constexpr double kLossOffBaseDeg = kLossOffDeg;
   std::optional<LossDetection> loss_detection;

@@ -153,8 +153,9 @@ struct GateThresholds {
   std::optional<int> min_recovered;
   std::optional<double> tracked_joint_angle_rms_deg;
   /// The lost flag's honesty (eval's "lost_flag"): the least fraction of the
-  /// frames off by > 5 deg that must be flagged lost, and the largest
-  /// fraction of the frames within 2 deg that may be.
+  /// frames off (by > 5 deg, out of every camera's view, or with a fixed
+  /// base > 10 mm or 5 deg off) that must be flagged lost, and the largest
+  /// fraction of the frames within 2 deg (and not off) that may be.
   std::optional<double> lost_flag_recall_min;
   std::optional<double> lost_flag_false_alarm_max;
 };

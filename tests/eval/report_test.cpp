@@ -535,44 +535,59 @@ TEST_CASE("out of view: a frame whose tracked links project into no camera's ima
   CHECK_THAT(report_summary(report), Catch::Contains("includes 2 frames out of view, 1 flagged"));
 }
 
-TEST_CASE("base off: a frame whose base is > 10 mm or 5 deg from the truth counts as off for the lost flag, whatever its joints",
+TEST_CASE("base off: with a base the track never moved, a frame > 10 mm or 5 deg off counts as off, whatever its joints",
           "[report][lost]") {
   const Mechanism m = test_mechanism();
   const StateFile gt = make_gt(m, 6);
+  const Vec3 off(0.015, 0.0, 0.0);
+  // A fixed base 15 mm off (the same pose in every frame), exact joints but
+  // frame 4's, 8 deg off. Flagged: frames 1, 3 and 4. Frame 3 is out of
+  // view: said as such, not as off by the base.
   StateFile track = gt;
-  // Exact joints everywhere. Frame 1: the base 15 mm off, flagged; frame 2:
-  // 15 mm off, not flagged; frame 3: turned 6 deg about z, flagged; frame
-  // 4: 8 mm off, flagged (a false alarm: within both limits); frame 5 exact.
-  track.frames[1] = frame_at(m, 1, deg(10.0), 0.001, Vec3(0.015, 0.0, 0.0));
-  track.frames[1].extras.set("lost", true);
-  track.frames[2] = frame_at(m, 2, deg(20.0), 0.002, Vec3(0.0, 0.015, 0.0));
-  State turned;
-  turned.T_world_base = SE3::Identity();
-  turned.T_world_base.linear() = Eigen::AngleAxisd(deg(6.0), Vec3::UnitZ()).toRotationMatrix();
-  turned.theta = VecX(2);
-  turned.theta << deg(30.0), 0.003;
-  track.frames[3] = make_state_frame(m, turned, 3);
-  track.frames[3].extras.set("lost", true);
-  track.frames[4] = frame_at(m, 4, deg(40.0), 0.004, Vec3(0.0, 0.0, 0.008));
-  track.frames[4].extras.set("lost", true);
-  const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt);
+  for (int f = 0; f < 6; ++f) {
+    track.frames[f] = frame_at(m, f, deg(10.0 * f + (f == 4 ? 8.0 : 0.0)), 0.001 * f, off);
+    track.frames[f].extras.set("lost", f == 1 || f == 3 || f == 4);
+  }
+  const std::vector<bool> in_view = {true, true, true, false, true, true};
+  const TrackFigures t = evaluate_track(m, track, &gt, std::nullopt, &in_view);
   REQUIRE(t.loss_detection);
   const TrackFigures::LossDetection& d = *t.loss_detection;
-  CHECK(d.off_frames == 3);
-  CHECK(d.off_flagged == 2);
-  CHECK(d.base_off_frames == 3);
-  CHECK(d.base_off_flagged == 2);
-  CHECK(d.good_frames == 2);
-  CHECK(d.good_flagged == 1);
-  CHECK(d.out_of_view_frames == 0);
+  CHECK(d.off_frames == 5);
+  CHECK(d.off_flagged == 3);
+  CHECK(d.out_of_view_frames == 1);
+  CHECK(d.out_of_view_flagged == 1);
+  CHECK(d.base_off_frames == 3);  // frames 1, 2 and 5 (frame 4 is off by its joint)
+  CHECK(d.base_off_flagged == 1);
+  CHECK(d.good_frames == 0);
   Report report;
   report.track = t;
   const nlohmann::ordered_json j = report_to_json(report);
   CHECK(j["lost_flag"]["base_off_frames"] == 3);
-  CHECK(j["lost_flag"]["base_off_flagged"] == 2);
+  CHECK(j["lost_flag"]["base_off_flagged"] == 1);
   CHECK_THAT(report_summary(report),
-             Catch::Contains("2 of 3 frames off by > 5 deg flagged, 1 of 2 within 2 deg flagged (the first count includes "
-                             "3 frames off by the base alone (> 10 mm or 5 deg), 2 flagged)"));
+             Catch::Contains("3 of 5 frames off by > 5 deg flagged, 0 of 0 within 2 deg flagged (the first count includes "
+                             "1 frames out of view, 1 flagged; 3 frames off by the base alone (> 10 mm or 5 deg), 1 "
+                             "flagged)"));
+
+  // A free base (it moves from frame to frame) as far off, or turned 6 deg,
+  // with exact joints: its error is an accuracy figure, and the frames are
+  // within 2 deg (frame 1's flag a false alarm).
+  StateFile free = gt;
+  free.frames[1] = frame_at(m, 1, deg(10.0), 0.001, off);
+  free.frames[1].extras.set("lost", true);
+  State turned;
+  turned.T_world_base = SE3::Identity();
+  turned.T_world_base.linear() = Eigen::AngleAxisd(deg(6.0), Vec3::UnitZ()).toRotationMatrix();
+  turned.theta = VecX(2);
+  turned.theta << deg(20.0), 0.002;
+  free.frames[2] = make_state_frame(m, turned, 2);
+  const TrackFigures u = evaluate_track(m, free, &gt, std::nullopt);
+  REQUIRE(u.loss_detection);
+  CHECK(u.loss_detection->base_off_frames == 0);
+  CHECK(u.loss_detection->off_frames == 0);
+  CHECK(u.loss_detection->good_frames == 5);
+  CHECK(u.loss_detection->good_flagged == 1);
+  CHECK(u.base_translation_error_mm->max == Approx(15.0));
 }
 
 TEST_CASE("gates on the base: a base 4 mm and 2 deg off misses tighter thresholds and passes looser ones", "[report][gate]") {
