@@ -59,8 +59,8 @@ done
 "$L" synth --scenario scenarios/pantograph/scenario.json --preset pantograph-free --out "$work/pf" --frames 12 \
   --size 320x240 --seed 5 --background clutter --noise 3 > /dev/null
 a0=$(first_joints "$work/pf/gt.json" | cut -d' ' -f1)
-pf_true='"base": {"position_m": [-0.15, 0, 0.15], "rpy_deg": [90, 0, 0]}'
-pf_off='"base": {"position_m": [-0.138, -0.006, 0.164], "rpy_deg": [100, 0, 0]}'
+pf_true=$pf_base_true
+pf_off=$pf_base_off
 run "pantograph-free: base only" "$work/pf" "{\"format\": \"lctrack-init/1\", $pf_true}"
 run "pantograph-free: a0 30 deg off" "$work/pf" \
   "{\"format\": \"lctrack-init/1\", $pf_true, \"joints_deg\": {\"a0\": $(deg "$a0" 30)}}"

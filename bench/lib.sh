@@ -12,6 +12,12 @@ bench_start() {
   echo "commit $(bench/build_commit.sh "$build"), load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 }
 
+# The pantograph-free preset's frame-0 base, and the same 2 cm and 10 deg
+# off (a minimal init's "base", docs: scenarios/README.md "Init files"):
+# the start from far of the loss issue.
+pf_base_true='"base": {"position_m": [-0.15, 0, 0.15], "rpy_deg": [90, 0, 0]}'
+pf_base_off='"base": {"position_m": [-0.138, -0.006, 0.164], "rpy_deg": [100, 0, 0]}'
+
 # synth_pantograph_depth [SYNTH FLAGS...]: $work/pantograph-free and
 # $work/pantograph-plane, the presets at 640x480 with depth images.
 synth_pantograph_depth() {

@@ -94,8 +94,7 @@ if [[ $which == calibration || $which == all ]]; then
     --seed 6 --size 320x240 --background clutter --noise 3
   a0=$(python3 -c 'import json, math, sys; print(json.load(open(sys.argv[1]))["frames"][0]["joints"][0] * 180 / math.pi)' \
     "$work/pfstart/gt.json")
-  echo "{\"format\": \"lctrack-init/1\", \"base\": {\"position_m\": [-0.138, -0.006, 0.164], \"rpy_deg\": [100, 0, 0]},
-        \"joints_deg\": {\"a0\": $a0}}" > "$work/pfstart-init.json"
+  echo "{\"format\": \"lctrack-init/1\", $pf_base_off, \"joints_deg\": {\"a0\": $a0}}" > "$work/pfstart-init.json"
   report calibration pfstart
 fi
 
