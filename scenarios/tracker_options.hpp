@@ -233,7 +233,8 @@ struct TrackerOptions {
   /// lost_gap_floor_mrad (as an angle: the gap of a track some degrees
   /// off grows with the focal length, in pixels). With the base fixed and
   /// a relative limit (lost_gap_ratio > 0), a frame 0 still lost after its
-  /// search, every camera observed, leaves the frames after it judged by
+  /// search (with a confidence > 0: solved, and judged in every camera)
+  /// leaves the frames after it judged by
   /// that floor until a baseline is set: nothing confirmed a higher gap
   /// level, and lost_gap_px passed a start that never fitted; a free base
   /// may still come in, at a gap above the floor (BENCHMARKS.md "A start

@@ -1075,9 +1075,11 @@ TrackResult Tracker::track(const std::vector<cv::Mat>& images, const std::vector
   // observed, cannot be brought in by the frames after it. A free base can
   // (the pantograph-free at 320x240 from 2 cm / 10 deg off came in by frame
   // 4, at gaps of 0.21-0.33 px: above the 0.2 px floor, which flagged 17 of
-  // its 44 frames within 2 deg), and so can a frame 0 that saw nothing (a
-  // confidence of 0: no solve, no rows or an unobserved camera).
-  if (frame_ == 0) start_unfit_ = options_.solver.fix_base && search && result.lost && result.confidence > 0.0;
+  // its 44 frames within 2 deg), and so can a frame 0 that was judged on
+  // nothing (a confidence of 0: no solve, no rows, an unobserved camera or
+  // an IoU of 0) or whose search assembled no hypothesis.
+  if (frame_ == 0)
+    start_unfit_ = options_.solver.fix_base && search && result.hypotheses > 0 && result.lost && result.confidence > 0.0;
   result.retried = retry;
   result.retry_kept = best.retry;  // not when a search's candidate replaced it
   result.retry_confirmed = confirmed;

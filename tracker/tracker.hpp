@@ -336,8 +336,8 @@ class Tracker {
   // The searches (set_assembly).
   bool recovery_ = false;
   bool search_at_start_ = false;  ///< frame 0 lacks a driving joint's value (start_from)
-  /// Frame 0 was lost after its search with the base fixed, every camera
-  /// observed: no state fits the start (gap_limit).
+  /// Frame 0 was lost after a search that scored hypotheses, with the base
+  /// fixed and a confidence > 0: no state fits the start (gap_limit).
   bool start_unfit_ = false;
   std::vector<bool> start_known_;  ///< per joint: init.json gave its value (start_from)
   bool has_confident_ = false;     ///< some frame was not lost (last_confident_ is set)

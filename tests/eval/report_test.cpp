@@ -587,6 +587,7 @@ TEST_CASE("base off: with a base the track never moved, a frame > 10 mm or 5 deg
   CHECK(u.loss_detection->off_frames == 0);
   CHECK(u.loss_detection->good_frames == 5);
   CHECK(u.loss_detection->good_flagged == 1);
+  REQUIRE(u.base_translation_error_mm);
   CHECK(u.base_translation_error_mm->max == Approx(15.0));
 }
 

@@ -336,8 +336,25 @@ TEST_CASE("a start that never fits: with the base fixed 2 cm off, frame 0 and ev
   track_sequence(opt);
   const StateFile free = read_state_file(dir / "out-free" / "track.json");
   REQUIRE(free.frames.size() == 6);
+  REQUIRE(free.frames[0].extras.flag("lost"));
   REQUIRE(*free.frames[0].extras.flag("lost"));  // the premise
   for (const double limit : camera_values(free.frames[1].extras, "gap_limit_px"))
+    CHECK(limit == Approx(defaults.lost_gap_px));
+
+  // Nor does a frame 0 lost with no search (init_search "off"): the rule
+  // is for a start the search found nothing for.
+  opt.overrides = nlohmann::json::object();
+  opt.overrides["init_search"] = "off";
+  opt.sequence.init = dir / "init-base-off.json";
+  opt.out_dir = dir / "out-no-search";
+  track_sequence(opt);
+  const StateFile unsearched = read_state_file(dir / "out-no-search" / "track.json");
+  REQUIRE(unsearched.frames.size() == 6);
+  REQUIRE(unsearched.frames[0].extras.flag("lost"));
+  REQUIRE(*unsearched.frames[0].extras.flag("lost"));  // the premise
+  REQUIRE(unsearched.frames[0].extras.number("hypotheses"));
+  CHECK(*unsearched.frames[0].extras.number("hypotheses") == 0);
+  for (const double limit : camera_values(unsearched.frames[1].extras, "gap_limit_px"))
     CHECK(limit == Approx(defaults.lost_gap_px));
 }
 
