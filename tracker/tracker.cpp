@@ -301,21 +301,25 @@ double Tracker::lost_gap_floor_px(int camera) const {
 }
 
 std::optional<double> Tracker::gap_baseline(int camera) {
-  if (!(options_.lost_gap_ratio > 0.0) || gap_count_[camera] < options_.lost_baseline_min_frames) return std::nullopt;
-  const double q = options_.lost_baseline_quantile;
-  return baseline_value(gap_history_[camera], gap_count_[camera],
-                        [q](std::size_t n) { return static_cast<std::size_t>(q * static_cast<double>(n - 1)); });
+  if (!(options_.lost_gap_ratio > 0.0)) return std::nullopt;
+  std::optional<double> baseline;
+  if (gap_count_[camera] >= options_.lost_baseline_min_frames) {
+    const double q = options_.lost_baseline_quantile;
+    baseline = baseline_value(gap_history_[camera], gap_count_[camera],
+                              [q](std::size_t n) { return static_cast<std::size_t>(q * static_cast<double>(n - 1)); });
+  }
+  // A start that never fitted (start_unfit_, set after frame 0) leaves no
+  // good frame to set a baseline: until one is set, it is 0, so the frames
+  // after it are judged by the floor. lost_gap_px let such a track keep
+  // gaps of up to 0.8 px, 6-100 deg off on the piston (its base 2 cm off:
+  // frames 1-47 at 0.52-0.74 px, none flagged). BENCHMARKS.md "A start
+  // that never fits".
+  if (!baseline && start_unfit_) return 0.0;
+  return baseline;
 }
 
 double Tracker::gap_limit(const std::optional<double>& baseline, double floor_px) const {
-  // A start that never fitted (start_unfit_) leaves no good frame to set a
-  // baseline: until one is set, the frames after it are judged by the
-  // floor. lost_gap_px let such a track keep gaps of up to 0.8 px, 6-100
-  // deg off on the piston (its base 2 cm off: frames 1-47 at 0.52-0.74 px,
-  // none flagged). BENCHMARKS.md "A start that never fits".
-  if (!baseline)
-    return start_unfit_ && frame_ > 0 && options_.lost_gap_ratio > 0.0 ? std::min(options_.lost_gap_px, floor_px)
-                                                                     : options_.lost_gap_px;
+  if (!baseline) return options_.lost_gap_px;
   return std::min(options_.lost_gap_px, std::max(floor_px, options_.lost_gap_ratio * *baseline));
 }
 

@@ -279,12 +279,12 @@ class Tracker {
   State predict() const;
   /// Camera c's baseline gap: the lost_baseline_quantile of its ring, once
   /// it holds lost_baseline_min_frames frames (none before, or with no
-  /// relative limit).
+  /// relative limit); 0 until then after a start that never fitted
+  /// (start_unfit_), so that the limit is the floor.
   std::optional<double> gap_baseline(int camera);
   /// A camera's gap limit: lost_gap_px, or with a baseline the relative
   /// limit over it, never below floor_px (lost_gap_floor_px(c) for the
-  /// flag, retry_gap_floor_px for the retry) nor above lost_gap_px; after a
-  /// start that never fitted (start_unfit_), floor_px until a baseline is set.
+  /// flag, retry_gap_floor_px for the retry) nor above lost_gap_px.
   double gap_limit(const std::optional<double>& baseline, double floor_px) const;
   /// The lost flag's floor of camera c's relative limit, px: lost_gap_floor_mrad × its focal length.
   double lost_gap_floor_px(int camera) const;
@@ -337,7 +337,7 @@ class Tracker {
   bool recovery_ = false;
   bool search_at_start_ = false;  ///< frame 0 lacks a driving joint's value (start_from)
   /// Frame 0 was lost after a search that scored hypotheses, with the base
-  /// fixed and a confidence > 0: no state fits the start (gap_limit).
+  /// fixed and a confidence > 0: no state fits the start (gap_baseline).
   bool start_unfit_ = false;
   std::vector<bool> start_known_;  ///< per joint: init.json gave its value (start_from)
   bool has_confident_ = false;     ///< some frame was not lost (last_confident_ is set)
