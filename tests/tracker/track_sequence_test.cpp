@@ -326,36 +326,35 @@ TEST_CASE("a start that never fits: with the base fixed 2 cm off, frame 0 and ev
     for (const double limit : camera_values(x, "gap_limit_px")) CHECK(limit == Approx(floor_px).epsilon(1e-6));
   }
 
+  // Tracked into OUT: frame 0 is lost (the premise), and frame 1, with no
+  // baseline, is judged by lost_gap_px; frame 0's extras are returned.
+  const auto frame1_keeps_lost_gap_px = [&](const std::string& out) {
+    opt.out_dir = dir / out;
+    track_sequence(opt);
+    const StateFile back = read_state_file(opt.out_dir / "track.json");
+    REQUIRE(back.frames.size() == 6);
+    REQUIRE(back.frames[0].extras.flag("lost"));
+    REQUIRE(*back.frames[0].extras.flag("lost"));
+    for (const double limit : camera_values(back.frames[1].extras, "gap_limit_px"))
+      CHECK(limit == Approx(defaults.lost_gap_px));
+    return back.frames[0].extras;
+  };
+
   // A free base may still come in after a lost frame 0 (the rule is for a
-  // fixed base): from 3 cm off, frame 0 is lost and frame 1, with no
-  // baseline, is judged by lost_gap_px (its gap was 0.6 px, and 0.13 px on
+  // fixed base): from 3 cm off (frame 1's gap was 0.6 px, and 0.13 px on
   // frame 2, when this test was written).
   opt.overrides["fix_base"] = false;
   opt.sequence.init = write_init("init-base-off-3cm.json", 0.03);
-  opt.out_dir = dir / "out-free";
-  track_sequence(opt);
-  const StateFile free = read_state_file(dir / "out-free" / "track.json");
-  REQUIRE(free.frames.size() == 6);
-  REQUIRE(free.frames[0].extras.flag("lost"));
-  REQUIRE(*free.frames[0].extras.flag("lost"));  // the premise
-  for (const double limit : camera_values(free.frames[1].extras, "gap_limit_px"))
-    CHECK(limit == Approx(defaults.lost_gap_px));
+  frame1_keeps_lost_gap_px("out-free");
 
   // Nor does a frame 0 lost with no search (init_search "off"): the rule
   // is for a start the search found nothing for.
   opt.overrides = nlohmann::json::object();
   opt.overrides["init_search"] = "off";
   opt.sequence.init = dir / "init-base-off.json";
-  opt.out_dir = dir / "out-no-search";
-  track_sequence(opt);
-  const StateFile unsearched = read_state_file(dir / "out-no-search" / "track.json");
-  REQUIRE(unsearched.frames.size() == 6);
-  REQUIRE(unsearched.frames[0].extras.flag("lost"));
-  REQUIRE(*unsearched.frames[0].extras.flag("lost"));  // the premise
-  REQUIRE(unsearched.frames[0].extras.number("hypotheses"));
-  CHECK(*unsearched.frames[0].extras.number("hypotheses") == 0);
-  for (const double limit : camera_values(unsearched.frames[1].extras, "gap_limit_px"))
-    CHECK(limit == Approx(defaults.lost_gap_px));
+  const FrameExtras unsearched = frame1_keeps_lost_gap_px("out-no-search");
+  REQUIRE(unsearched.number("hypotheses"));
+  CHECK(*unsearched.number("hypotheses") == 0);
 }
 
 TEST_CASE("a retry that ends on the track it retried confirms it: the next frames with such gaps are not retried",
